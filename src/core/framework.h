@@ -31,7 +31,11 @@ typedef struct vw_term {
     double strength;     /* s_i when strength_fn is NULL */
     vw_field_fn strength_fn;
     vw_field_fn weight_fn; /* w_i; NULL means the constant 1 */
-    const void *ctx;       /* handed to both fields */
+    /* ln w_i, optional: the evaluator falls back on it when Σ w_j overflows or
+     * underflows double (steep weights, e.g. large p or b), since ŵ_i = w_i / Σ w_j
+     * only depends on the differences of the logarithms. */
+    vw_field_fn log_weight_fn;
+    const void *ctx; /* handed to every field */
     /* Where the weighting field is sharp: a world bbox around the geometry it measures
      * distance to, and its smoothing length a (world). The hierarchical sampler refines
      * near it (src/engine/adaptive.c). has_focus = 0 for smooth or constant fields. */

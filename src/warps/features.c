@@ -171,7 +171,7 @@ static int vw__is_identity(const void *params) {
 typedef struct vw__weight_ctx {
     vw_feature_kind kind;
     vw_feature_geom target;
-    double a, b, lp; /* lp = l^p */
+    double a, b, lp, log_lp; /* lp = l^p (may overflow to inf), log_lp = p ln l */
 } vw__weight_ctx;
 
 typedef struct vw__storage {
@@ -184,6 +184,13 @@ static double vw__weight(const void *ctx, const double y[3]) {
     double d = vw_feature_distance(c->kind, &c->target, y);
     double base = c->lp / (c->a + d);
     return c->b == 2.0 ? base * base : pow(base, c->b);
+}
+
+/* ln w = b (p ln l − ln(a + d)): the evaluator's fallback when the weights overflow */
+static double vw__log_weight(const void *ctx, const double y[3]) {
+    const vw__weight_ctx *c = ctx;
+    double d = vw_feature_distance(c->kind, &c->target, y);
+    return c->b * (c->log_lp - log(c->a + d));
 }
 
 /* The rotation a feature applies (target -> source): segments the minimal rotation of b1;
@@ -259,17 +266,22 @@ static vw_quat vw__blended_rotation(const vw_features_params *p, int i, const vw
     vw_feature_bounds(p->features[i].kind, &p->features[i].target, lo, hi);
     for (int k = 0; k < 3; ++k)
         c[k] = 0.5 * (lo[k] + hi[k]);
+    /* the weights in log form, rescaled by the largest: the blend is normalized anyway */
+    double top = -INFINITY;
+    for (int j = 0; j < p->count; ++j)
+        if (j != i) top = fmax(top, vw__log_weight(&ctx[j], c));
     vw_quat acc = {0, 0, 0, 0}, ref = {0, 0, 0, 0};
     int have_ref = 0;
-    for (int j = 0; j < p->count; ++j) {
+    for (int j = 0; j < p->count && isfinite(top); ++j) {
         if (j == i) continue;
-        double w = vw__weight(&ctx[j], c);
+        double w = exp(vw__log_weight(&ctx[j], c) - top);
         vw_quat q = rot[j];
         if (!have_ref) ref = q, have_ref = 1;
         if (q.w * ref.w + q.x * ref.x + q.y * ref.y + q.z * ref.z < 0.0)
             q = (vw_quat){-q.w, -q.x, -q.y, -q.z};
         acc.w += w * q.w, acc.x += w * q.x, acc.y += w * q.y, acc.z += w * q.z;
     }
+    if (!have_ref) return rot[i];
     return vw_quat_normalize(acc);
 }
 
@@ -304,8 +316,12 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         vw_feature_frame_of(f->kind, &f->source, &fs[i]);
         vw_feature_frame_of(f->kind, &f->target, &ft[i]);
         double a = f->weight.a > 0.0 ? f->weight.a : cctx->voxel_size;
-        s->ctx[i] =
-            (vw__weight_ctx){f->kind, f->target, a, f->weight.b, pow(ft[i].size, f->weight.p)};
+        s->ctx[i] = (vw__weight_ctx){f->kind,
+                                     f->target,
+                                     a,
+                                     f->weight.b,
+                                     pow(ft[i].size, f->weight.p),
+                                     f->weight.p * log(ft[i].size)};
         rot[i] = vw__feature_rotation(f, &fs[i], &ft[i]);
     }
     for (int i = 0; i < n; ++i) {
@@ -326,6 +342,7 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         }
         t->strength = f->strength;
         t->weight_fn = vw__weight;
+        t->log_weight_fn = vw__log_weight;
         t->ctx = &s->ctx[i];
         t->has_focus = 1;
         vw_feature_bounds(f->kind, &f->target, t->focus_min, t->focus_max);
