@@ -9,18 +9,18 @@ int vw_cli_report(const vw_error *err) {
 }
 
 int vw_cli_fail(int status, const char *fmt, ...) {
+    char raw[VW_ERROR_MAX], line[VW_ERROR_MAX];
     va_list ap;
     va_start(ap, fmt);
-    fputs("voxwarp: ", stderr);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    vsnprintf(raw, sizeof raw, fmt, ap);
     va_end(ap);
+    vw_error_escape(line, sizeof line, raw);
+    fprintf(stderr, "voxwarp: %s\n", line);
     return status;
 }
 
 void vw_cli_note(int quiet, const char *fmt, ...) {
-    if (quiet)
-        return;
+    if (quiet) return;
     va_list ap;
     va_start(ap, fmt);
     fputs("voxwarp: note: ", stderr);

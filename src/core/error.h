@@ -14,4 +14,9 @@ typedef struct vw_error {
 /* Sets the message (printf-style) and code; returns code for `return vw_fail(...)`. */
 int vw_fail(vw_error *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
+/* Copies src to dst (size n, always terminated) with control characters written as
+ * escapes (\n, \t, \xNN), so that a message quoting a file name or a JSON key stays one
+ * line. */
+void vw_error_escape(char *dst, size_t n, const char *src);
+
 #endif
