@@ -22,7 +22,7 @@ static void vw__grow_image(vw__dbox *out, const vw__dbox *in, const vw_affine *a
     }
 }
 
-vw_ibox64 vw_output_region(const vw_mapping *m, const vw_ibox64 *in, int margin) {
+int vw_output_region(const vw_mapping *m, const vw_ibox64 *in, int margin, vw_ibox64 *region) {
     /* the input's voxels as the closed box [lo - 1, hi + 1] (the stencil's reach) */
     vw__dbox box;
     for (int q = 0; q < 3; ++q)
@@ -50,11 +50,15 @@ vw_ibox64 vw_output_region(const vw_mapping *m, const vw_ibox64 *in, int margin)
         }
         vw__grow_image(&out, &w, &to_index);
     }
+    *region = *in;
     vw_ibox64 r;
     for (int q = 0; q < 3; ++q) {
-        double lo = fmax(out.lo[q], -1e9), hi = fmin(out.hi[q], 1e9);
+        /* NaN bounds (a non-finite transform) fail both tests and count as beyond */
+        if (!(out.lo[q] <= VW_INDEX_LIMIT && out.hi[q] >= -VW_INDEX_LIMIT)) return 1;
+        double lo = fmax(out.lo[q], -VW_INDEX_LIMIT), hi = fmin(out.hi[q], VW_INDEX_LIMIT);
         r.lo[q] = (int64_t)floor(lo) - margin;
         r.hi[q] = (int64_t)ceil(hi) + margin;
     }
-    return r;
+    *region = r;
+    return 0;
 }

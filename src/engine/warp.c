@@ -3,6 +3,7 @@
 #include "core/rotation.h"
 #include "engine/adaptive.h"
 #include "engine/occupancy.h"
+#include "engine/memory_limit.h"
 #include "engine/region.h"
 
 #include <math.h>
@@ -14,6 +15,10 @@
 #include <unistd.h>
 
 enum { VW_MAX_GROUP = 64, VW_REGION_ROUNDS = 6 };
+/* The most output blocks one warp searches (8192³ voxels). Every block costs at least its
+ * lattice corners, culled or not; a bound looser than this (a feature that moves part of
+ * the volume extremely far) is refused in a second rather than searched for hours. */
+#define VW_MAX_SEARCH_BLOCKS ((double)(1u << 24))
 
 vw_warp_opts vw_warp_opts_default(void) {
     vw_warp_opts o;
@@ -347,6 +352,12 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
     if (o->max_memory && bytes > (double)o->max_memory)
         return vw_fail(err, 1, "warp would need about %.0f MiB, more than --max-memory %.0f MiB",
                        bytes / 1048576.0, (double)o->max_memory / 1048576.0);
+    uint64_t machine = o->max_memory ? 0 : vw_memory_limit();
+    if (machine && bytes > (double)machine)
+        return vw_fail(err, 1,
+                       "warp would need about %.0f MiB, more than this machine's memory %.0f MiB "
+                       "(--max-memory sets another limit)",
+                       bytes / 1048576.0, (double)machine / 1048576.0);
     return 0;
 }
 
@@ -379,11 +390,29 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     int all_empty = in_box.lo[0] > in_box.hi[0];
     /* a leaf of slack beyond the stencil, so that real output never touches the border leaf */
     int margin = vw_sampler_radius(opts->sampler) + 2 + 8;
-    vw_ibox64 region = all_empty ? in_box : vw_output_region(&g->mapping, &in_box, margin);
+    vw_ibox64 region = in_box;
+    if (!rc && !all_empty && vw_output_region(&g->mapping, &in_box, margin, &region))
+        rc = vw_fail(err, 1,
+                     "grid \"%s\": the warped grid would lie entirely beyond output index "
+                     "+-%.0e (OpenVDB's coordinates are 32-bit); check the scene's "
+                     "translations against the voxel size",
+                     first->name, VW_INDEX_LIMIT);
     for (int round = 0; !rc && !all_empty; ++round) {
+        vw__set_blocks(g, &region);
+        double blocks = (double)g->nblocks[0] * (double)g->nblocks[1] * (double)g->nblocks[2];
+        if (blocks > VW_MAX_SEARCH_BLOCKS) {
+            rc = vw_fail(err, 1,
+                         "grid \"%s\": the output could reach index box (%lld, %lld, %lld) to "
+                         "(%lld, %lld, %lld), %.2g voxels, more than voxwarp searches (%.2g): "
+                         "the scene moves part of the volume very far",
+                         first->name, (long long)region.lo[0], (long long)region.lo[1],
+                         (long long)region.lo[2], (long long)region.hi[0], (long long)region.hi[1],
+                         (long long)region.hi[2], blocks * VW_BLOCK * VW_BLOCK * VW_BLOCK,
+                         VW_MAX_SEARCH_BLOCKS * VW_BLOCK * VW_BLOCK * VW_BLOCK);
+            break;
+        }
         for (int q = 0; q < g->count; ++q)
             g->out[q] = vw_out_grid_create(in, g->index[q]);
-        vw__set_blocks(g, &region);
         int64_t lo[3], hi[3];
         vw_warp_stats round_stats = {0};
         rc = vw__run_group(g, opts, &round_stats, lo, hi, err);
@@ -397,9 +426,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         int grow = 0;
         for (int a = 0; a < 3 && !rc && lo[a] <= hi[a]; ++a) {
             int64_t plo = g->lo[a], phi = g->lo[a] + g->nblocks[a] * VW_BLOCK - 1;
-            int64_t ext = (phi - plo + 1) / 2 + VW_BLOCK;
-            if (lo[a] <= plo) region.lo[a] = plo - ext, grow = 1;
-            if (hi[a] >= phi) region.hi[a] = phi + ext, grow = 1;
+            int64_t ext = (phi - plo + 1) / 2 + VW_BLOCK, edge = (int64_t)VW_INDEX_LIMIT + margin;
+            if (lo[a] <= plo && plo > -edge)
+                region.lo[a] = plo - ext < -edge ? -edge : plo - ext, grow = 1;
+            if (hi[a] >= phi && phi < edge)
+                region.hi[a] = phi + ext > edge ? edge : phi + ext, grow = 1;
         }
         if (rc || !grow || round + 1 >= VW_REGION_ROUNDS) {
             stats->voxels_active_out += round_stats.voxels_active_out;

@@ -36,7 +36,7 @@ typedef struct vw_warp_opts {
     int grid_count;
     double frame;        /* animation time handed to construction functions */
     uint64_t max_voxels; /* 0: no limit */
-    uint64_t max_memory; /* bytes; 0: no limit */
+    uint64_t max_memory; /* bytes; 0: the machine's memory (vw_memory_limit) */
     volatile sig_atomic_t *cancel;
     void (*progress)(void *user, uint64_t done, uint64_t total);
     void *progress_user;

@@ -604,7 +604,9 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
     vw_ibox64 inBox;
     for (int a = 0; a < 3; ++a)
         inBox.lo[a] = info->active_bbox.min[a], inBox.hi[a] = info->active_bbox.max[a];
-    const vw_ibox64 region = vw_output_region(&m, &inBox, radius + 2 + 8); // as warp.c
+    vw_ibox64 region;
+    if (vw_output_region(&m, &inBox, radius + 2 + 8, &region)) // as warp.c
+        die("the benchmark's warp leaves the index range");
     int64_t lo[3], nb[3];
     for (int a = 0; a < 3; ++a) {
         lo[a] = region.lo[a] & ~int64_t(VW_BLOCK - 1);
