@@ -3,6 +3,7 @@
  * second signal exits immediately. */
 #include "cli/cli.h"
 
+#include "core/temp_file.h"
 #include "vw_volume.h"
 
 #include <signal.h>
@@ -13,8 +14,8 @@ volatile sig_atomic_t vw_cli_interrupted = 0;
 
 static void vw__on_signal(int sig) {
     vw_volume_remove_temporaries();
-    if (vw_cli_interrupted)
-        _exit(1);
+    vw_temp_remove_all();
+    if (vw_cli_interrupted) _exit(1);
     vw_cli_interrupted = sig;
 }
 

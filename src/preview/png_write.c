@@ -1,6 +1,7 @@
 /* png_write.c - 8-bit RGB PNG without any library: the zlib stream is made of stored
  * (uncompressed) deflate blocks, with our own CRC-32 (chunks) and Adler-32 (zlib). One
  * stored block per IDAT chunk, streamed row by row, so memory stays at one row + 64 KiB. */
+#include "core/temp_file.h"
 #include "preview/preview.h"
 
 #include <errno.h>
@@ -107,31 +108,25 @@ static void vw__put(vw__png *w, const uint8_t *p, size_t n) {
         w->fill += take;
         p += take;
         n -= take;
-        if (w->fill == VW__STORED_MAX)
-            vw__flush(w, 0);
+        if (w->fill == VW__STORED_MAX) vw__flush(w, 0);
     }
 }
 
 static uint8_t vw__byte(double x) {
-    if (!(x > 0.0))
-        return 0;
-    if (x >= 1.0)
-        return 255;
+    if (!(x > 0.0)) return 0;
+    if (x >= 1.0) return 255;
     return (uint8_t)(x * 255.0 + 0.5);
 }
 
 static double vw__srgb(double c) {
-    if (!(c > 0.0))
-        return 0.0;
-    if (c >= 1.0)
-        return 1.0;
+    if (!(c > 0.0)) return 0.0;
+    if (c >= 1.0) return 1.0;
     return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
 }
 
 static int vw__png_body(vw__png *w, const vw_image *img, vw_tone_mode mode, uint8_t *row) {
     static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-    if (fwrite(sig, 1, 8, w->fp) != 8)
-        return -1;
+    if (fwrite(sig, 1, 8, w->fp) != 8) return -1;
     uint8_t ihdr[13];
     vw__be32(ihdr, (uint32_t)img->width);
     vw__be32(ihdr + 4, (uint32_t)img->height);
@@ -149,20 +144,15 @@ static int vw__png_body(vw__png *w, const vw_image *img, vw_tone_mode mode, uint
         size_t n = (size_t)img->width * (size_t)img->height;
         for (size_t i = 0; i < n; ++i) {
             const float *px = img->rgba + i * 4u;
-            if (!(px[3] > 0.0f))
-                continue;
+            if (!(px[3] > 0.0f)) continue;
             for (int c = 0; c < 3; ++c) {
                 double v = px[c];
-                if (!isfinite(v))
-                    continue;
-                if (v < 0.0)
-                    negative = 1;
-                if (fabs(v) > maxabs)
-                    maxabs = fabs(v);
+                if (!isfinite(v)) continue;
+                if (v < 0.0) negative = 1;
+                if (fabs(v) > maxabs) maxabs = fabs(v);
             }
         }
-        if (!(maxabs > 0.0))
-            maxabs = 1.0;
+        if (!(maxabs > 0.0)) maxabs = 1.0;
         scale = negative ? 0.5 / maxabs : 1.0 / maxabs;
         bias = negative ? 0.5 : 0.0;
     }
@@ -175,8 +165,7 @@ static int vw__png_body(vw__png *w, const vw_image *img, vw_tone_mode mode, uint
             for (int c = 0; c < 3; ++c) {
                 if (mode == VW_TONE_NORMALIZE) {
                     double v = px[c];
-                    if (isnan(v))
-                        v = 0.0;
+                    if (isnan(v)) v = 0.0;
                     dst[c] = px[3] > 0.0f ? vw__byte(bias + scale * v) : 0;
                 } else {
                     dst[c] = vw__byte(vw__srgb(px[c]));
@@ -190,8 +179,7 @@ static int vw__png_body(vw__png *w, const vw_image *img, vw_tone_mode mode, uint
     return w->failed ? -1 : 0;
 }
 
-int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mode,
-                         vw_error *err) {
+int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mode, vw_error *err) {
     if (!img || !img->rgba || img->width <= 0 || img->height <= 0)
         return vw_fail(err, 1, "%s: no image to write", path ? path : "(null)");
     pthread_once(&vw__crc_once, vw__crc_make);
@@ -206,7 +194,7 @@ int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mod
         return vw_fail(err, 1, "%s: out of memory", path);
     }
     int rc = 0;
-    int fd = vw_preview_make_temp(path, tmp, tmplen, err);
+    int fd = vw_temp_open(path, tmp, tmplen, err);
     if (fd < 0) {
         rc = err && err->code ? err->code : 1;
         goto done;
@@ -215,7 +203,7 @@ int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mod
     if (!w->fp) {
         rc = vw_fail(err, 1, "%s: cannot open the temporary PNG: %s", path, strerror(errno));
         close(fd);
-        unlink(tmp);
+        vw_temp_discard(tmp);
         goto done;
     }
     w->adler_a = 1;
@@ -224,14 +212,11 @@ int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mod
     int saved = errno;
     int closed = fclose(w->fp);
     if (body != 0 || closed != 0) {
-        rc = vw_fail(err, 1, "%s: cannot write PNG: %s", path,
-                     strerror(body != 0 ? saved : errno));
-    } else if (rename(tmp, path) != 0) {
-        rc = vw_fail(err, 1, "%s: cannot rename the temporary PNG into place: %s", path,
-                     strerror(errno));
+        rc = vw_fail(err, 1, "%s: cannot write PNG: %s", path, strerror(body != 0 ? saved : errno));
+        vw_temp_discard(tmp);
+    } else {
+        rc = vw_temp_commit(tmp, path, err);
     }
-    if (rc)
-        unlink(tmp);
 done:
     free(tmp);
     free(w);

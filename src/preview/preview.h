@@ -57,11 +57,11 @@ extern "C" {
 enum { VW_PREVIEW_BORDER = 2, VW_PREVIEW_MAX_SIDE = 16384, VW_PREVIEW_PAIR_GAP = 2 };
 
 typedef struct vw_preview_opts {
-    size_t struct_size; /* sizeof(vw_preview_opts); fields past it take their defaults */
-    const char *grid;   /* NULL: the first float grid (else the first vec3 grid) */
-    int axis;           /* 0 x, 1 y, 2 z: the view direction (default 2) */
-    int slice;          /* index along axis, used when has_slice */
-    int has_slice;      /* one slice of values instead of a render */
+    size_t struct_size;   /* sizeof(vw_preview_opts); fields past it take their defaults */
+    const char *grid;     /* NULL: the first float grid (else the first vec3 grid) */
+    int axis;             /* 0 x, 1 y, 2 z: the view direction (default 2) */
+    int slice;            /* index along axis, used when has_slice */
+    int has_slice;        /* one slice of values instead of a render */
     double density_scale; /* extinction per unit density per world unit, default 1 */
 } vw_preview_opts;
 
@@ -111,13 +111,7 @@ typedef enum vw_tone_mode {
     VW_TONE_CLAMP_SRGB = 0, /* renders: clamp to [0, 1], sRGB encode */
     VW_TONE_NORMALIZE = 1   /* raw values: normalise by the largest |value| (see above) */
 } vw_tone_mode;
-int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mode,
-                         vw_error *err);
-
-/* The temporary file helper both writers use: creates (O_EXCL) "<path>.tmp-<pid>-<n>" in
- * the folder of path and returns its name in tmp (tmplen >= strlen(path) + 40) with an
- * open descriptor, or -1 with err set. */
-int vw_preview_make_temp(const char *path, char *tmp, size_t tmplen, vw_error *err);
+int vw_preview_write_png(const char *path, const vw_image *img, vw_tone_mode mode, vw_error *err);
 
 #ifdef __cplusplus
 }
