@@ -42,6 +42,10 @@ typedef struct vw_term {
     int has_focus;
     double focus_min[3], focus_max[3];
     double focus_scale;
+    /* World distance from y to the set where the weighting field is not smooth (a
+     * feature's geometry; a box's surface). Optional: without it the sampler measures
+     * distance to the focus box, which is a lower bound and so refines more. */
+    vw_field_fn focus_distance_fn;
 } vw_term;
 
 /* The fields of one warp: what a construction function produces. */

@@ -4,10 +4,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A cube of edge s voxels (diagonal s√3) is refined without looking at its samples when a
- * sharp weighting field of smoothing length a lies within distance d of it and
- * s√3 > VW_FOCUS_RATIO (a + d): w = (l^p/(a+d))^b changes by a large factor across such
- * a cube, and a spike between the check points could otherwise go unseen. */
+/* A cube of edge s voxels (diagonal s√3) is refined without looking at its samples
+ *   - when it may contain a point where a weighting field is not smooth (a feature's
+ *     geometry, a box's surface: the distance d has a kink there, and so does the map;
+ *     trilinear interpolation is only O(h) accurate across a kink, and the check points
+ *     can miss it), so that every voxel next to the geometry is evaluated exactly; and
+ *   - when a sharp weighting field of smoothing length a lies within distance d of it and
+ *     s√3 > VW_FOCUS_RATIO (a + d): w = (l^p/(a+d))^b changes by a large factor across
+ *     such a cube, and a spike between the check points could otherwise go unseen. */
 #define VW_FOCUS_RATIO 4.0
 /* A cube that passes is interpolated from its 27 exact points (8 half-size cubes), whose
  * error for a smooth map is a quarter of the coarse interpolant's (trilinear error is
@@ -74,16 +78,20 @@ static void vw__trilerp(const vw__ctx *c, int i, int j, int k, int s, double u, 
  * length test: 1 if the cube must be refined regardless of its samples. */
 static int vw__near_focus(const vw__ctx *c, int i, int j, int k, int s) {
     const vw_mapping *m = c->m;
-    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
-    double diag = s * sqrt(3.0);
+    double centre[3] = {c->origin[0] + i + 0.5 * s, c->origin[1] + j + 0.5 * s,
+                        c->origin[2] + k + 0.5 * s};
+    double r = 0.5 * s * sqrt(3.0); /* the cube lies within r of its centre */
     for (int f = 0; f < m->focus_count; ++f) {
-        const double *b = m->focus[f];
-        double d2 = 0.0;
-        for (int q = 0; q < 3; ++q) {
-            double gap = fmax(0.0, fmax(b[q] - (lo[q] + s), lo[q] - b[3 + q]));
-            d2 += gap * gap;
-        }
-        if (diag > VW_FOCUS_RATIO * (b[6] + sqrt(d2))) return 1;
+        const vw_focus *focus = &m->focus[f];
+        /* both tests hold only for d < reach; the bbox distance bounds d from below */
+        double reach = r + fmax(0.0, 2.0 * r / VW_FOCUS_RATIO - focus->scale);
+        if (vw_focus_box_distance(focus, centre) > reach) continue;
+        double d = vw_focus_distance(m, focus, centre);
+        /* the kink test needs the exact distance: only the fields of the warp applied first
+         * to output points have it (mapping.h); for the others the box distance only feeds
+         * the sharpness test, as a lower bound */
+        if (focus->term && d <= r) return 1;
+        if (2.0 * r > VW_FOCUS_RATIO * (focus->scale + fmax(0.0, d - r))) return 1;
     }
     return 0;
 }

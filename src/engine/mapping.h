@@ -14,8 +14,25 @@ typedef struct vw_mapping {
     vw_affine composite; /* output index -> input index */
     /* Where the weighting fields are sharp, in output index space (see framework.h). */
     int focus_count;
-    double (*focus)[7]; /* min[3], max[3], scale */
+    struct vw_focus *focus;
+    double voxels_per_world; /* a lower bound, for focus distances */
 } vw_mapping;
+
+/* A sharp weighting field as the sampler sees it (src/engine/adaptive.c). */
+typedef struct vw_focus {
+    double lo[3], hi[3]; /* output-index bbox of the geometry */
+    double scale;        /* smoothing length a, voxels */
+    /* The term whose focus_distance_fn measures the exact distance; set for the fields of
+     * the warp applied first to output points (the last in the stack), whose world space
+     * is the output's. NULL for the others: the bbox distance is used. */
+    const vw_term *term;
+} vw_focus;
+
+/* Distance (voxels) from output index point y to where focus f's field is not smooth;
+ * never more than the true distance for the exact case, the bbox distance otherwise. */
+double vw_focus_distance(const vw_mapping *m, const vw_focus *f, const double y[3]);
+/* Distance (voxels) from y to f's bbox: a lower bound of vw_focus_distance. */
+double vw_focus_box_distance(const vw_focus *f, const double y[3]);
 
 int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index_to_world,
                     const vw_affine *world_to_index);

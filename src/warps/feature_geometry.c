@@ -83,15 +83,8 @@ static double vw__parallelogram_distance(const double c[3], const double u[3], c
 }
 
 /* Closed parallelepiped {c + s u + t v + r w}: 0 inside, else the nearest of 6 faces. */
-static double vw__box_distance(const vw_feature_geom *g, const double y[3]) {
-    double B[3][3], Binv[3][3], d[3], st[3];
-    vw__set_columns(B, g->u, g->v, g->w);
-    vw_mat3_invert(B, Binv);
-    for (int k = 0; k < 3; ++k)
-        d[k] = y[k] - g->origin[k];
-    vw_mat3_apply(Binv, d, st);
-    if (st[0] >= 0 && st[0] <= 1 && st[1] >= 0 && st[1] <= 1 && st[2] >= 0 && st[2] <= 1)
-        return 0.0;
+/* distance to the nearest of the box's six faces */
+static double vw__box_surface_distance(const vw_feature_geom *g, const double y[3]) {
     const double *e[3] = {g->u, g->v, g->w};
     double best = INFINITY;
     for (int axis = 0; axis < 3; ++axis) {
@@ -103,6 +96,22 @@ static double vw__box_distance(const vw_feature_geom *g, const double y[3]) {
         best = fmin(best, vw__parallelogram_distance(far, a, b, y));
     }
     return best;
+}
+
+static double vw__box_distance(const vw_feature_geom *g, const double y[3]) {
+    double B[3][3], Binv[3][3], d[3], st[3];
+    vw__set_columns(B, g->u, g->v, g->w);
+    vw_mat3_invert(B, Binv);
+    for (int k = 0; k < 3; ++k)
+        d[k] = y[k] - g->origin[k];
+    vw_mat3_apply(Binv, d, st);
+    if (st[0] >= 0 && st[0] <= 1 && st[1] >= 0 && st[1] <= 1 && st[2] >= 0 && st[2] <= 1)
+        return 0.0;
+    return vw__box_surface_distance(g, y);
+}
+
+double vw_feature_kink_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]) {
+    return kind == VW_FEATURE_BOX ? vw__box_surface_distance(g, y) : vw_feature_distance(kind, g, y);
 }
 
 double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]) {

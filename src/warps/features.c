@@ -179,6 +179,11 @@ typedef struct vw__storage {
     vw__weight_ctx *ctx;
 } vw__storage;
 
+static double vw__kink_distance(const void *ctx, const double y[3]) {
+    const vw__weight_ctx *c = ctx;
+    return vw_feature_kink_distance(c->kind, &c->target, y);
+}
+
 static double vw__weight(const void *ctx, const double y[3]) {
     const vw__weight_ctx *c = ctx;
     double d = vw_feature_distance(c->kind, &c->target, y);
@@ -347,6 +352,7 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         t->has_focus = 1;
         vw_feature_bounds(f->kind, &f->target, t->focus_min, t->focus_max);
         t->focus_scale = s->ctx[i].a;
+        t->focus_distance_fn = vw__kink_distance;
     }
     free(rot), free(fs), free(ft);
     *out =

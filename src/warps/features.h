@@ -48,6 +48,9 @@ typedef struct vw_feature_frame {
 void vw_feature_frame_of(vw_feature_kind kind, const vw_feature_geom *g, vw_feature_frame *f);
 /* d(y): distance from y to the closed geometry (0 inside a box). */
 double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]);
+/* Distance from y to where vw_feature_distance is not smooth: the geometry itself, and for a
+ * box its surface (inside, the distance is 0 and the weight constant). */
+double vw_feature_kink_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]);
 /* World bbox of the geometry. */
 void vw_feature_bounds(vw_feature_kind kind, const vw_feature_geom *g, double lo[3], double hi[3]);
 /* Builds the fields of a parsed features warp (also used by morph with its own params). */
