@@ -4,6 +4,7 @@
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/Prune.h>
+#include <openvdb/tools/SignedFloodFill.h>
 
 #include <type_traits>
 
@@ -38,6 +39,8 @@ template <typename GridT> void prune_grid(GridT &grid) {
     auto &tree = grid.tree();
     if constexpr (std::is_same<GridT, openvdb::FloatGrid>::value) {
         if (is_level_set(grid)) {
+            /* the engine wrote only leaves: the inside needs its negative tiles */
+            openvdb::tools::signedFloodFill(tree);
             openvdb::tools::pruneLevelSet(tree);
             return;
         }

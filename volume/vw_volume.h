@@ -108,7 +108,8 @@ void vw_leaf_free(vw_leaf *leaf);
 void vw_out_grid_add_leaf(vw_out_grid *g, vw_leaf *leaf);
 
 typedef struct vw_finish_opts {
-    int prune;            /* fog / other: prune inactive background leaves and tiles */
+    int prune; /* fog / other: prune inactive background leaves and tiles; level sets:
+                * flood-fill the signs and prune */
     int rebuild_levelset; /* level sets: rebuild a narrow band of the input's half width */
 } vw_finish_opts;
 /* Makes the tree final (pruning, level-set rebuild). */

@@ -59,7 +59,8 @@ typedef struct vw__group {
     int transform_vectors[VW_MAX_GROUP]; /* 1 contravariant, 2 covariant, 3 cov. normalize */
     int scale_density[VW_MAX_GROUP];
     vw_mapping mapping;
-    int64_t lo[3];      /* first block's origin */
+    int rigid;     /* the mapping is a rotation + translation: level sets keep their distances */
+    int64_t lo[3]; /* first block's origin */
     int64_t nblocks[3]; /* blocks per axis */
 } vw__group;
 
@@ -361,6 +362,20 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
     return 0;
 }
 
+/* Index-space composite with an orthonormal linear part (input and output share the grid
+ * transform, so this is a rigid motion in world space too). */
+static int vw__is_rigid(const vw_mapping *m) {
+    if (!m->affine) return 0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double dot = 0.0;
+            for (int k = 0; k < 3; ++k)
+                dot += m->composite.m[k][i] * m->composite.m[k][j];
+            if (fabs(dot - (i == j)) > 1e-6) return 0;
+        }
+    return 1;
+}
+
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
                           const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
     const vw_grid_info *first = g->info[0];
@@ -374,6 +389,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         vw_stack_free(&stack);
         return vw_fail(err, 1, "out of memory");
     }
+    g->rigid = vw__is_rigid(&g->mapping);
     vw_ibox64 in_box = {{INT64_MAX, INT64_MAX, INT64_MAX}, {INT64_MIN, INT64_MIN, INT64_MIN}};
     for (int q = 0; q < g->count && !rc; ++q) {
         const vw_grid_info *info = g->info[q];
@@ -448,9 +464,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     return rc;
 }
 
-static int vw__finish(vw_out_grid *out, const vw_grid_info *info, vw_error *err) {
-    vw_finish_opts fo = {info->grid_class != VW_CLASS_LEVEL_SET,
-                         info->grid_class == VW_CLASS_LEVEL_SET};
+/* Level sets are rebuilt to the input's half width unless the warp is rigid: a rigid
+ * warp keeps distances, so the resampled band only needs its signs flood-filled (what
+ * OpenVDB's resamplers do); any other warp scales distances unevenly. */
+static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int rigid, vw_error *err) {
+    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !rigid};
     char msg[VW_ERROR_MAX];
     if (vw_out_grid_finish(out, &fo, msg, sizeof msg))
         return vw_fail(err, 1, "grid \"%s\": %s", info->name, msg);
@@ -517,7 +535,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
-            if (!rc) rc = vw__finish(g->out[q], g->info[q], err);
+            if (!rc) rc = vw__finish(g->out[q], g->info[q], g->rigid, err);
             result->outs[result->count++] = g->out[q];
         }
         vw__group_free(g);

@@ -111,7 +111,8 @@ static double vw__box_distance(const vw_feature_geom *g, const double y[3]) {
 }
 
 double vw_feature_kink_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]) {
-    return kind == VW_FEATURE_BOX ? vw__box_surface_distance(g, y) : vw_feature_distance(kind, g, y);
+    return kind == VW_FEATURE_BOX ? vw__box_surface_distance(g, y)
+                                  : vw_feature_distance(kind, g, y);
 }
 
 double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]) {

@@ -34,14 +34,25 @@ import json,sys,math; s=json.load(sys.stdin)['grids'][0]['vector_sum']; n=math.s
 echo "turned: $(direction flow_t.vdb), sampled: $(direction flow_s.vdb)"
 check "contravariant vectors turn with the volume" test "$(direction flow_t.vdb)" = "0.86603 0.50000 0.00000"
 check "--vectors sample leaves them along x" test "$(direction flow_s.vdb)" = "1.00000 0.00000 0.00000"
-# level sets: a valid narrow band of the same half width after a warp
+# level sets: a valid narrow band of the same half width after a (non-rigid) warp
 "$VW_REF" make levelset-sphere ls.vdb
-"$VOXWARP" warp rot.json ls.vdb ls_out.vdb --quiet
+affine_scene stretch.json "[[1.1,0,0,0.0123],[0,0.95,0,-0.031],[0,0.05,1,0.047]]"
+"$VOXWARP" warp stretch.json ls.vdb ls_out.vdb --quiet
 field() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(d['grids'][0].get(sys.argv[2]))" "$1" "$2"; }
 "$VW_REF" info ls_out.vdb > ls_info.json
 "$VW_REF" info ls.vdb > ls_in_info.json
 check "level set output is a valid level set" test "$(field ls_info.json valid_levelset)" = "True"
 check "same half width" test "$(field ls_info.json half_width)" = "$(field ls_in_info.json half_width)"
+# a rigid warp is not rebuilt: the band is resampled and its inside flood-filled, as
+# OpenVDB's GridTransformer does -- the two must agree, and the centre must be inside
+affine_scene move.json "[[0.8660254,-0.5,0,0.0123],[0.5,0.8660254,0,-0.031],[0,0,1,0.047]]"
+"$VOXWARP" warp move.json ls.vdb ls_rigid.vdb --quiet
+"$VW_REF" transform move.json ls.vdb ls_rigid_ref.vdb
+check "rigid level-set warp = GridTransformer" "$VW_REF" compare ls_rigid.vdb ls_rigid_ref.vdb --tol 1e-5
+"$VW_REF" info ls_rigid.vdb > ls_rigid_info.json
+check "rigid level-set warp: a valid level set" test "$(field ls_rigid_info.json valid_levelset)" = "True"
+check "rigid level-set warp: the centre is inside" python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 0 else 1)" "$(field ls_rigid_info.json value_at_centre)"
+check "rebuilt level-set warp: the centre is inside" python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 0 else 1)" "$(field ls_info.json value_at_centre)"
 # mass: scaling by 1.25^3 multiplies total density by about 1.95 unless --conserve-mass
 affine_scene grow.json "[[1.25,0,0,0.013],[0,1.25,0,-0.007],[0,0,1.25,0.003]]"
 "$VW_REF" make smooth-fog fog.vdb

@@ -151,6 +151,11 @@ void infoTyped(const GridT& g, json_t* o)
             json_object_set_new(o, "half_width", json_real(double(g.background()) / g.voxelSize()[0]));
             json_object_set_new(o, "valid_levelset", json_boolean(msg.empty()));
             json_object_set_new(o, "levelset_check", json_string(msg.c_str()));
+            // the value at the centre of the active bbox: negative for a closed surface
+            // around it only if the inside got its sign (signed flood fill)
+            const openvdb::CoordBBox box = g.evalActiveVoxelBoundingBox();
+            const openvdb::Coord c = (box.min() + box.max()) >> 1;
+            json_object_set_new(o, "value_at_centre", json_real(double(g.tree().getValue(c))));
         } else if (g.getGridClass() == openvdb::GRID_FOG_VOLUME) {
             std::string msg = openvdb::tools::checkFogVolume(g);
             while (!msg.empty() && msg.back() == '\n') msg.pop_back();
