@@ -144,6 +144,20 @@ extern "C" void vw_out_grid_add_leaf(vw_out_grid *g, vw_leaf *leaf) {
     delete leaf; /* frees the node too if it was not moved into the tree */
 }
 
+extern "C" void vw_out_grid_add_tile(vw_out_grid *g, const int32_t origin[3], const float *value) {
+    if (!g || !origin || !value) return;
+    const openvdb::Coord xyz(origin[0], origin[1], origin[2]);
+    try {
+        /* level 1: a tile in the lowest internal node, the size of one leaf */
+        if (g->fgrid)
+            g->fgrid->tree().addTile(1, xyz, value[0], true);
+        else if (g->vgrid)
+            g->vgrid->tree().addTile(1, xyz, openvdb::Vec3s(value[0], value[1], value[2]), true);
+    } catch (...) {
+        g->add_failed = true;
+    }
+}
+
 extern "C" int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, char *err,
                                   size_t errlen) {
     if (!g || !opts) {

@@ -1,6 +1,10 @@
 /* vw_read.cpp - reading a .vdb file: grids, their description and NanoVDB copies. */
 #include "vw_internal.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <openvdb/io/Stream.h>
 
 #include <fcntl.h>
@@ -199,8 +203,10 @@ void attach_nanovdb(InputGrid &in) {
     in.nano = vw::to_nanovdb(in.grid);
     in.info.nano_data = in.nano.data();
     in.info.nano_bytes = in.nano.size();
-    /* A tree shared by several grids (instancing) is kept so it is written once. */
-    if (in.grid->baseTreePtr().use_count() == 1) {
+    /* A tree shared by several grids (instancing) is kept so it is written once. The
+     * pointer returned by value is one owner, the grid the other. */
+    const long owners = in.grid->baseTreePtr().use_count();
+    if (owners == 2) {
         in.grid = in.grid->copyGridWithNewTree();
         in.tree_dropped = true;
     }
@@ -262,6 +268,13 @@ extern "C" int vw_file_open(const char *path, vw_file **out, char *err, size_t e
                             "grid \"" + name + "\": " + vw::describe_current_exception());
             }
         }
+        /* The trees dropped after conversion (attach_nanovdb) go now; hand their pages
+         * back so that the warp's own allocations (worker threads allocate from arenas of
+         * their own) do not stack on memory that only the reading thread could reuse. */
+        r.grids.reset();
+#ifdef __GLIBC__
+        malloc_trim(0);
+#endif
         *out = f.release();
         return 0;
     } catch (...) {

@@ -106,6 +106,9 @@ void vw_leaf_set_mask(vw_leaf *leaf, const uint64_t mask[8]);
 void vw_leaf_free(vw_leaf *leaf);
 /* Moves the leaf into the grid's tree. Not thread-safe: one caller at a time. */
 void vw_out_grid_add_leaf(vw_out_grid *g, vw_leaf *leaf);
+/* An active tile of 8^3 voxels at a leaf origin with one value (components floats). ONE
+ * thread at a time. */
+void vw_out_grid_add_tile(vw_out_grid *g, const int32_t origin[3], const float *value);
 
 typedef struct vw_finish_opts {
     int prune; /* fog / other: prune inactive background leaves and tiles; level sets:

@@ -47,6 +47,37 @@ static int vw__push(vw__leaf_list *l, vw_leaf *leaf) {
     return 0;
 }
 
+/* A leaf whose 512 voxels are all active with one value (the inside of a fog volume)
+ * becomes an active tile: 16 bytes instead of a 2 KiB leaf that pruning would fold anyway. */
+typedef struct vw__tile {
+    int32_t origin[3];
+    float value[3];
+} vw__tile;
+
+typedef struct vw__tile_list {
+    vw__tile *items;
+    size_t count, capacity;
+} vw__tile_list;
+
+static int vw__push_tile(vw__tile_list *l, const int32_t origin[3], const float *value, int nc) {
+    if (l->count == l->capacity) {
+        size_t cap = l->capacity ? 2 * l->capacity : 256;
+        vw__tile *p = realloc(l->items, cap * sizeof *p);
+        if (!p) return -1;
+        l->items = p, l->capacity = cap;
+    }
+    vw__tile *t = &l->items[l->count++];
+    memcpy(t->origin, origin, sizeof t->origin);
+    memcpy(t->value, value, (size_t)nc * sizeof(float));
+    return 0;
+}
+
+static int vw__uniform(const float *values, int nc) {
+    for (int n = 1; n < 512; ++n)
+        if (memcmp(values + (size_t)n * 3, values, (size_t)nc * sizeof(float)) != 0) return 0;
+    return 1;
+}
+
 /* One group: grids that share a transform, warped by one pass of the mapping. */
 typedef struct vw__group {
     int count;
@@ -78,6 +109,7 @@ typedef struct vw__worker {
     vw__shared *s;
     int id;
     vw__leaf_list leaves[VW_MAX_GROUP];
+    vw__tile_list tiles[VW_MAX_GROUP];
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
     uint64_t evaluated, active, culled_blocks;
@@ -176,6 +208,17 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             any |= masks[q][word], count += (uint64_t)__builtin_popcountll(masks[q][word]);
         if (!any) continue;
         int32_t origin[3] = {block[0] + lx * 8, block[1] + ly * 8, block[2] + lz * 8};
+        int nc = g->info[q]->components;
+        const float *sampled = scratch + (size_t)q * 512 * 3;
+        w->active += count;
+        for (int a = 0; a < 3; ++a) {
+            if (origin[a] < w->act_lo[a]) w->act_lo[a] = origin[a];
+            if (origin[a] + 7 > w->act_hi[a]) w->act_hi[a] = origin[a] + 7;
+        }
+        if (count == 512 && vw__uniform(sampled, nc)) {
+            if (vw__push_tile(&w->tiles[q], origin, sampled, nc)) atomic_store(&s->failed, 1);
+            continue;
+        }
         float *values;
         vw_leaf *leaf = vw_leaf_new(g->out[q], origin, &values);
         if (!leaf || vw__push(&w->leaves[q], leaf)) {
@@ -183,16 +226,9 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             atomic_store(&s->failed, 1);
             return;
         }
-        int nc = g->info[q]->components;
         for (int n = 0; n < 512; ++n)
-            memcpy(values + (size_t)n * nc, scratch + ((size_t)q * 512 + n) * 3,
-                   (size_t)nc * sizeof(float));
+            memcpy(values + (size_t)n * nc, sampled + (size_t)n * 3, (size_t)nc * sizeof(float));
         vw_leaf_set_mask(leaf, masks[q]);
-        w->active += count;
-        for (int a = 0; a < 3; ++a) {
-            if (origin[a] < w->act_lo[a]) w->act_lo[a] = origin[a];
-            if (origin[a] + 7 > w->act_hi[a]) w->act_hi[a] = origin[a] + 7;
-        }
     }
 }
 
@@ -313,6 +349,10 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
                     vw_out_grid_add_leaf(g->out[q], w->leaves[q].items[i]);
             }
             free(w->leaves[q].items);
+            for (size_t i = 0; i < w->tiles[q].count && !rc; ++i)
+                vw_out_grid_add_tile(g->out[q], w->tiles[q].items[i].origin,
+                                     w->tiles[q].items[i].value);
+            free(w->tiles[q].items);
         }
         for (int a = 0; a < 3; ++a) {
             if (w->act_lo[a] < act_lo[a]) act_lo[a] = w->act_lo[a];

@@ -22,6 +22,12 @@ done
 check "density = GridTransformer" "$VW_REF" compare out.vdb ref_density.vdb --grid density --tol 1e-5
 check "temperature = GridTransformer" "$VW_REF" compare out.vdb ref_temperature.vdb --grid temperature --tol 1e-5
 check "--vectors sample: vel = GridTransformer (plain sampling)" "$VW_REF" compare sampled.vdb ref_vel.vdb --grid vel --tol 1e-5
+# grids left out by --grid are written as they were read (voxwarp keeps only the NanoVDB
+# copy of a warpable grid after reading, and rebuilds the tree from it to copy it through)
+"$VOXWARP" warp rot.json multi.vdb only_density.vdb --grid density --quiet
+for g in temperature vel; do
+  check "--grid density: $g copied through bit for bit" "$VW_REF" compare multi.vdb only_density.vdb --grid $g --tol 0
+done
 # A uniform velocity (1, 0, 0) turned 30° about z must point along (cos 30°, sin 30°, 0)
 # everywhere when vectors follow the warp (v' = J_fwd v), and stay along x when only
 # sampled: every output vector is a multiple of the turned (or unturned) input vector,
