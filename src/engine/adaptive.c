@@ -179,6 +179,46 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
         vw__refine(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0), k + ((n & 4) ? h : 0), h);
 }
 
+/* An affine mapping is its own trilinear interpolant: the block's lattice follows from the
+ * exact positions at four corners, x(i, j, k) = x0 + i di + j dj + k dk, each step the
+ * corner difference over the block. Culled as a whole (as the refinement would). */
+static int vw__fill_affine(vw__ctx *c) {
+    vw__exact(c, 0, 0, 0);
+    vw__exact(c, VW_BLOCK, 0, 0);
+    vw__exact(c, 0, VW_BLOCK, 0);
+    vw__exact(c, 0, 0, VW_BLOCK);
+    vw_lattice *l = c->l;
+    const double *x0 = l->pos[vw_lattice_index(0, 0, 0)];
+    double step[3][3];
+    for (int q = 0; q < 3; ++q) {
+        step[0][q] = (l->pos[vw_lattice_index(VW_BLOCK, 0, 0)][q] - x0[q]) / VW_BLOCK;
+        step[1][q] = (l->pos[vw_lattice_index(0, VW_BLOCK, 0)][q] - x0[q]) / VW_BLOCK;
+        step[2][q] = (l->pos[vw_lattice_index(0, 0, VW_BLOCK)][q] - x0[q]) / VW_BLOCK;
+    }
+    for (int corner = 0; corner < 8; ++corner) {
+        int i = (corner & 1) ? VW_BLOCK : 0, j = (corner & 2) ? VW_BLOCK : 0,
+            k = (corner & 4) ? VW_BLOCK : 0;
+        for (int q = 0; q < 3; ++q)
+            l->pos[vw_lattice_index(i, j, k)][q] =
+                x0[q] + i * step[0][q] + j * step[1][q] + k * step[2][q];
+    }
+    if (vw__cull(c, 0, 0, 0, VW_BLOCK)) {
+        vw__mark_culled(c, 0, 0, 0, VW_BLOCK);
+        return 1;
+    }
+    for (int i = 0; i <= VW_BLOCK; ++i)
+        for (int j = 0; j <= VW_BLOCK; ++j) {
+            double row[3];
+            for (int q = 0; q < 3; ++q)
+                row[q] = x0[q] + i * step[0][q] + j * step[1][q];
+            double(*p)[3] = &l->pos[vw_lattice_index(i, j, 0)];
+            for (int k = 0; k <= VW_BLOCK; ++k)
+                for (int q = 0; q < 3; ++q)
+                    p[k][q] = row[q] + k * step[2][q];
+        }
+    return 0;
+}
+
 int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
                     const vw_adaptive_opts *opts) {
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
@@ -193,6 +233,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
                     vw__exact(&c, i, j, k);
         return 0;
     }
+    if (m->affine) return vw__fill_affine(&c);
     for (int a = 0; a < 8; ++a)
         vw__exact(&c, (a & 1) ? VW_BLOCK : 0, (a & 2) ? VW_BLOCK : 0, (a & 4) ? VW_BLOCK : 0);
     vw__refine(&c, 0, 0, 0, VW_BLOCK);

@@ -44,6 +44,23 @@ static inline int vw__bit(const uint64_t *mask, uint32_t n) {
     return (int)((mask[n >> 6] >> (n & 63)) & 1u);
 }
 
+/* The one-leaf stencil of a scalar grid, unrolled: the same operations in the same order
+ * as vw__trilinear (so the same bits), without the component loops. n = the stencil's
+ * first voxel in the leaf; its neighbours are n+1 (z), n+8 (y), n+64 (x). */
+static int vw__linear_leaf1(const vw_nano_region *c, uint32_t n, double u, double v, double w,
+                            float *out) {
+    const float *p = c->values + n;
+    const uint64_t *mask = c->mask;
+    int active = vw__bit(mask, n) | vw__bit(mask, n + 1) | vw__bit(mask, n + 8) |
+                 vw__bit(mask, n + 9) | vw__bit(mask, n + 64) | vw__bit(mask, n + 65) |
+                 vw__bit(mask, n + 72) | vw__bit(mask, n + 73);
+    float e00 = p[0] + (float)((p[1] - p[0]) * w), e01 = p[8] + (float)((p[9] - p[8]) * w);
+    float e10 = p[64] + (float)((p[65] - p[64]) * w), e11 = p[72] + (float)((p[73] - p[72]) * w);
+    float f0 = e00 + (float)((e01 - e00) * v), f1 = e10 + (float)((e11 - e10) * v);
+    out[0] = f0 + (float)((f1 - f0) * u);
+    return active;
+}
+
 static int vw__linear(vw_nano_reader *r, const double x[3], float *out) {
     int32_t i = (int32_t)floor(x[0]), j = (int32_t)floor(x[1]), k = (int32_t)floor(x[2]);
     double u = x[0] - i, v = x[1] - j, w = x[2] - k;
@@ -59,6 +76,7 @@ static int vw__linear(vw_nano_reader *r, const double x[3], float *out) {
             return c->tile_active;
         }
         uint32_t n = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3) | (uint32_t)(k & 7);
+        if (nc == 1) return vw__linear_leaf1(c, n, u, v, w, out);
         for (int a = 0; a < 2; ++a)
             for (int b = 0; b < 2; ++b)
                 for (int e = 0; e < 2; ++e) {
