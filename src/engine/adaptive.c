@@ -181,7 +181,9 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
 
 /* An affine mapping is its own trilinear interpolant: the block's lattice follows from the
  * exact positions at four corners, x(i, j, k) = x0 + i di + j dj + k dk, each step the
- * corner difference over the block. Culled as a whole (as the refinement would). */
+ * corner difference over the block. The image of any sub-cube is then the hull of its
+ * corners' images, so culling goes down to single leaves (8³): a thin level-set band or a
+ * sphere's edge leaves most of its blocks' leaves unsampled. */
 static int vw__fill_affine(vw__ctx *c) {
     vw__exact(c, 0, 0, 0);
     vw__exact(c, VW_BLOCK, 0, 0);
@@ -216,7 +218,12 @@ static int vw__fill_affine(vw__ctx *c) {
                 for (int q = 0; q < 3; ++q)
                     p[k][q] = row[q] + k * step[2][q];
         }
-    return 0;
+    int culled = 0;
+    for (int i = 0; i < VW_BLOCK; i += 8)
+        for (int j = 0; j < VW_BLOCK; j += 8)
+            for (int k = 0; k < VW_BLOCK; k += 8)
+                if (vw__cull(c, i, j, k, 8)) vw__mark_culled(c, i, j, k, 8), ++culled;
+    return culled == (VW_BLOCK / 8) * (VW_BLOCK / 8) * (VW_BLOCK / 8);
 }
 
 int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],

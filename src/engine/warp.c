@@ -167,6 +167,16 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
     vw__shared *s = w->s;
     vw__group *g = s->g;
     const vw_lattice *l = &w->lattice;
+    int all_culled = 1; /* a leaf the lattice culled whole writes nothing */
+    for (int x = 0; x < 8 && all_culled; ++x)
+        for (int y = 0; y < 8 && all_culled; ++y) {
+            const uint8_t *row =
+                &l->culled[((lx * 8 + x) * VW_BLOCK + ly * 8 + y) * VW_BLOCK + lz * 8];
+            uint64_t bytes;
+            memcpy(&bytes, row, sizeof bytes);
+            all_culled = bytes == 0x0101010101010101ull;
+        }
+    if (all_culled) return;
     double L[3][3], Linv[3][3];
     for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b)
