@@ -89,9 +89,14 @@ typedef struct vw__group {
     vw_out_grid *out[VW_MAX_GROUP];
     int transform_vectors[VW_MAX_GROUP]; /* 1 contravariant, 2 covariant, 3 cov. normalize */
     int scale_density[VW_MAX_GROUP];
+    double level_set_scale[VW_MAX_GROUP]; /* band_scale for level sets, else 1 */
     vw_mapping mapping;
-    int rigid;     /* the mapping is a rotation + translation: level sets keep their distances */
-    int64_t lo[3]; /* first block's origin */
+    /* The mapping is a similarity x = c R y + t with c <= 1 (the forward warp is a rotation
+     * and a uniform growth by 1/c >= 1, or rigid): a level set's resampled values times
+     * 1/c are exact distances again over a band at least as wide as before, so it needs
+     * no rebuild. 0 otherwise. */
+    double band_scale;
+    int64_t lo[3];      /* first block's origin */
     int64_t nblocks[3]; /* blocks per axis */
 } vw__group;
 
@@ -162,6 +167,18 @@ static void vw__transform_vector(int mode, const double J[3][3], const double L[
 
 /* ---- the hot loop ------------------------------------------------------------------ */
 
+/* A level-set value after a uniform growth by `scale`: the distance grows with it; beyond
+ * the narrow band (|d| >= background) the voxel becomes inactive at ±background. */
+static int vw__scale_distance(float *v, double scale, float background) {
+    double d = v[0] * scale;
+    if (fabs(d) < background) {
+        v[0] = (float)d;
+        return 1;
+    }
+    v[0] = d < 0 ? -background : background;
+    return 0;
+}
+
 static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
                              float *scratch, uint64_t (*masks)[8]) {
     vw__shared *s = w->s;
@@ -209,6 +226,9 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                         else
                             v[0] = (float)(v[0] * fabs(vw_mat3_det(J)));
                     }
+                    if (active && g->level_set_scale[q] != 1.0)
+                        active =
+                            vw__scale_distance(v, g->level_set_scale[q], g->info[q]->background[0]);
                     if (active) masks[q][n >> 6] |= (uint64_t)1 << (n & 63);
                 }
             }
@@ -412,18 +432,22 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
     return 0;
 }
 
-/* Index-space composite with an orthonormal linear part (input and output share the grid
- * transform, so this is a rigid motion in world space too). */
-static int vw__is_rigid(const vw_mapping *m) {
-    if (!m->affine) return 0;
+/* 1/c if the index-space composite is c R with R a rotation and 0 < c <= 1 (within 1e-6;
+ * input and output share the grid transform, so the same holds in world space), else 0. */
+static double vw__band_scale(const vw_mapping *m) {
+    if (!m->affine) return 0.0;
+    double c2 = 0.0;
+    for (int k = 0; k < 3; ++k)
+        c2 += m->composite.m[k][0] * m->composite.m[k][0];
+    if (!(c2 > 0.0) || c2 > 1.0 + 1e-6) return 0.0;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
             double dot = 0.0;
             for (int k = 0; k < 3; ++k)
                 dot += m->composite.m[k][i] * m->composite.m[k][j];
-            if (fabs(dot - (i == j)) > 1e-6) return 0;
+            if (fabs(dot - (i == j) * c2) > 1e-6 * c2) return 0.0;
         }
-    return 1;
+    return fabs(c2 - 1.0) <= 1e-6 ? 1.0 : 1.0 / sqrt(c2);
 }
 
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
@@ -439,7 +463,13 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         vw_stack_free(&stack);
         return vw_fail(err, 1, "out of memory");
     }
-    g->rigid = vw__is_rigid(&g->mapping);
+    g->band_scale = vw__band_scale(&g->mapping);
+    for (int q = 0; q < g->count; ++q)
+        g->level_set_scale[q] = g->band_scale > 0.0 &&
+                                        g->info[q]->grid_class == VW_CLASS_LEVEL_SET &&
+                                        g->info[q]->kind == VW_GRID_FLOAT
+                                    ? g->band_scale
+                                    : 1.0;
     vw_ibox64 in_box = {{INT64_MAX, INT64_MAX, INT64_MAX}, {INT64_MIN, INT64_MIN, INT64_MIN}};
     for (int q = 0; q < g->count && !rc; ++q) {
         const vw_grid_info *info = g->info[q];
@@ -514,11 +544,12 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     return rc;
 }
 
-/* Level sets are rebuilt to the input's half width unless the warp is rigid: a rigid
- * warp keeps distances, so the resampled band only needs its signs flood-filled (what
+/* Level sets are rebuilt to the input's half width unless the warp is a rigid motion or a
+ * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
+ * values scaled and trimmed to the background, only needs its signs flood-filled (what
  * OpenVDB's resamplers do); any other warp scales distances unevenly. */
-static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int rigid, vw_error *err) {
-    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !rigid};
+static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band, vw_error *err) {
+    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band};
     char msg[VW_ERROR_MAX];
     if (vw_out_grid_finish(out, &fo, msg, sizeof msg))
         return vw_fail(err, 1, "grid \"%s\": %s", info->name, msg);
@@ -585,7 +616,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
-            if (!rc) rc = vw__finish(g->out[q], g->info[q], g->rigid, err);
+            if (!rc) rc = vw__finish(g->out[q], g->info[q], g->band_scale > 0.0, err);
             result->outs[result->count++] = g->out[q];
         }
         vw__group_free(g);

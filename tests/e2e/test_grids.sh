@@ -58,6 +58,22 @@ check "rigid level-set warp = GridTransformer" "$VW_REF" compare ls_rigid.vdb ls
 "$VW_REF" info ls_rigid.vdb > ls_rigid_info.json
 check "rigid level-set warp: a valid level set" test "$(field ls_rigid_info.json valid_levelset)" = "True"
 check "rigid level-set warp: the centre is inside" python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 0 else 1)" "$(field ls_rigid_info.json value_at_centre)"
+# a uniform growth keeps distances up to the factor: values scaled and trimmed to the band,
+# no rebuild; a shrink is rebuilt. Both against the exact distance to the moved sphere
+# (vw_ref make levelset-sphere: radius 1, centre 0).
+"$VW_REF" make levelset-sphere unit.vdb --radius 1 --voxel 0.05
+sphere_error() { "$VW_REF" sphere-error "$1" --center "$2" --radius "$3" | sed -n 's/.*max_error \([0-9.]*\).*/\1/p'; }
+below() { python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < float(sys.argv[2]) else 1)" "$1" "$2"; }
+base_error=$(sphere_error unit.vdb 0,0,0 1)
+for s in 1.3 0.8; do
+  affine_scene grow_$s.json "[[$s,0,0,0.0123],[0,$s,0,-0.031],[0,0,$s,0.047]]"
+  "$VOXWARP" warp grow_$s.json unit.vdb unit_$s.vdb --quiet
+  e=$(sphere_error unit_$s.vdb 0.0123,-0.031,0.047 $s)
+  "$VW_REF" info unit_$s.vdb > unit_$s.json
+  check "level set scaled by $s: distances near the surface within 0.05 (growth) / 0.12 (shrink, rebuilt) voxel of the exact sphere's, beyond the input's own ($e vs $base_error)" below "$e" "$(python3 -c "print($base_error + 0.05 if $s > 1 else $base_error + 0.12)")"
+  check "level set scaled by $s: a valid level set of the same half width" \
+    test "$(field unit_$s.json valid_levelset) $(python3 -c "print(round($(field unit_$s.json half_width), 4))")" = "True 3.0"
+done
 check "rebuilt level-set warp: the centre is inside" python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 0 else 1)" "$(field ls_info.json value_at_centre)"
 # mass: scaling by 1.25^3 multiplies total density by about 1.95 unless --conserve-mass
 affine_scene grow.json "[[1.25,0,0,0.013],[0,1.25,0,-0.007],[0,0,1.25,0.003]]"

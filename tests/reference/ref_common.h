@@ -80,6 +80,7 @@ int cmdTransform(int argc, char** argv);
 int cmdResample(int argc, char** argv);
 int cmdCompare(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
+int cmdSphereError(int argc, char** argv);
 int cmdJacobianFolds(int argc, char** argv);
 int cmdMap(int argc, char** argv);
 

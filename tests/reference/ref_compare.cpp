@@ -208,4 +208,37 @@ int cmdInfo(int argc, char** argv)
     return 0;
 }
 
+
+// vw_ref sphere-error A.vdb --center x,y,z --radius R: how far a level set's active values
+// near the surface (within 1.5 voxels) are from the exact signed distance to that sphere,
+// in voxels; also its half width. Exit 0.
+int cmdSphereError(int argc, char** argv)
+{
+    Args A(argc, argv, 2, {"verbose"});
+    A.allow({"center", "radius"});
+    if (A.pos.size() != 1 || !A.has("center") || !A.has("radius"))
+        usage("usage: vw_ref sphere-error A.vdb --center x,y,z --radius R");
+    const auto c3 = parseList(A.get("center", ""), 3, "--center");
+    const openvdb::Vec3d c(c3[0], c3[1], c3[2]);
+    const double R = A.getDouble("radius", 1.0);
+    VdbFile f = readVdb(A.pos[0]);
+    for (auto& base : f.grids) {
+        auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+        if (!g || g->getGridClass() != openvdb::GRID_LEVEL_SET) continue;
+        const double vx = g->voxelSize()[0];
+        double worst = 0, sum = 0;
+        size_t n = 0;
+        for (auto it = g->tree().cbeginValueOn(); it; ++it) {
+            const double d = (g->indexToWorld(it.getCoord()) - c).length() - R;
+            if (std::abs(d) > 1.5 * vx) continue;
+            const double e = std::abs(double(*it) - d) / vx;
+            worst = std::max(worst, e), sum += e, ++n;
+        }
+        std::printf("grid %s: near-surface voxels %zu max_error %.5f mean_error %.5f voxels half_width %.3f\n",
+                    g->getName().c_str(), n, worst, n ? sum / double(n) : 0.0,
+                    double(g->background()) / vx);
+    }
+    return 0;
+}
+
 } // namespace vwref

@@ -93,6 +93,7 @@ static const char* kUsage =
     "           [--levelset-rebuild] [--no-snap]\n"
     "  compare A.vdb B.vdb [--grid NAME] [--tol T] [--max-mismatch N]\n"
     "  info A.vdb\n"
+    "  sphere-error A.vdb --center x,y,z --radius R   (level set vs the exact sphere distance)\n"
     "  jacobian-folds SCENE.json --box x0,y0,z0,x1,y1,z1 --step h [--voxel V]\n"
     "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n";
 
@@ -112,6 +113,7 @@ int main(int argc, char** argv)
         if (cmd == "resample") return cmdResample(argc, argv);
         if (cmd == "compare") return cmdCompare(argc, argv);
         if (cmd == "info") return cmdInfo(argc, argv);
+        if (cmd == "sphere-error") return cmdSphereError(argc, argv);
         if (cmd == "jacobian-folds") return cmdJacobianFolds(argc, argv);
         if (cmd == "map") return cmdMap(argc, argv);
         usage("unknown command '" + cmd + "' (try --help)");
