@@ -3,6 +3,8 @@
 #include "core/rotation.h"
 #include "engine/adaptive.h"
 #include "engine/occupancy.h"
+#include "engine/output_list.h"
+#include "engine/voxel_values.h"
 #include "engine/memory_limit.h"
 #include "engine/region.h"
 
@@ -27,55 +29,6 @@ vw_warp_opts vw_warp_opts_default(void) {
     o.sampler = VW_SAMPLER_LINEAR;
     o.tolerance = 0.1;
     return o;
-}
-
-/* ---- per-thread output ------------------------------------------------------------- */
-
-typedef struct vw__leaf_list {
-    vw_leaf **items;
-    size_t count, capacity;
-} vw__leaf_list;
-
-static int vw__push(vw__leaf_list *l, vw_leaf *leaf) {
-    if (l->count == l->capacity) {
-        size_t cap = l->capacity ? 2 * l->capacity : 256;
-        vw_leaf **p = realloc(l->items, cap * sizeof *p);
-        if (!p) return -1;
-        l->items = p, l->capacity = cap;
-    }
-    l->items[l->count++] = leaf;
-    return 0;
-}
-
-/* A leaf whose 512 voxels are all active with one value (the inside of a fog volume)
- * becomes an active tile: 16 bytes instead of a 2 KiB leaf that pruning would fold anyway. */
-typedef struct vw__tile {
-    int32_t origin[3];
-    float value[3];
-} vw__tile;
-
-typedef struct vw__tile_list {
-    vw__tile *items;
-    size_t count, capacity;
-} vw__tile_list;
-
-static int vw__push_tile(vw__tile_list *l, const int32_t origin[3], const float *value, int nc) {
-    if (l->count == l->capacity) {
-        size_t cap = l->capacity ? 2 * l->capacity : 256;
-        vw__tile *p = realloc(l->items, cap * sizeof *p);
-        if (!p) return -1;
-        l->items = p, l->capacity = cap;
-    }
-    vw__tile *t = &l->items[l->count++];
-    memcpy(t->origin, origin, sizeof t->origin);
-    memcpy(t->value, value, (size_t)nc * sizeof(float));
-    return 0;
-}
-
-static int vw__uniform(const float *values, int nc) {
-    for (int n = 1; n < 512; ++n)
-        if (memcmp(values + (size_t)n * 3, values, (size_t)nc * sizeof(float)) != 0) return 0;
-    return 1;
 }
 
 /* One group: grids that share a transform, warped by one pass of the mapping. */
@@ -113,8 +66,8 @@ typedef struct vw__shared {
 typedef struct vw__worker {
     vw__shared *s;
     int id;
-    vw__leaf_list leaves[VW_MAX_GROUP];
-    vw__tile_list tiles[VW_MAX_GROUP];
+    vw_leaf_list leaves[VW_MAX_GROUP];
+    vw_tile_list tiles[VW_MAX_GROUP];
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
     uint64_t evaluated, active, culled_blocks;
@@ -127,57 +80,7 @@ static double vw__now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* ---- vectors and density (issue #3) ------------------------------------------------ */
-
-/* J = ∂x/∂y of the inverse mapping at a lattice point by forward differences, index space. */
-static void vw__jacobian(const vw_lattice *l, int i, int j, int k, double J[3][3]) {
-    const double *p = l->pos[vw_lattice_index(i, j, k)];
-    const double *px = l->pos[vw_lattice_index(i + 1, j, k)];
-    const double *py = l->pos[vw_lattice_index(i, j + 1, k)];
-    const double *pz = l->pos[vw_lattice_index(i, j, k + 1)];
-    for (int r = 0; r < 3; ++r) {
-        J[r][0] = px[r] - p[r];
-        J[r][1] = py[r] - p[r];
-        J[r][2] = pz[r] - p[r];
-    }
-}
-
-/* Vectors are world-space: with L the index-to-world linear part, the world Jacobian of
- * the inverse mapping is L J L⁻¹. Contravariant vectors (velocities) move with the
- * forward warp: v' = (L J L⁻¹)⁻¹ v. Covariant ones (normals, gradients): v' = (L J L⁻¹)ᵀ v. */
-static void vw__transform_vector(int mode, const double J[3][3], const double L[3][3],
-                                 const double Linv[3][3], float *v) {
-    double Jw[3][3], t[3][3], M[3][3], in[3] = {v[0], v[1], v[2]}, out[3];
-    vw_mat3_mul(L, J, t);
-    vw_mat3_mul(t, Linv, Jw);
-    if (mode == 1) {
-        if (vw_mat3_invert(Jw, M)) return;
-    } else {
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b)
-                M[a][b] = Jw[b][a];
-    }
-    vw_mat3_apply(M, in, out);
-    if (mode == 3) {
-        double n = sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
-        if (n > 0.0) out[0] /= n, out[1] /= n, out[2] /= n;
-    }
-    v[0] = (float)out[0], v[1] = (float)out[1], v[2] = (float)out[2];
-}
-
 /* ---- the hot loop ------------------------------------------------------------------ */
-
-/* A level-set value after a uniform growth by `scale`: the distance grows with it; beyond
- * the narrow band (|d| >= background) the voxel becomes inactive at ±background. */
-static int vw__scale_distance(float *v, double scale, float background) {
-    double d = v[0] * scale;
-    if (fabs(d) < background) {
-        v[0] = (float)d;
-        return 1;
-    }
-    v[0] = d < 0 ? -background : background;
-    return 0;
-}
 
 static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
                              float *scratch, uint64_t (*masks)[8]) {
@@ -220,15 +123,15 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                     }
                     int active = vw_sample(&w->readers[q], s->opts->sampler, pos, v);
                     if (active && (g->transform_vectors[q] || g->scale_density[q])) {
-                        if (!have_j) vw__jacobian(l, i, j, k, J), have_j = 1;
+                        if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
                         if (g->transform_vectors[q])
-                            vw__transform_vector(g->transform_vectors[q], J, L, Linv, v);
+                            vw_transform_vector(g->transform_vectors[q], J, L, Linv, v);
                         else
                             v[0] = (float)(v[0] * fabs(vw_mat3_det(J)));
                     }
                     if (active && g->level_set_scale[q] != 1.0)
                         active =
-                            vw__scale_distance(v, g->level_set_scale[q], g->info[q]->background[0]);
+                            vw_scale_distance(v, g->level_set_scale[q], g->info[q]->background[0]);
                     if (active) masks[q][n >> 6] |= (uint64_t)1 << (n & 63);
                 }
             }
@@ -245,13 +148,13 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             if (origin[a] < w->act_lo[a]) w->act_lo[a] = origin[a];
             if (origin[a] + 7 > w->act_hi[a]) w->act_hi[a] = origin[a] + 7;
         }
-        if (count == 512 && vw__uniform(sampled, nc)) {
-            if (vw__push_tile(&w->tiles[q], origin, sampled, nc)) atomic_store(&s->failed, 1);
+        if (count == 512 && vw_leaf_values_uniform(sampled, nc)) {
+            if (vw_tile_list_push(&w->tiles[q], origin, sampled, nc)) atomic_store(&s->failed, 1);
             continue;
         }
         float *values;
         vw_leaf *leaf = vw_leaf_new(g->out[q], origin, &values);
-        if (!leaf || vw__push(&w->leaves[q], leaf)) {
+        if (!leaf || vw_leaf_list_push(&w->leaves[q], leaf)) {
             if (leaf) vw_leaf_free(leaf);
             atomic_store(&s->failed, 1);
             return;
@@ -432,24 +335,6 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
     return 0;
 }
 
-/* 1/c if the index-space composite is c R with R a rotation and 0 < c <= 1 (within 1e-6;
- * input and output share the grid transform, so the same holds in world space), else 0. */
-static double vw__band_scale(const vw_mapping *m) {
-    if (!m->affine) return 0.0;
-    double c2 = 0.0;
-    for (int k = 0; k < 3; ++k)
-        c2 += m->composite.m[k][0] * m->composite.m[k][0];
-    if (!(c2 > 0.0) || c2 > 1.0 + 1e-6) return 0.0;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            double dot = 0.0;
-            for (int k = 0; k < 3; ++k)
-                dot += m->composite.m[k][i] * m->composite.m[k][j];
-            if (fabs(dot - (i == j) * c2) > 1e-6 * c2) return 0.0;
-        }
-    return fabs(c2 - 1.0) <= 1e-6 ? 1.0 : 1.0 / sqrt(c2);
-}
-
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
                           const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
     const vw_grid_info *first = g->info[0];
@@ -463,7 +348,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         vw_stack_free(&stack);
         return vw_fail(err, 1, "out of memory");
     }
-    g->band_scale = vw__band_scale(&g->mapping);
+    g->band_scale = vw_band_scale(&g->mapping);
     for (int q = 0; q < g->count; ++q)
         g->level_set_scale[q] = g->band_scale > 0.0 &&
                                         g->info[q]->grid_class == VW_CLASS_LEVEL_SET &&
