@@ -12,6 +12,7 @@
 #   SOAK_TOL (0.05), SOAK_MISMATCH (0.5% of the active voxels, at least 20), SOAK_THREADS (2).
 set -uo pipefail
 : "${VOXWARP:?}" "${VW_REF:?}" "${VW_SCRATCH:?}"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 runs=${SOAK_RUNS:-300} seed=${SOAK_SEED:-1} vg_every=${SOAK_VALGRIND_EVERY:-25}
 signals=${SOAK_SIGNALS:-40} tol=${SOAK_TOL:-0.05} threads=${SOAK_THREADS:-2}
 rm -rf "$VW_SCRATCH" && mkdir -p "$VW_SCRATCH" && cd "$VW_SCRATCH" || exit 1
@@ -99,7 +100,7 @@ print(m.group(3), int(m.group(1)) + int(m.group(2))) if m else print('nan 0')")
     vg_runs=$((vg_runs + 1))
     vrc=0
     valgrind -q --leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=9 \
-      --suppressions="$(dirname "${BASH_SOURCE[0]}")/valgrind.supp" --log-file=vg_$s.log \
+      --suppressions="$here/valgrind.supp" --log-file=vg_$s.log \
       "$VOXWARP" warp s.json fog.vdb vg.vdb --threads $threads --quiet 2>/dev/null || vrc=$?
     if [ $vrc -ne 0 ]; then
       vg_errors=$((vg_errors + 1)); cp s.json failures/valgrind_$s.json; cp vg_$s.log failures/
