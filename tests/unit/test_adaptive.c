@@ -31,7 +31,8 @@ static result measure(const char *json, double tolerance, int blocks_per_axis) {
     for (int bx = 0; bx < blocks_per_axis; ++bx)
         for (int by = 0; by < blocks_per_axis; ++by)
             for (int bz = 0; bz < blocks_per_axis; ++bz) {
-                int32_t origin[3] = {bx * VW_BLOCK - half, by * VW_BLOCK - half, bz * VW_BLOCK - half};
+                int32_t origin[3] = {bx * VW_BLOCK - half, by * VW_BLOCK - half,
+                                     bz * VW_BLOCK - half};
                 vw_lattice_fill(&l, &m, origin, &o);
                 for (int i = 0; i < VW_BLOCK; ++i)
                     for (int j = 0; j < VW_BLOCK; ++j)
@@ -39,10 +40,10 @@ static result measure(const char *json, double tolerance, int blocks_per_axis) {
                             double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
                             vw_mapping_eval(&m, y, x);
                             const double *p = l.pos[vw_lattice_index(i, j, k)];
-                            double e = sqrt((p[0] - x[0]) * (p[0] - x[0]) + (p[1] - x[1]) * (p[1] - x[1]) +
-                                            (p[2] - x[2]) * (p[2] - x[2]));
-                            if (e > r.max_error)
-                                r.max_error = e;
+                            double e =
+                                sqrt((p[0] - x[0]) * (p[0] - x[0]) + (p[1] - x[1]) * (p[1] - x[1]) +
+                                     (p[2] - x[2]) * (p[2] - x[2]));
+                            if (e > r.max_error) r.max_error = e;
                             r.voxels++;
                         }
             }
@@ -59,14 +60,19 @@ static const char smooth[] =
     "{\"voxwarp\":1,\"warps\":[{\"type\":\"features\",\"weight\":{\"a\":1.0,\"b\":2},\"features\":["
     "{\"kind\":\"point\",\"source\":{\"origin\":[-1,0,0]},\"target\":{\"origin\":[-1.3,0.2,0]}},"
     "{\"kind\":\"point\",\"source\":{\"origin\":[1,0,0]},\"target\":{\"origin\":[1.2,0,0.3]}},"
-    "{\"kind\":\"segment\",\"source\":{\"from\":[0,-1,0],\"to\":[0,1,0]},\"target\":{\"from\":[0,-1,0],\"to\":[0.3,1,0]}}]}]}";
+    "{\"kind\":\"segment\",\"source\":{\"from\":[0,-1,0],\"to\":[0,1,0]},\"target\":{\"from\":[0,-"
+    "1,0],\"to\":[0.3,1,0]}}]}]}";
 static const char sharp[] =
-    "{\"voxwarp\":1,\"warps\":[{\"type\":\"features\",\"weight\":{\"a\":0.05,\"b\":4},\"features\":["
+    "{\"voxwarp\":1,\"warps\":[{\"type\":\"features\",\"weight\":{\"a\":0.05,\"b\":4},\"features\":"
+    "["
     "{\"kind\":\"point\",\"source\":{\"origin\":[-1,0,0]},\"target\":{\"origin\":[-1.3,0.2,0]}},"
-    "{\"kind\":\"point\",\"source\":{\"origin\":[1.013,0.37,-0.55]},\"target\":{\"origin\":[1.2,0.41,-0.3]}},"
-    "{\"kind\":\"box\",\"source\":{\"origin\":[0,-2,0],\"u\":[0.5,0,0],\"v\":[0,0.5,0],\"w\":[0,0,0.5]},"
+    "{\"kind\":\"point\",\"source\":{\"origin\":[1.013,0.37,-0.55]},\"target\":{\"origin\":[1.2,0."
+    "41,-0.3]}},"
+    "{\"kind\":\"box\",\"source\":{\"origin\":[0,-2,0],\"u\":[0.5,0,0],\"v\":[0,0.5,0],\"w\":[0,0,"
+    "0.5]},"
     "\"target\":{\"origin\":[0.2,-2,0.1],\"u\":[0.5,0.2,0],\"v\":[0,0.5,0],\"w\":[0,0,0.7]}},"
-    "{\"kind\":\"segment\",\"source\":{\"from\":[0,-1,0],\"to\":[0,1,0]},\"target\":{\"from\":[0,-1,0],\"to\":[0.6,1,0.2]}}]}]}";
+    "{\"kind\":\"segment\",\"source\":{\"from\":[0,-1,0],\"to\":[0,1,0]},\"target\":{\"from\":[0,-"
+    "1,0],\"to\":[0.6,1,0.2]}}]}]}";
 
 static void test_error_bound_smooth(void **state) {
     (void)state;
@@ -83,17 +89,63 @@ static void test_error_bound_sharp(void **state) {
     double tolerances[] = {0.5, 0.1, 0.02};
     for (int t = 0; t < 3; ++t) {
         result r = measure(sharp, tolerances[t], 4);
-        print_message("sharp, tolerance %.2f: max error %.4f voxels, 1 evaluation per %.1f voxels\n",
-                      tolerances[t], r.max_error, (double)r.voxels / (double)r.evaluations);
+        print_message(
+            "sharp, tolerance %.2f: max error %.4f voxels, 1 evaluation per %.1f voxels\n",
+            tolerances[t], r.max_error, (double)r.voxels / (double)r.evaluations);
         assert_true(r.max_error <= tolerances[t]);
     }
+}
+
+/* Many sharp features close together (the benchmark's scene at small scale: 64 points and
+ * segments in a ball of radius 54 voxels, a = 4 voxels, b = 2, each moved up to 3 voxels).
+ * The map has a kink on every feature's geometry; without refining cubes that may contain
+ * one, this scene's error reached 0.18 voxels at tolerance 0.1. */
+static void test_error_bound_many_sharp_features(void **state) {
+    (void)state;
+    static char json[32768];
+    uint64_t seed = 12345;
+    double R = 2.7; /* world units (voxel 0.05) */
+#define VW_RAND()                                                                                  \
+    ((double)((seed = seed * 6364136223846793005ull + 1442695040888963407ull) >> 11) /             \
+     9007199254740992.0)
+    int n = snprintf(json, sizeof json,
+                     "{\"voxwarp\":1,\"warps\":[{\"type\":\"features\",\"weight\":{\"a\":0.2,\"b\":"
+                     "2},\"features\":[");
+    for (int f = 0; f < 64; ++f) {
+        double c[3], d[3], e[3];
+        for (int k = 0; k < 3; ++k) {
+            c[k] = (2 * VW_RAND() - 1) * 0.5 * R;
+            d[k] = (2 * VW_RAND() - 1) * 0.085; /* up to ~3 voxels in all */
+            e[k] = (2 * VW_RAND() - 1) * 0.1 * R;
+        }
+        if (f % 2 == 0)
+            n += snprintf(json + n, sizeof json - (size_t)n,
+                          "%s{\"kind\":\"point\",\"source\":{\"origin\":[%.6f,%.6f,%.6f]},"
+                          "\"target\":{\"origin\":[%.6f,%.6f,%.6f]}}",
+                          f ? "," : "", c[0] + d[0], c[1] + d[1], c[2] + d[2], c[0], c[1], c[2]);
+        else
+            n += snprintf(json + n, sizeof json - (size_t)n,
+                          ",{\"kind\":\"segment\",\"source\":{\"from\":[%.6f,%.6f,%.6f],\"to\":[%."
+                          "6f,%.6f,%.6f]},"
+                          "\"target\":{\"from\":[%.6f,%.6f,%.6f],\"to\":[%.6f,%.6f,%.6f]}}",
+                          c[0] - e[0] + d[0], c[1] - e[1] + d[1], c[2] - e[2] + d[2],
+                          c[0] + e[0] + d[0], c[1] + e[1] - d[1], c[2] + e[2] + d[2], c[0] - e[0],
+                          c[1] - e[1], c[2] - e[2], c[0] + e[0], c[1] + e[1], c[2] + e[2]);
+    }
+#undef VW_RAND
+    snprintf(json + n, sizeof json - (size_t)n, "]}]}");
+    result r = measure(json, 0.1, 4);
+    print_message("64 sharp features: max error %.4f voxels, 1 evaluation per %.1f voxels\n",
+                  r.max_error, (double)r.voxels / (double)r.evaluations);
+    assert_true(r.max_error <= 0.1);
 }
 
 /* The affine case is exact whatever the tolerance: trilinear interpolation reproduces it. */
 static void test_affine_exact(void **state) {
     (void)state;
     result r = measure("{\"voxwarp\":1,\"warps\":[{\"type\":\"affine\",\"matrix\":"
-                       "[[0.8,0.3,0,0.11],[-0.2,1.1,0.1,0.05],[0,0.2,0.9,-0.3]]}]}", 1.0, 2);
+                       "[[0.8,0.3,0,0.11],[-0.2,1.1,0.1,0.05],[0,0.2,0.9,-0.3]]}]}",
+                       1.0, 2);
     assert_true(r.max_error < 1e-9);
     assert_true(r.evaluations <= 8 * 27);
 }
@@ -102,6 +154,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_error_bound_smooth),
         cmocka_unit_test(test_error_bound_sharp),
+        cmocka_unit_test(test_error_bound_many_sharp_features),
         cmocka_unit_test(test_affine_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
