@@ -115,7 +115,7 @@ done
 cmp -s fog.vdb fog_copy.vdb || { echo "FAIL: the input changed"; failed=$((failed + 1)); }
 
 # ---- signals at random moments ------------------------------------------------------------
-sig_exit1=0 sig_late=0 sig_bad=0
+sig_exit1=0 sig_late=0 sig_bad=0 sig_early=0
 if [ "$signals" -gt 0 ]; then
   "$VW_REF" make fog-sphere big.vdb --radius 2 --voxel 0.02 >/dev/null
   cp big.vdb big_copy.vdb
@@ -141,15 +141,21 @@ if [ "$signals" -gt 0 ]; then
     elif [ $rc -eq 1 ] && [ -e sigdir/out.vdb ]; then why="exit 1 but sigdir/out.vdb exists"
     elif [ $rc -eq 1 ] && [ "$(grep -c . sig_err.txt)" -ne 1 ]; then why="exit 1 without one error line"
     elif [ $rc -eq 0 ] && ! "$VW_REF" compare sigdir/out.vdb ref.vdb --tol 0 >/dev/null; then why="exit 0 with a wrong output"
-    elif [ $rc -ne 0 ] && [ $rc -ne 1 ]; then why="exit $rc"
+    elif [ $rc -eq $((128 + $(kill -l $sig))) ] && [ -e sigdir/out.vdb ]; then why="killed by SIG$sig with an output left"
+    elif [ $rc -eq $((128 + $(kill -l $sig))) ] && [ "$(grep -c . sig_err.txt)" -ne 0 ]; then why="killed by SIG$sig after it had started"
+    elif [ $rc -ne 0 ] && [ $rc -ne 1 ] && [ $rc -ne $((128 + $(kill -l $sig))) ]; then why="exit $rc"
     fi
     if [ -n "$why" ]; then sig_bad=$((sig_bad + 1)); echo "SIGNAL FAIL: SIG$sig after $delay s: $why ($(cat sig_err.txt))"
     elif [ $rc -eq 0 ]; then sig_late=$((sig_late + 1)); echo "signal: SIG$sig after $delay s: finished first (exit 0, full output) $(cat sig_err.txt)"
+    elif [ $rc -ne 1 ]; then
+      # the signal came while the process was still loading its libraries, before main()
+      # installed the handler: the default action, nothing written (checked above)
+      sig_early=$((sig_early + 1)); echo "signal: SIG$sig after $delay s: before the handler was installed (exit $rc, nothing written)"
     else sig_exit1=$((sig_exit1 + 1)); echo "signal: SIG$sig after $delay s: exit 1 ($(cat sig_err.txt))"; fi
     rm -f sigdir/out.vdb
   done
 fi
 
 secs=$(( $(date +%s) - start ))
-echo "soak summary: runs=$runs ok=$ok mismatched=$mismatched failed=$failed worst_max_diff=$worst_diff worst_topology_mismatch=$worst_mm valgrind_runs=$vg_runs valgrind_errors=$vg_errors signals=$signals interrupted=$sig_exit1 finished_first=$sig_late signal_failures=$sig_bad seconds=$secs"
+echo "soak summary: runs=$runs ok=$ok mismatched=$mismatched failed=$failed worst_max_diff=$worst_diff worst_topology_mismatch=$worst_mm valgrind_runs=$vg_runs valgrind_errors=$vg_errors signals=$signals interrupted=$sig_exit1 finished_first=$sig_late before_handler=$sig_early signal_failures=$sig_bad seconds=$secs"
 [ $failed -eq 0 ] && [ $mismatched -eq 0 ] && [ $vg_errors -eq 0 ] && [ $sig_bad -eq 0 ]
