@@ -19,7 +19,7 @@ option(VOXWARP_FUZZ "Build libFuzzer targets (clang)" OFF)
 add_compile_options(-Wall -Wextra)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 # Error messages and JSON paths are cut at a fixed length on purpose.
-add_compile_options($<$<COMPILE_LANGUAGE:C>:-Wno-format-truncation>)
+add_compile_options($<$<AND:$<COMPILE_LANGUAGE:C>,$<C_COMPILER_ID:GNU>>:-Wno-format-truncation>)
 if(VOXWARP_WERROR)
   add_compile_options(-Werror)
 endif()
