@@ -32,6 +32,14 @@ void vw_progress_update(void *progress, uint64_t done, uint64_t total);
 void vw_progress_end(vw_progress *p);
 double vw_cli_now(void);
 
+/* One argument no option took: an unknown option (exit 2 with the one line), a word too
+ * many (exit 2; `usage`, if not NULL, is quoted after "voxwarp COMMAND"), or the next of
+ * at most `max` positional arguments, kept in pos[*npos] (returns 0). */
+int vw_cli_take_positional(const char *command, const char *usage, const char *arg,
+                           const char **pos, int *npos, int max);
+/* 0 if all `max` positional arguments came, else exit 2: "COMMAND: expected SYNOPSIS". */
+int vw_cli_check_positional(const char *command, const char *synopsis, int npos, int max);
+
 /* Checks that `path` can be created: its folder exists and is writable. */
 int vw_cli_check_output(const char *path, vw_error *err);
 

@@ -92,18 +92,12 @@ int vw_cmd_batch(int argc, char **argv) {
         int r = vw_common_opts_parse(&o, argc, argv, &i, &err);
         if (r < 0) return vw_cli_report(&err);
         if (r == 1) continue;
-        if (a[0] == '-' && a[1])
-            return vw_cli_fail(VW_EXIT_USAGE, "batch: unknown option %s (see voxwarp batch --help)",
-                               a);
-        if (npos == 3)
-            return vw_cli_fail(VW_EXIT_USAGE, "batch: too many arguments (usage: voxwarp batch "
-                                              "SCENE.json IN_PATTERN OUT_PATTERN --frames A-B)");
-        pos[npos++] = a;
+        if ((r = vw_cli_take_positional("batch", "SCENE.json IN_PATTERN OUT_PATTERN --frames A-B",
+                                        a, pos, &npos, 3)))
+            return r;
     }
-    if (npos != 3)
-        return vw_cli_fail(
-            VW_EXIT_USAGE,
-            "batch: expected SCENE.json IN_PATTERN OUT_PATTERN (see voxwarp batch --help)");
+    if (vw_cli_check_positional("batch", "SCENE.json IN_PATTERN OUT_PATTERN", npos, 3))
+        return VW_EXIT_USAGE;
     if (!frames_text) return vw_cli_fail(VW_EXIT_USAGE, "batch: --frames A-B[:STEP] is required");
 
     vw_frame_range range;

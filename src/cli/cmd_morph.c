@@ -174,18 +174,12 @@ int vw_cmd_morph(int argc, char **argv) {
         int r = vw_common_opts_parse(&o, argc, argv, &i, &err);
         if (r < 0) return vw_cli_report(&err);
         if (r == 1) continue;
-        if (a[0] == '-' && a[1])
-            return vw_cli_fail(VW_EXIT_USAGE, "morph: unknown option %s (see voxwarp morph --help)",
-                               a);
-        if (npos == 4)
-            return vw_cli_fail(VW_EXIT_USAGE, "morph: too many arguments (usage: voxwarp morph "
-                                              "SCENE.json A.vdb B.vdb OUT_PATTERN --frames N)");
-        pos[npos++] = a;
+        if ((r = vw_cli_take_positional("morph", "SCENE.json A.vdb B.vdb OUT_PATTERN --frames N", a,
+                                        pos, &npos, 4)))
+            return r;
     }
-    if (npos != 4)
-        return vw_cli_fail(
-            VW_EXIT_USAGE,
-            "morph: expected SCENE.json A.vdb B.vdb OUT_PATTERN (see voxwarp morph --help)");
+    if (vw_cli_check_positional("morph", "SCENE.json A.vdb B.vdb OUT_PATTERN", npos, 4))
+        return VW_EXIT_USAGE;
     if (frames < 1) return vw_cli_fail(VW_EXIT_USAGE, "morph: --frames N is required (N >= 1)");
     vw_frame_pattern out_pat;
     if (vw_frame_pattern_parse(pos[3], &out_pat, &err)) return vw_cli_report(&err);

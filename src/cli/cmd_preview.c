@@ -29,8 +29,7 @@ void vw_cli_png_path(const char *exr, char *png, size_t n) {
     snprintf(png, n, "%s", exr);
     char *dot = strrchr(png, '.');
     char *slash = strrchr(png, '/');
-    if (dot && (!slash || dot > slash))
-        *dot = '\0';
+    if (dot && (!slash || dot > slash)) *dot = '\0';
     strncat(png, ".png", n - strlen(png) - 1);
 }
 
@@ -47,16 +46,14 @@ int vw_cmd_preview(int argc, char **argv) {
         }
         int takes = strcmp(a, "--grid") == 0 || strcmp(a, "--axis") == 0 ||
                     strcmp(a, "--slice") == 0 || strcmp(a, "--density-scale") == 0;
-        if (takes && i + 1 >= argc)
-            return vw_cli_fail(VW_EXIT_USAGE, "%s needs a value", a);
+        if (takes && i + 1 >= argc) return vw_cli_fail(VW_EXIT_USAGE, "%s needs a value", a);
         long n;
         if (strcmp(a, "--png") == 0) {
             png = 1;
         } else if (strcmp(a, "--grid") == 0) {
             o.grid = argv[++i];
         } else if (strcmp(a, "--axis") == 0) {
-            if (vw_cli_parse_axis(argv[++i], &o.axis, &err))
-                return vw_cli_report(&err);
+            if (vw_cli_parse_axis(argv[++i], &o.axis, &err)) return vw_cli_report(&err);
         } else if (strcmp(a, "--slice") == 0) {
             if (vw_cli_parse_int(a, argv[++i], -2000000000L, 2000000000L, &n, &err))
                 return vw_cli_report(&err);
@@ -64,28 +61,23 @@ int vw_cmd_preview(int argc, char **argv) {
         } else if (strcmp(a, "--density-scale") == 0) {
             if (vw_cli_parse_double(a, argv[++i], &o.density_scale, &err))
                 return vw_cli_report(&err);
-        } else if (a[0] == '-' && a[1]) {
-            return vw_cli_fail(VW_EXIT_USAGE, "preview: unknown option %s (see voxwarp preview --help)", a);
-        } else if (npos < 2) {
-            pos[npos++] = a;
         } else {
-            return vw_cli_fail(VW_EXIT_USAGE, "preview: too many arguments");
+            int r = vw_cli_take_positional("preview", NULL, a, pos, &npos, 2);
+            if (r) return r;
         }
     }
-    if (npos != 2)
-        return vw_cli_fail(VW_EXIT_USAGE, "preview: expected IN.vdb OUT.exr (see voxwarp preview --help)");
+    if (vw_cli_check_positional("preview", "IN.vdb OUT.exr", npos, 2)) return VW_EXIT_USAGE;
     const char *out = pos[1];
     size_t len = strlen(out);
     int out_is_png = len > 4 && strcmp(out + len - 4, ".png") == 0;
     char png_path[4096];
     vw_cli_png_path(out, png_path, sizeof png_path);
-    if (vw_cli_check_output(out, &err))
-        return vw_cli_report(&err);
+    if (vw_cli_check_output(out, &err)) return vw_cli_report(&err);
     vw_file *in = NULL;
     char msg[VW_ERROR_MAX];
-    if (vw_file_open(pos[0], &in, msg, sizeof msg))
-        return vw_cli_fail(VW_EXIT_FAILURE, "%s", msg);
-    int rc = vw_preview_file(in, &o, out_is_png ? NULL : out, (png || out_is_png) ? png_path : NULL, &err);
+    if (vw_file_open(pos[0], &in, msg, sizeof msg)) return vw_cli_fail(VW_EXIT_FAILURE, "%s", msg);
+    int rc = vw_preview_file(in, &o, out_is_png ? NULL : out, (png || out_is_png) ? png_path : NULL,
+                             &err);
     vw_file_close(in);
     return rc ? vw_cli_report(&err) : VW_EXIT_OK;
 }

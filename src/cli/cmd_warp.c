@@ -5,10 +5,11 @@
 #include <string.h>
 
 static void vw__warp_help(FILE *f) {
-    fprintf(f, "usage: voxwarp warp SCENE.json IN.vdb OUT.vdb [options]\n\n"
-               "Warps every float and vec3 grid of IN.vdb by the scene's warps and writes OUT.vdb\n"
-               "(other grids are copied through). OUT is written atomically; IN is never touched.\n\n"
-               "options:\n%s",
+    fprintf(f,
+            "usage: voxwarp warp SCENE.json IN.vdb OUT.vdb [options]\n\n"
+            "Warps every float and vec3 grid of IN.vdb by the scene's warps and writes OUT.vdb\n"
+            "(other grids are copied through). OUT is written atomically; IN is never touched.\n\n"
+            "options:\n%s",
             vw_common_opts_help);
 }
 
@@ -24,21 +25,15 @@ int vw_cmd_warp(int argc, char **argv) {
             return VW_EXIT_OK;
         }
         int r = vw_common_opts_parse(&o, argc, argv, &i, &err);
-        if (r < 0)
-            return vw_cli_report(&err);
-        if (r == 1)
-            continue;
-        if (argv[i][0] == '-' && argv[i][1])
-            return vw_cli_fail(VW_EXIT_USAGE, "warp: unknown option %s (see voxwarp warp --help)", argv[i]);
-        if (npos == 3)
-            return vw_cli_fail(VW_EXIT_USAGE, "warp: too many arguments (usage: voxwarp warp SCENE.json IN.vdb OUT.vdb)");
-        pos[npos++] = argv[i];
+        if (r < 0) return vw_cli_report(&err);
+        if (r == 1) continue;
+        if ((r = vw_cli_take_positional("warp", "SCENE.json IN.vdb OUT.vdb", argv[i], pos, &npos,
+                                        3)))
+            return r;
     }
-    if (npos != 3)
-        return vw_cli_fail(VW_EXIT_USAGE, "warp: expected SCENE.json IN.vdb OUT.vdb (see voxwarp warp --help)");
+    if (vw_cli_check_positional("warp", "SCENE.json IN.vdb OUT.vdb", npos, 3)) return VW_EXIT_USAGE;
     vw_scene scene;
-    if (vw_scene_read(pos[0], o.warp.frame, &scene, &err))
-        return vw_cli_report(&err);
+    if (vw_scene_read(pos[0], o.warp.frame, &scene, &err)) return vw_cli_report(&err);
     int rc = vw_cli_warp_scene(&scene, pos[1], pos[2], &o, &err);
     vw_scene_free(&scene);
     return rc ? vw_cli_report(&err) : VW_EXIT_OK;
