@@ -85,8 +85,9 @@ static int vw__near_focus(const vw__ctx *c, int i, int j, int k, int s) {
         const vw_focus *focus = &m->focus[f];
         /* both tests hold only for d < reach; the bbox distance bounds d from below */
         double reach = r + fmax(0.0, 2.0 * r / VW_FOCUS_RATIO - focus->scale);
-        if (vw_focus_box_distance(focus, centre) > reach) continue;
-        double d = vw_focus_distance(m, focus, centre);
+        double d = vw_focus_box_distance(focus, centre);
+        if (d > reach) continue;
+        if (focus->term) d = vw_focus_distance(m, focus, centre);
         /* the kink test needs the exact distance: only the fields of the warp applied first
          * to output points have it (mapping.h); for the others the box distance only feeds
          * the sharpness test, as a lower bound */

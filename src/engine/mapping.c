@@ -79,7 +79,6 @@ double vw_focus_box_distance(const vw_focus *f, const double y[3]) {
 }
 
 double vw_focus_distance(const vw_mapping *m, const vw_focus *f, const double y[3]) {
-    if (!f->term) return vw_focus_box_distance(f, y);
     double w[3];
     vw_affine_apply(&m->out_index_to_world, y, w);
     return f->term->focus_distance_fn(f->term->ctx, w) * m->voxels_per_world;

@@ -28,8 +28,8 @@ typedef struct vw_focus {
     const vw_term *term;
 } vw_focus;
 
-/* Distance (voxels) from output index point y to where focus f's field is not smooth;
- * never more than the true distance for the exact case, the bbox distance otherwise. */
+/* Distance (voxels) from output index point y to where focus f's field is not smooth
+ * (f->term must be set); never more than the true distance. */
 double vw_focus_distance(const vw_mapping *m, const vw_focus *f, const double y[3]);
 /* Distance (voxels) from y to f's bbox: a lower bound of vw_focus_distance. */
 double vw_focus_box_distance(const vw_focus *f, const double y[3]);

@@ -1,6 +1,5 @@
 #include "engine/warp.h"
 
-#include "core/rotation.h"
 #include "engine/adaptive.h"
 #include "engine/occupancy.h"
 #include "engine/output_list.h"

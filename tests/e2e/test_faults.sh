@@ -3,10 +3,6 @@
 # missing fields, unknown keys, huge arrays, deep nesting, non-finite numbers, degenerate
 # features) and memory limits. Every failure: the documented status, one "voxwarp:" line
 # naming what is at fault, no output, no temporary file, the input untouched.
-#
-# `known_bug` checks are defects reported but not yet fixed in the engine: they print
-# "KNOWN BUG" and do not fail the test; once fixed they print "ok (known bug fixed)" and
-# should become plain checks.
 # A tmpfs mount (the full disk) needs root or CAP_SYS_ADMIN; without it that part is
 # skipped. The read-only folder needs a non-root user (setpriv to nobody when run as root).
 umount "${VW_SCRATCH:?}/full" 2>/dev/null || true
@@ -16,12 +12,6 @@ make_vdb=""
 for m in "$(dirname "$VOXWARP")/tests/fuzz/vw_fault_make" "$(dirname "$VW_REF")/../fuzz/vw_fault_make"; do
   [ -x "$m" ] && { make_vdb="$m"; break; }
 done
-known=0
-known_bug() { # known_bug DESCRIPTION COMMAND...: like check, but a failure is not counted
-  local what="$1"; shift
-  if "$@"; then ok "$what (known bug fixed: make this a plain check)"
-  else known=$((known + 1)); echo "KNOWN BUG: $what"; fi
-}
 # no_leftovers DIR: no temporary file of voxwarp's in DIR
 no_leftovers() { ! ls -a "$1" | grep -q vwtmp; }
 one_line() { [ "$(grep -c . "$1")" -eq 1 ] && grep -q '^voxwarp: ' "$1"; }
@@ -261,5 +251,4 @@ if [ -n "$make_vdb" ]; then
     "$VOXWARP" warp rotation.json huge.vdb huge_out.vdb --max-memory 1G --quiet
 fi
 check "the inputs were never touched" bash -c "cmp in.vdb in_copy.vdb && cmp big.vdb big_copy.vdb"
-echo "known bugs (not counted): $known"
 finish
