@@ -10,6 +10,13 @@ set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Everything may end up in the shared libvoxwarp, which exports only what voxwarp.h
+# declares VOXWARP_API (and src/lib/voxwarp.map says so to the linker too).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_C_VISIBILITY_PRESET hidden)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+include(GNUInstallDirs)
 
 option(VOXWARP_WERROR "Treat warnings as errors" OFF)
 option(VOXWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -59,10 +66,62 @@ target_include_directories(voxwarp_core PUBLIC src ${NANOVDB_INCLUDE_DIR} ${JANS
 target_compile_definitions(voxwarp_core PUBLIC VOXWARP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(voxwarp_core PUBLIC vw_volume OpenEXR::OpenEXRCore ${JANSSON_LIBRARY} ${MATH_LIBRARY} Threads::Threads)
 
+# ---- src/lib/: the library's own layer (public API voxwarp.h, the file-to-file pipeline) --
+file(GLOB LIB_SOURCES CONFIGURE_DEPENDS src/lib/*.c)
+add_library(vw_lib OBJECT ${LIB_SOURCES})
+target_include_directories(vw_lib PUBLIC include)
+target_link_libraries(vw_lib PUBLIC voxwarp_core)
+add_library(vw_lib_static STATIC $<TARGET_OBJECTS:vw_lib>)
+target_link_libraries(vw_lib_static PUBLIC vw_lib)
+
+# libvoxwarp.so.MAJOR: the same objects, only the voxwarp_* symbols exported.
+add_library(voxwarp_shared SHARED $<TARGET_OBJECTS:vw_lib>)
+target_link_libraries(voxwarp_shared PRIVATE voxwarp_core)
+target_include_directories(voxwarp_shared INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_options(voxwarp_shared PRIVATE
+                    -Wl,--version-script=${PROJECT_SOURCE_DIR}/src/lib/voxwarp.map -Wl,--no-undefined)
+set_target_properties(voxwarp_shared PROPERTIES
+  OUTPUT_NAME voxwarp EXPORT_NAME voxwarp LINKER_LANGUAGE CXX
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  LINK_DEPENDS ${PROJECT_SOURCE_DIR}/src/lib/voxwarp.map)
+add_library(voxwarp::voxwarp ALIAS voxwarp_shared)
+
+# voxwarp.h spells the version out for the preprocessor: it must be the project's.
+file(STRINGS include/voxwarp.h vw_version_lines REGEX "#define VOXWARP_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE "[^0-9;]*([0-9]+)[^;]*" "\\1" vw_header_version "${vw_version_lines}")
+string(REPLACE ";" "." vw_header_version "${vw_header_version}")
+if(NOT vw_header_version STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "include/voxwarp.h says ${vw_header_version}, the project ${PROJECT_VERSION}")
+endif()
+
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(voxwarp ${CLI_SOURCES})
-target_link_libraries(voxwarp PRIVATE voxwarp_core)
+target_link_libraries(voxwarp PRIVATE vw_lib_static voxwarp_core)
 set_target_properties(voxwarp PROPERTIES LINKER_LANGUAGE CXX)
+
+# ---- install: cmake --install BUILD --prefix PREFIX (docs/library.md) -----------------
+set(VW_PYTHON_DIR lib/python3/dist-packages CACHE STRING "where the Python module is installed")
+install(TARGETS voxwarp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS voxwarp_shared EXPORT voxwarpTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/voxwarp.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# relocatable: pkg-config finds the prefix from where the .pc file lies
+file(RELATIVE_PATH VW_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(src/lib/voxwarp.pc.in voxwarp.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/voxwarp.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+include(CMakePackageConfigHelpers)
+set(VW_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/voxwarp)
+install(EXPORT voxwarpTargets NAMESPACE voxwarp:: DESTINATION ${VW_CMAKE_DIR})
+configure_package_config_file(src/lib/voxwarpConfig.cmake.in voxwarpConfig.cmake
+                              INSTALL_DESTINATION ${VW_CMAKE_DIR})
+write_basic_package_version_file(voxwarpConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/voxwarpConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/voxwarpConfigVersion.cmake DESTINATION ${VW_CMAKE_DIR})
+# The Python module finds the library relative to itself.
+file(RELATIVE_PATH VW_PYTHON_TO_LIB /prefix/${VW_PYTHON_DIR}/voxwarp /prefix/${CMAKE_INSTALL_LIBDIR})
+configure_file(python/voxwarp/_location.py.in python/voxwarp/_location.py @ONLY)
+install(FILES python/voxwarp/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/python/voxwarp/_location.py
+        DESTINATION ${VW_PYTHON_DIR}/voxwarp)
 
 enable_testing()
 add_subdirectory(tests)

@@ -117,6 +117,9 @@ uint32_t default_compression();
 int write_grids_atomic(const char *path, const openvdb::GridCPtrVec &grids,
                        const openvdb::MetaMap &file_meta, uint32_t compression, char *err,
                        size_t errlen);
+/* The grid to write for an input grid that no output grid replaces: the grid as read,
+ * its tree rebuilt from the NanoVDB copy if it was dropped after conversion. */
+openvdb::GridBase::ConstPtr unchanged_grid(const InputGrid &in);
 
 } // namespace vw
 

@@ -185,6 +185,14 @@ extern "C" uint64_t vw_out_grid_active_voxels(const vw_out_grid *g) {
     return g ? g->base()->activeVoxelCount() : 0;
 }
 
+extern "C" int vw_out_grid_active_bbox(const vw_out_grid *g, vw_ibox *box) {
+    if (!g || !box || g->base()->activeVoxelCount() == 0) return 0;
+    const openvdb::CoordBBox b = g->base()->evalActiveVoxelBoundingBox();
+    for (int i = 0; i < 3; ++i)
+        box->min[i] = b.min()[i], box->max[i] = b.max()[i];
+    return 1;
+}
+
 extern "C" uint64_t vw_out_grid_memory_bytes(const vw_out_grid *g) {
     return g ? g->base()->baseTree().memUsage() : 0;
 }

@@ -61,9 +61,9 @@ class FileImage {
 };
 
 /* OpenVDB files start with the 64-bit little-endian magic number "VDB ". */
-bool has_vdb_magic(const FileImage &image) {
+bool has_vdb_magic(const char *data) {
     static const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
-    return std::memcmp(image.data(), magic, sizeof magic) == 0;
+    return std::memcmp(data, magic, sizeof magic) == 0;
 }
 
 struct ReadResult {
@@ -73,9 +73,9 @@ struct ReadResult {
 
 /* io::Stream reads every grid fully and in file order (io::File::getGrids() returns them
  * sorted by name); the bounded stream with exceptions stops it at the first short read. */
-ReadResult read_all_grids(const FileImage &image) {
-    vw::validate_vdb_image(image.data(), image.size());
-    vw::MemoryStreamBuf buf(image.data(), image.size());
+ReadResult read_all_grids(const char *data, size_t size) {
+    vw::validate_vdb_image(data, size);
+    vw::MemoryStreamBuf buf(data, size);
     std::istream is(&buf);
     is.exceptions(std::ios_base::failbit | std::ios_base::badbit);
     ReadResult r;
@@ -235,6 +235,41 @@ int fail(char *err, size_t errlen, const std::string &path, const std::string &w
     return 1;
 }
 
+/* Reads every grid of a file image (a mapped file or a caller's buffer): fully, so the
+ * image may go once this returns. */
+int open_image(const char *data, size_t size, const std::string &p, vw_file **out, char *err,
+               size_t errlen) {
+    if (size < 8 || !has_vdb_magic(data)) return fail(err, errlen, p, "not a VDB file");
+    ReadResult r;
+    try {
+        r = read_all_grids(data, size);
+    } catch (...) {
+        return fail(err, errlen, p,
+                    "truncated or corrupt VDB file (" + vw::describe_current_exception() + ")");
+    }
+    auto f = std::make_unique<vw_file>();
+    f->path = p;
+    f->file_meta = r.meta;
+    f->compression = file_compression(*r.grids);
+    for (const auto &g : *r.grids) {
+        const std::string name = g->getName();
+        try {
+            f->grids.push_back(make_input_grid(g));
+        } catch (...) {
+            return fail(err, errlen, p, "grid \"" + name + "\": " + vw::describe_current_exception());
+        }
+    }
+    /* The trees dropped after conversion (attach_nanovdb) go now; hand their pages
+     * back so that the warp's own allocations (worker threads allocate from arenas of
+     * their own) do not stack on memory that only the reading thread could reuse. */
+    r.grids.reset();
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+    *out = f.release();
+    return 0;
+}
+
 } // namespace
 
 extern "C" int vw_file_open(const char *path, vw_file **out, char *err, size_t errlen) {
@@ -246,37 +281,20 @@ extern "C" int vw_file_open(const char *path, vw_file **out, char *err, size_t e
         FileImage image;
         const std::string why = image.map(p);
         if (!why.empty()) return fail(err, errlen, p, why);
-        if (!has_vdb_magic(image)) return fail(err, errlen, p, "not a VDB file");
+        return open_image(image.data(), image.size(), p, out, err, errlen);
+    } catch (...) {
+        return fail(err, errlen, p, vw::describe_current_exception());
+    }
+}
 
-        ReadResult r;
-        try {
-            r = read_all_grids(image);
-        } catch (...) {
-            return fail(err, errlen, p,
-                        "truncated or corrupt VDB file (" + vw::describe_current_exception() + ")");
-        }
-        auto f = std::make_unique<vw_file>();
-        f->path = p;
-        f->file_meta = r.meta;
-        f->compression = file_compression(*r.grids);
-        for (const auto &g : *r.grids) {
-            const std::string name = g->getName();
-            try {
-                f->grids.push_back(make_input_grid(g));
-            } catch (...) {
-                return fail(err, errlen, p,
-                            "grid \"" + name + "\": " + vw::describe_current_exception());
-            }
-        }
-        /* The trees dropped after conversion (attach_nanovdb) go now; hand their pages
-         * back so that the warp's own allocations (worker threads allocate from arenas of
-         * their own) do not stack on memory that only the reading thread could reuse. */
-        r.grids.reset();
-#ifdef __GLIBC__
-        malloc_trim(0);
-#endif
-        *out = f.release();
-        return 0;
+extern "C" int vw_file_open_memory(const void *data, size_t size, const char *name,
+                                   vw_file **out, char *err, size_t errlen) {
+    if (out) *out = nullptr;
+    const std::string p(name ? name : "memory");
+    if ((!data && size) || !out) return fail(err, errlen, p, "invalid arguments");
+    try {
+        vw::ensure_initialized();
+        return open_image(static_cast<const char *>(data), size, p, out, err, errlen);
     } catch (...) {
         return fail(err, errlen, p, vw::describe_current_exception());
     }

@@ -88,6 +88,10 @@ typedef struct vw_grid_info {
 /* Reads every grid of a .vdb file. Corrupt, truncated or non-VDB files, and grids with
  * non-linear (frustum) transforms among the warpable ones, are errors. */
 int vw_file_open(const char *path, vw_file **out, char *err, size_t errlen);
+/* The same from a file image in memory (read fully: data may go after the call); `name`
+ * stands for the file in messages and is what vw_file_path returns. */
+int vw_file_open_memory(const void *data, size_t size, const char *name, vw_file **out, char *err,
+                        size_t errlen);
 int vw_file_grid_count(const vw_file *f);
 const vw_grid_info *vw_file_grid(const vw_file *f, int index);
 const char *vw_file_path(const vw_file *f);
@@ -118,6 +122,8 @@ typedef struct vw_finish_opts {
 /* Makes the tree final (pruning, level-set rebuild). */
 int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, char *err, size_t errlen);
 uint64_t vw_out_grid_active_voxels(const vw_out_grid *g);
+/* The index bbox of the active voxels (tiles included); 0 if there are none. */
+int vw_out_grid_active_bbox(const vw_out_grid *g, vw_ibox *box);
 uint64_t vw_out_grid_memory_bytes(const vw_out_grid *g);
 void vw_out_grid_free(vw_out_grid *g);
 
@@ -132,6 +138,21 @@ int vw_out_grid_index(const vw_out_grid *g);
 /* Removes every temporary file that a vw_file_write in progress has made (for signal
  * handlers: async-signal-safe, uses only unlink). */
 void vw_volume_remove_temporaries(void);
+
+/* ---- bricks: one warp split into slabs (vw_bricks.cpp) ------------------------- */
+
+/* Writes one part of a warp split into brick_count bricks: like vw_file_write, but the
+ * output grids are written unfinished (finish[k] says how outs[k] is to be finished) and
+ * losslessly, grids copied through only in part 1, with the metadata the merge needs;
+ * `fingerprint` identifies the warp (the merge refuses parts of different warps). */
+int vw_file_write_brick(const char *path, const vw_file *in, vw_out_grid *const *outs,
+                        const vw_finish_opts *finish, int n_outs, int brick_index,
+                        int brick_count, uint64_t fingerprint, char *err, size_t errlen);
+/* Joins parts 1..N (each exactly once, any order) into out_path (atomically): the file the
+ * unsplit warp writes. Returns 0; 2 for parts that do not make one warp; 3 for a part that
+ * cannot be read; 1 for any other failure (the write). */
+int vw_bricks_merge(const char *out_path, const char *const *part_paths, int n_parts, char *err,
+                    size_t errlen);
 
 /* ---- built-in volumes (demo and tests) ---------------------------------------- */
 

@@ -114,16 +114,14 @@ int write_grids_atomic(const char *path, const openvdb::GridCPtrVec &grids,
 
 } // namespace vw
 
-namespace {
-
-/* The grid to write for an input grid that no output grid replaces: the grid as read,
- * its tree rebuilt from the NanoVDB copy if it was dropped after conversion. */
-openvdb::GridBase::ConstPtr unchanged_grid(const vw::InputGrid &in) {
+openvdb::GridBase::ConstPtr vw::unchanged_grid(const vw::InputGrid &in) {
     if (!in.tree_dropped) return in.grid;
     openvdb::GridBase::Ptr g = in.grid->copyGrid();
     g->setTree(vw::tree_from_nanovdb(in.nano));
     return g;
 }
+
+namespace {
 
 /* Maps each input grid to the output grid replacing it (or null); "" if consistent. */
 std::string match_outputs(const vw_file *in, vw_out_grid *const *outs, int n_outs,
@@ -164,7 +162,7 @@ extern "C" int vw_file_write(const char *path, const vw_file *in, vw_out_grid *c
             if (by_index[i]) {
                 grids.push_back(by_index[i]->base());
             } else {
-                grids.push_back(unchanged_grid(*in->grids[i]));
+                grids.push_back(vw::unchanged_grid(*in->grids[i]));
             }
         }
         const openvdb::MetaMap empty;

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "engine/warp.h"
+#include "lib/pipeline.h"
 
 #include <signal.h>
 #include <stdint.h>
@@ -41,7 +42,9 @@ int vw_cli_take_positional(const char *command, const char *usage, const char *a
 int vw_cli_check_positional(const char *command, const char *synopsis, int npos, int max);
 
 /* Checks that `path` can be created: its folder exists and is writable. */
-int vw_cli_check_output(const char *path, vw_error *err);
+static inline int vw_cli_check_output(const char *path, vw_error *err) {
+    return vw_check_output_path(path, err);
+}
 
 /* Option values. */
 int vw_cli_parse_double(const char *opt, const char *text, double *out, vw_error *err);
@@ -49,10 +52,7 @@ int vw_cli_parse_int(const char *opt, const char *text, long lo, long hi, long *
 /* "4096", "512M", "8G" (bytes, binary units). */
 int vw_cli_parse_size(const char *opt, const char *text, uint64_t *out, vw_error *err);
 
-/* Timings and counts of one run, for --stats. */
-typedef struct vw_run_times {
-    double read, warp, write, total;
-} vw_run_times;
+/* Writes the --stats file (atomically). */
 int vw_cli_write_stats(const char *path, const vw_warp_stats *s, const vw_run_times *t,
                        vw_error *err);
 
@@ -74,6 +74,7 @@ int vw_cmd_demo(int argc, char **argv);
 int vw_cmd_preview(int argc, char **argv);
 int vw_cmd_batch(int argc, char **argv);
 int vw_cmd_morph(int argc, char **argv);
+int vw_cmd_merge(int argc, char **argv);
 
 /* "x" | "y" | "z" -> 0 | 1 | 2. */
 int vw_cli_parse_axis(const char *text, int *axis, vw_error *err);

@@ -9,6 +9,7 @@ static void vw__help(FILE *f) {
             "voxwarp %s - volumetric warps of OpenVDB files\n\n"
             "usage:\n"
             "  voxwarp warp SCENE.json IN.vdb OUT.vdb [options]   warp every float/vec3 grid\n"
+            "  voxwarp merge OUT.vdb PART.vdb...                  join the parts of warp --brick K/N\n"
             "  voxwarp demo [DIR]                                 built-in volume + scene -> DIR\n"
             "  voxwarp morph SCENE.json A.vdb B.vdb OUT_PATTERN --frames N\n"
             "  voxwarp batch SCENE.json IN_PATTERN OUT_PATTERN --frames A-B[:STEP] [--shard K/N] [--resume]\n"
@@ -44,6 +45,7 @@ int main(int argc, char **argv) {
         {"preview", vw_cmd_preview},
         {"batch", vw_cmd_batch},
         {"morph", vw_cmd_morph},
+        {"merge", vw_cmd_merge},
     };
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i) {
         if (strcmp(argv[1], commands[i].name) != 0)

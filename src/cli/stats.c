@@ -2,25 +2,14 @@
 
 #include "core/temp_file.h"
 
-#include <jansson.h>
 #include <stdlib.h>
 #include <string.h>
 
 int vw_cli_write_stats(const char *path, const vw_warp_stats *s, const vw_run_times *t,
                        vw_error *err) {
-    json_t *j = json_pack(
-        "{s:I, s:I, s:I, s:i, s:I, s:I, s:i, s:f, s:{s:f, s:f, s:f, s:f}}", "voxels_evaluated",
-        (json_int_t)s->voxels_evaluated, "voxels_active_out", (json_int_t)s->voxels_active_out,
-        "mapping_evaluations", (json_int_t)s->mapping_evaluations, "threads", s->threads, "blocks",
-        (json_int_t)s->blocks, "blocks_culled", (json_int_t)s->blocks_culled, "region_growths",
-        s->region_growths, "evaluations_per_voxel",
-        s->voxels_active_out ? (double)s->mapping_evaluations / (double)s->voxels_active_out : 0.0,
-        "seconds", "read", t->read, "warp", t->warp, "write", t->write, "total", t->total);
-    char *text = j ? json_dumps(j, JSON_INDENT(2)) : NULL;
-    json_decref(j);
+    char *text = vw_stats_json(s, t);
     if (!text) return vw_fail(err, 1, "%s: out of memory for the statistics", path);
-    size_t len = strlen(text);
-    int rc = vw_temp_write_file(path, text, len, err);
+    int rc = vw_temp_write_file(path, text, strlen(text), err);
     free(text);
     return rc;
 }

@@ -50,6 +50,9 @@ typedef struct vw__group {
     double band_scale;
     int64_t lo[3];      /* first block's origin */
     int64_t nblocks[3]; /* blocks per axis */
+    /* A brick: the blocks brick_lo <= b < brick_hi along brick_axis are kept (-1: all). */
+    int brick_axis;
+    int64_t brick_lo, brick_hi;
 } vw__group;
 
 typedef struct vw__shared {
@@ -81,8 +84,10 @@ static double vw__now(void) {
 
 /* ---- the hot loop ------------------------------------------------------------------ */
 
+/* keep = 0: a block outside this brick, processed only for its active bbox (which decides
+ * whether the region grows, as it would in the whole warp); nothing of it is kept. */
 static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
-                             float *scratch, uint64_t (*masks)[8]) {
+                             float *scratch, uint64_t (*masks)[8], int keep) {
     vw__shared *s = w->s;
     vw__group *g = s->g;
     const vw_lattice *l = &w->lattice;
@@ -142,11 +147,12 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
         int32_t origin[3] = {block[0] + lx * 8, block[1] + ly * 8, block[2] + lz * 8};
         int nc = g->info[q]->components;
         const float *sampled = scratch + (size_t)q * 512 * 3;
-        w->active += count;
         for (int a = 0; a < 3; ++a) {
             if (origin[a] < w->act_lo[a]) w->act_lo[a] = origin[a];
             if (origin[a] + 7 > w->act_hi[a]) w->act_hi[a] = origin[a] + 7;
         }
+        if (!keep) continue;
+        w->active += count;
         if (count == 512 && vw_leaf_values_uniform(sampled, nc)) {
             if (vw_tile_list_push(&w->tiles[q], origin, sampled, nc)) atomic_store(&s->failed, 1);
             continue;
@@ -162,6 +168,17 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             memcpy(values + (size_t)n * nc, sampled + (size_t)n * 3, (size_t)nc * sizeof(float));
         vw_leaf_set_mask(leaf, masks[q]);
     }
+}
+
+/* Blocks outside the brick that still have to be processed: those on the border of the
+ * block range, whose activity decides the region's growth. */
+static int vw__brick_block(const vw__group *g, const int64_t b[3], int *keep) {
+    *keep = g->brick_axis < 0 ||
+            (b[g->brick_axis] >= g->brick_lo && b[g->brick_axis] < g->brick_hi);
+    if (*keep) return 1;
+    for (int a = 0; a < 3; ++a)
+        if (b[a] == 0 || b[a] == g->nblocks[a] - 1) return 1;
+    return 0;
 }
 
 static void *vw__work(void *arg) {
@@ -186,13 +203,17 @@ static void *vw__work(void *arg) {
         int32_t block[3] = {(int32_t)(g->lo[0] + bx * VW_BLOCK),
                             (int32_t)(g->lo[1] + by * VW_BLOCK),
                             (int32_t)(g->lo[2] + bz * VW_BLOCK)};
-        if (vw_lattice_fill(&w->lattice, &g->mapping, block, &s->aopts)) {
+        const int64_t bxyz[3] = {bx, by, bz};
+        int keep = 1;
+        if (!vw__brick_block(g, bxyz, &keep)) {
+            /* another brick's block */
+        } else if (vw_lattice_fill(&w->lattice, &g->mapping, block, &s->aopts)) {
             w->culled_blocks++;
         } else {
             for (int lx = 0; lx < VW_BLOCK / 8; ++lx)
                 for (int ly = 0; ly < VW_BLOCK / 8; ++ly)
                     for (int lz = 0; lz < VW_BLOCK / 8; ++lz)
-                        vw__process_leaf(w, block, lx, ly, lz, scratch, masks);
+                        vw__process_leaf(w, block, lx, ly, lz, scratch, masks, keep);
         }
         uint64_t done = atomic_fetch_add(&s->done_blocks, 1) + 1;
         if (w->id == 0 && s->opts->progress && vw__now() - last > 0.1) {
@@ -202,6 +223,44 @@ static void *vw__work(void *arg) {
     }
     free(scratch), free(masks);
     return NULL;
+}
+
+/* ---- the fingerprint of a warp (bricks) ------------------------------------------- */
+
+static void vw__digest(uint64_t *h, const void *data, size_t n) { /* FNV-1a */
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; ++i)
+        *h = (*h ^ p[i]) * 0x100000001b3ull;
+}
+
+static void vw__digest_group(uint64_t *h, const vw__group *g) {
+    vw__digest(h, g->lo, sizeof g->lo);
+    vw__digest(h, g->nblocks, sizeof g->nblocks);
+    for (int q = 0; q < g->count; ++q) {
+        vw__digest(h, g->info[q]->name, strlen(g->info[q]->name));
+        vw__digest(h, &g->info[q]->active_voxels, sizeof g->info[q]->active_voxels);
+        vw__digest(h, &g->info[q]->active_bbox, sizeof g->info[q]->active_bbox);
+    }
+    for (int c = 0; c < 8; ++c) { /* the mapping at the corners of the block range */
+        double y[3], x[3];
+        for (int a = 0; a < 3; ++a)
+            y[a] = (double)g->lo[a] + ((c >> a) & 1 ? (double)(g->nblocks[a] * VW_BLOCK) : 0.0) +
+                   0.37 * (a + 1);
+        vw_mapping_eval(&g->mapping, y, x);
+        vw__digest(h, x, sizeof x);
+    }
+}
+
+static uint64_t vw__digest_opts(const vw_warp_opts *o) {
+    uint64_t h = 0xcbf29ce484222325ull;
+    vw__digest(&h, &o->sampler, sizeof o->sampler);
+    vw__digest(&h, &o->tolerance, sizeof o->tolerance);
+    vw__digest(&h, &o->exact, sizeof o->exact);
+    vw__digest(&h, &o->vectors, sizeof o->vectors);
+    vw__digest(&h, &o->conserve_mass, sizeof o->conserve_mass);
+    vw__digest(&h, &o->frame, sizeof o->frame);
+    vw__digest(&h, &o->brick_count, sizeof o->brick_count);
+    return h;
 }
 
 /* ---- groups ------------------------------------------------------------------------ */
@@ -301,12 +360,25 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
     return rc;
 }
 
-static void vw__set_blocks(vw__group *g, const vw_ibox64 *r) {
+static void vw__set_blocks(vw__group *g, const vw_ibox64 *r, const vw_warp_opts *o) {
     for (int a = 0; a < 3; ++a) {
         int64_t lo = r->lo[a] & ~(int64_t)(VW_BLOCK - 1);
         int64_t hi = (r->hi[a] | (VW_BLOCK - 1));
         g->lo[a] = lo;
         g->nblocks[a] = (hi - lo + 1) / VW_BLOCK;
+    }
+    /* Brick K of N: blocks floor((K-1) n / N) .. floor(K n / N) - 1 of the n along the
+     * longest axis (the first of equals). Every task of a split warp sees the same block
+     * range in every round, so the bricks tile it exactly. */
+    g->brick_axis = -1;
+    if (o->brick_count > 0) {
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+            if (g->nblocks[a] > g->nblocks[axis]) axis = a;
+        int64_t n = g->nblocks[axis], k = o->brick_index, count = o->brick_count;
+        g->brick_axis = axis;
+        g->brick_lo = (k - 1) * n / count;
+        g->brick_hi = k * n / count;
     }
 }
 
@@ -335,7 +407,8 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
 }
 
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
-                          const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
+                          const vw_warp_opts *opts, vw_warp_stats *stats, uint64_t *digest,
+                          vw_error *err) {
     const vw_grid_info *first = g->info[0];
     vw_affine i2w = vw__affine_of(first->index_to_world),
               w2i = vw__affine_of(first->world_to_index);
@@ -378,7 +451,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
                      "translations against the voxel size",
                      first->name, VW_INDEX_LIMIT);
     for (int round = 0; !rc && !all_empty; ++round) {
-        vw__set_blocks(g, &region);
+        vw__set_blocks(g, &region, opts);
         double blocks = (double)g->nblocks[0] * (double)g->nblocks[1] * (double)g->nblocks[2];
         if (blocks > VW_MAX_SEARCH_BLOCKS) {
             rc = vw_fail(err, 1,
@@ -423,6 +496,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     if (all_empty)
         for (int q = 0; q < g->count; ++q)
             g->out[q] = vw_out_grid_create(in, g->index[q]);
+    if (!rc) vw__digest_group(digest, g);
     vw_mapping_free(&g->mapping);
     vw_stack_free(&stack);
     return rc;
@@ -432,10 +506,12 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
  * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
  * values scaled and trimmed to the background, only needs its signs flood-filled (what
  * OpenVDB's resamplers do); any other warp scales distances unevenly. */
-static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band, vw_error *err) {
-    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band};
+static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band, int brick,
+                      vw_finish_opts *fo, vw_error *err) {
+    *fo = (vw_finish_opts){1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band};
+    if (brick) return 0; /* vw_bricks_merge finishes the joined grid */
     char msg[VW_ERROR_MAX];
-    if (vw_out_grid_finish(out, &fo, msg, sizeof msg))
+    if (vw_out_grid_finish(out, fo, msg, sizeof msg))
         return vw_fail(err, 1, "grid \"%s\": %s", info->name, msg);
     return 0;
 }
@@ -444,6 +520,10 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
     int n = vw_file_grid_count(in);
+    if (opts->brick_count < 0 || (opts->brick_count > 0 && (opts->brick_index < 1 ||
+                                                           opts->brick_index > opts->brick_count)))
+        return vw_fail(err, 2, "brick %d/%d: expected K/N with 1 <= K <= N", opts->brick_index,
+                       opts->brick_count);
     for (int i = 0; i < opts->grid_count; ++i) {
         int found = 0;
         for (int k = 0; k < n && !found; ++k)
@@ -451,12 +531,14 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         if (!found)
             return vw_fail(err, 2, "%s: no grid named \"%s\"", vw_file_path(in), opts->grids[i]);
     }
+    result->fingerprint = vw__digest_opts(opts);
     if (vw_scene_is_identity(scene))
         return 0; /* moves nothing: every grid is written unchanged (contract) */
     result->outs = calloc((size_t)(n ? n : 1), sizeof *result->outs);
+    result->finish = calloc((size_t)(n ? n : 1), sizeof *result->finish);
     uint8_t *done = calloc((size_t)(n ? n : 1), 1);
     vw__group *g = calloc(1, sizeof *g);
-    int rc = (!result->outs || !done || !g) ? vw_fail(err, 1, "out of memory") : 0;
+    int rc = (!result->outs || !result->finish || !done || !g) ? vw_fail(err, 1, "out of memory") : 0;
     for (int i = 0; i < n && !rc; ++i) {
         const vw_grid_info *info = vw_file_grid(in, i);
         if (done[i] || info->kind == VW_GRID_OTHER || !vw__selected(opts, info->name)) continue;
@@ -497,10 +579,12 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                                   o->grid_class != VW_CLASS_LEVEL_SET;
             done[k] = 1;
         }
-        if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
+        if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, &result->fingerprint, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
-            if (!rc) rc = vw__finish(g->out[q], g->info[q], g->band_scale > 0.0, err);
+            if (!rc)
+                rc = vw__finish(g->out[q], g->info[q], g->band_scale > 0.0, opts->brick_count > 0,
+                                &result->finish[result->count], err);
             result->outs[result->count++] = g->out[q];
         }
         vw__group_free(g);
@@ -521,5 +605,6 @@ void vw_warp_result_free(vw_warp_result *r) {
     for (int i = 0; i < r->count; ++i)
         vw_out_grid_free(r->outs[i]);
     free(r->outs);
+    free(r->finish);
     memset(r, 0, sizeof *r);
 }

@@ -37,6 +37,11 @@ typedef struct vw_warp_opts {
     double frame;        /* animation time handed to construction functions */
     uint64_t max_voxels; /* 0: no limit */
     uint64_t max_memory; /* bytes; 0: the machine's memory (vw_memory_limit) */
+    /* Bricks: only slab brick_index (1..brick_count) of brick_count of the output, cut
+     * along the longest axis of each group's output block range (docs/bricks.md); the
+     * grids are left unfinished (no pruning, no level-set rebuild) for vw_bricks_merge.
+     * 0, 0: the whole output. */
+    int brick_index, brick_count;
     volatile sig_atomic_t *cancel;
     void (*progress)(void *user, uint64_t done, uint64_t total);
     void *progress_user;
@@ -53,7 +58,11 @@ typedef struct vw_warp_stats {
 
 typedef struct vw_warp_result {
     vw_out_grid **outs;
+    vw_finish_opts *finish; /* how each output grid is (bricks: is to be) finished */
     int count;
+    /* A digest of what decides the output (options, each group's block range and mapping,
+     * the input grids): equal for the bricks of one warp, different for other warps. */
+    uint64_t fingerprint;
     vw_warp_stats stats;
 } vw_warp_result;
 

@@ -1,4 +1,4 @@
-#include "cli/cli.h"
+#include "lib/pipeline.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -6,7 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-int vw_cli_check_output(const char *path, vw_error *err) {
+int vw_check_output_path(const char *path, vw_error *err) {
     char *dir = strdup(path);
     if (!dir)
         return vw_fail(err, 1, "out of memory");
