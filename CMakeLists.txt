@@ -11,11 +11,13 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Everything may end up in the shared libvoxwarp, which exports only what voxwarp.h
-# declares VOXWARP_API (and src/lib/voxwarp.map says so to the linker too).
+# declares VOXWARP_API: the C code is compiled with hidden visibility, and the linker's
+# version script src/lib/voxwarp.map keeps the C++ volume layer's symbols local too. (The
+# C++ code is not compiled hidden: OpenVDB's classes carry default visibility, and hiding
+# their inline members but not their static data splits OpenVDB's registries in two: the
+# command crashed in openvdb::initialize.)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_C_VISIBILITY_PRESET hidden)
-set(CMAKE_CXX_VISIBILITY_PRESET hidden)
-set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 include(GNUInstallDirs)
 
 option(VOXWARP_WERROR "Treat warnings as errors" OFF)

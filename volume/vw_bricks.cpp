@@ -41,7 +41,9 @@ uint32_t lossless_compression() {
 /* A copy of g sharing its tree, marked for the part file. */
 openvdb::GridBase::Ptr part_grid(const openvdb::GridBase::ConstPtr &g, int finish) {
     openvdb::GridBase::Ptr c = std::const_pointer_cast<openvdb::GridBase>(g)->copyGrid();
-    c->insertMeta(kHalf, openvdb::BoolMetadata(g->saveFloatAsHalf()));
+    /* -1: the grid had no half-float metadata at all (the merge leaves none) */
+    const bool has_half = bool((*g)[openvdb::GridBase::META_SAVE_HALF_FLOAT]);
+    c->insertMeta(kHalf, openvdb::Int32Metadata(has_half ? int(g->saveFloatAsHalf()) : -1));
     c->setSaveFloatAsHalf(false);
     if (finish >= 0) c->insertMeta(kFinish, openvdb::Int32Metadata(finish));
     return c;
@@ -251,8 +253,11 @@ extern "C" int vw_bricks_merge(const char *out_path, const char *const *part_pat
                 if (!why.empty())
                     return fail(err, errlen, 1, target + ": grid \"" + g->getName() + "\": " + why);
             }
-            auto half = g->getMetadata<openvdb::BoolMetadata>(kHalf);
-            g->setSaveFloatAsHalf(half && half->value());
+            auto half = g->getMetadata<openvdb::Int32Metadata>(kHalf);
+            if (half && half->value() >= 0)
+                g->setSaveFloatAsHalf(half->value() != 0);
+            else
+                g->removeMeta(openvdb::GridBase::META_SAVE_HALF_FLOAT);
             g->removeMeta(kHalf);
             grids.push_back(g);
         }

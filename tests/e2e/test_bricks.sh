@@ -72,6 +72,7 @@ expect_error "merge: a brick missing" 2 "brick 2/3 is missing" m.vdb "$VOXWARP" 
 expect_error "merge: a brick twice" 2 "are both brick 1/3" m.vdb "$VOXWARP" merge m.vdb q1.vdb q2.vdb q1.vdb
 expect_error "merge: a plain file" 2 "fog.vdb: not a brick" m.vdb "$VOXWARP" merge m.vdb q1.vdb q2.vdb fog.vdb
 expect_error "merge: parts of another input" 2 "parts of different warps" m.vdb "$VOXWARP" merge m.vdb q1.vdb q2.vdb ls3.vdb
+expect_error "merge: parts of another scene" 2 "parts of different warps" m.vdb "$VOXWARP" merge m.vdb q1.vdb q2.vdb other3.vdb
 expect_error "merge: a missing file" 1 "nothere.vdb" m.vdb "$VOXWARP" merge m.vdb q1.vdb nothere.vdb
 expect_error "merge: no parts" 2 "expected OUT.vdb PART.vdb" m.vdb "$VOXWARP" merge m.vdb
 finish
