@@ -16,6 +16,12 @@ int vw_cli_write_stats(const char *path, const vw_warp_stats *s, const vw_run_ti
         s->region_growths, "evaluations_per_voxel",
         s->voxels_active_out ? (double)s->mapping_evaluations / (double)s->voxels_active_out : 0.0,
         "seconds", "read", t->read, "warp", t->warp, "write", t->write, "total", t->total);
+    if (j && s->has_forward)
+        json_object_set_new(
+            j, "inverse",
+            json_pack("{s:I, s:I, s:I, s:f}", "solves", (json_int_t)s->inverse_solves,
+                      "unresolved_voxels", (json_int_t)s->unresolved_voxels, "folded_voxels",
+                      (json_int_t)s->folded_voxels, "max_residual_voxels", s->max_residual_voxels));
     char *text = j ? json_dumps(j, JSON_INDENT(2)) : NULL;
     json_decref(j);
     if (!text) return vw_fail(err, 1, "%s: out of memory for the statistics", path);

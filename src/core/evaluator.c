@@ -1,5 +1,7 @@
-/* The evaluator of Eq. 3 (Milliron et al. 2002): D(y) = Σ ŵ_i (s_i · T_i)(y). */
+/* The evaluator of Eq. 3/4 (Milliron et al. 2002): D(y) = Σ ŵ_i (s_i · T_i(y))(y), visiting
+ * only the terms that reach y (src/core/term_index.c). */
 #include "core/framework.h"
+#include "core/term_index.h"
 
 #include <math.h>
 #include <string.h>
@@ -8,71 +10,121 @@ static double vw__strength(const vw_term *t, const double y[3]) {
     return t->strength_fn ? t->strength_fn(t->ctx, y) : t->strength;
 }
 
-/* acc += w · s_i · (T_i(y) − y): the displacement form of one term (§3.3) */
+/* acc += w · ((s_i · T_i)(y) − y): the displacement form of one term (§3.3); a
+ * transformation field (Eq. 4) is asked for T_i at y first. */
 static void vw__accumulate(const vw_fieldset *f, const vw_term *t, double w, const double y[3],
                            double acc[3]) {
     double s = vw__strength(t, y), ty[3];
+    vw_affine field;
+    const vw_affine *T = &t->transform;
+    if (t->transform_fn) t->transform_fn(t->ctx, y, &field), T = &field;
     if (f->method == VW_SCALE_COMPOSITION && s != 1.0) {
-        vw_affine st = vw_affine_scaled(&t->transform, s, VW_SCALE_COMPOSITION);
+        vw_affine st = vw_affine_scaled(T, s, VW_SCALE_COMPOSITION);
         vw_affine_apply(&st, y, ty);
         s = 1.0;
     } else {
-        vw_affine_apply(&t->transform, y, ty);
+        vw_affine_apply(T, y, ty);
     }
     for (int k = 0; k < 3; ++k)
         acc[k] += w * s * (ty[k] - y[k]);
 }
 
-static int vw__has_log_weights(const vw_fieldset *f) {
-    for (int i = 0; i < f->count; ++i)
-        if (!f->terms[i].log_weight_fn) return 0;
-    return f->count > 0;
+/* One pass of Eq. 3 over the terms that reach y: plain weights, or (log_pass) the weights
+ * rescaled by exp(−top) with top = max_j ln w_j, which gives the same ŵ_i without
+ * overflow. */
+typedef struct vw__sum {
+    const vw_fieldset *f;
+    const double *y;
+    double acc[3], wsum, top;
+    int log_pass, all_log; /* all_log: every visited term has a log weight */
+} vw__sum;
+
+static void vw__add_term(void *user, int i) {
+    vw__sum *s = user;
+    const vw_term *t = &s->f->terms[i];
+    double w;
+    if (s->log_pass) {
+        w = exp(t->log_weight_fn(t->ctx, s->y) - s->top);
+    } else {
+        w = t->weight_fn ? t->weight_fn(t->ctx, s->y) : 1.0;
+        s->all_log &= t->log_weight_fn != NULL;
+    }
+    if (!(w > 0.0)) return;
+    vw__accumulate(s->f, t, w, s->y, s->acc);
+    s->wsum += w;
 }
 
-/* Eq. 3 with every w_i rescaled by exp(−max_j ln w_j): the same ŵ_i, no overflow. */
-static double vw__accumulate_log(const vw_fieldset *f, const double y[3], double acc[3]) {
-    double top = -INFINITY, wsum = 0.0;
-    for (int i = 0; i < f->count; ++i)
-        top = fmax(top, f->terms[i].log_weight_fn(f->terms[i].ctx, y));
-    if (!isfinite(top)) return 0.0;
-    for (int i = 0; i < f->count; ++i) {
-        const vw_term *t = &f->terms[i];
-        double w = exp(t->log_weight_fn(t->ctx, y) - top);
-        if (!(w > 0.0)) continue;
-        vw__accumulate(f, t, w, y, acc);
-        wsum += w;
-    }
-    return wsum;
+static void vw__top_log(void *user, int i) {
+    vw__sum *s = user;
+    const vw_term *t = &s->f->terms[i];
+    s->top = fmax(s->top, t->log_weight_fn(t->ctx, s->y));
 }
 
-void vw_fieldset_evaluate(const vw_fieldset *f, const double y[3], double x[3]) {
-    double acc[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
-    for (int i = 0; i < f->count; ++i) {
-        const vw_term *t = &f->terms[i];
-        double w = t->weight_fn ? t->weight_fn(t->ctx, y) : 1.0;
-        if (!(w > 0.0)) continue;
-        vw__accumulate(f, t, w, y, acc);
-        wsum += w;
+static void vw__visit_all(vw__sum *s, void (*fn)(void *, int)) {
+    const struct vw_term_index *x = s->f->index;
+    if (!x || x->supported.prim_count == 0) { /* the common case, without callbacks' cost */
+        const int *order = x ? x->everywhere : NULL;
+        int n = x ? x->everywhere_count : s->f->count;
+        for (int k = 0; k < n; ++k)
+            fn(s, order ? order[k] : k);
+        return;
     }
-    if (!(wsum > 0.0 && wsum < INFINITY) && vw__has_log_weights(f)) {
-        acc[0] = acc[1] = acc[2] = 0.0;
-        wsum = vw__accumulate_log(f, y, acc);
+    vw_term_index_visit(s->f, s->y, fn, s);
+}
+
+static void vw__eq3(const vw_fieldset *f, const double y[3], double x[3]) {
+    vw__sum s = {.f = f, .y = y, .all_log = 1};
+    vw__visit_all(&s, vw__add_term);
+    if (!(s.wsum > 0.0 && s.wsum < INFINITY) && s.all_log && f->count > 0) {
+        memset(s.acc, 0, sizeof s.acc);
+        s.wsum = 0.0, s.top = -INFINITY;
+        vw__visit_all(&s, vw__top_log);
+        if (isfinite(s.top)) {
+            s.log_pass = 1;
+            vw__visit_all(&s, vw__add_term);
+        }
     }
-    if (!(wsum > 0.0 && wsum < INFINITY)) { /* zero total weight: the identity */
+    if (!(s.wsum > 0.0 && s.wsum < INFINITY)) { /* zero total weight: the identity */
         memmove(x, y, 3 * sizeof(double));
         return;
     }
     for (int k = 0; k < 3; ++k)
-        x[k] = y[k] + acc[k] / wsum;
+        x[k] = y[k] + s.acc[k] / s.wsum;
+}
+
+void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]) {
+    if (f->methods && f->methods->evaluate) {
+        double q[3] = {p[0], p[1], p[2]};
+        f->methods->evaluate(f, q, out);
+        return;
+    }
+    vw__eq3(f, p, out);
+}
+
+void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]) {
+    if (f->methods && f->methods->jacobian) {
+        f->methods->jacobian(f, p, J);
+        return;
+    }
+    for (int c = 0; c < 3; ++c) { /* central differences, column by column */
+        double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]}, fa[3], fb[3];
+        a[c] += h, b[c] -= h;
+        vw_fieldset_evaluate(f, a, fa);
+        vw_fieldset_evaluate(f, b, fb);
+        for (int r = 0; r < 3; ++r)
+            J[r][c] = (fa[r] - fb[r]) / (2.0 * h);
+    }
 }
 
 int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out) {
+    if (f->methods && f->methods->evaluate) return 0;
     if (f->count == 0) {
         *out = vw_affine_identity();
         return 1;
     }
     for (int i = 0; i < f->count; ++i)
-        if (f->terms[i].strength_fn) return 0;
+        if (f->terms[i].strength_fn || f->terms[i].transform_fn || f->terms[i].has_support)
+            return 0;
     int same = 1;
     for (int i = 1; i < f->count && same; ++i)
         same = memcmp(&f->terms[i].transform, &f->terms[0].transform, sizeof(vw_affine)) == 0 &&

@@ -2,17 +2,33 @@
  * construction functions turn a warp's controls into transformations T_i, strength fields
  * s_i and weighting fields w_i; one evaluator computes the deforming function
  *
- *     D(y) = Σ_i ŵ_i(y) · (s_i(y) · T_i)(y),   ŵ_i = w_i / Σ_j w_j      (Eq. 3)
+ *     D(y) = Σ_i ŵ_i(y) · (s_i(y) · T_i(y))(y),   ŵ_i = w_i / Σ_j w_j      (Eq. 3, Eq. 4)
  *
  * With the displacement method this is y + Σ_i ŵ_i s_i (T_i(y) − y). A total weight of
  * zero means the identity. voxwarp inverse-maps (§8.3): y is a point of the output and
- * D(y) the point of the input it comes from, so T_i maps output to input.
+ * D(y) the point of the input it comes from, so the T_i of a warp defined the usual way
+ * map output to input. A warp may instead be *defined forward* (FFD, Barr, cages): its
+ * fields compute F, input to output, and the engine inverts F per evaluation
+ * (src/core/inverse.c).
  *
  * A construction function is a versioned table (in the manner of SQLite's sqlite3_vfs):
  *
- *     static const vw_warp_class my_class = {"mywarp", 1, parse, construct, destroy};
+ *     static const vw_warp_class my_class = {
+ *         .version = VW_WARP_CLASS_VERSION, .name = "mywarp",
+ *         .parse = ..., .construct = ..., .destroy_fields = ..., .destroy_params = ...};
  *
- * registered by name in the table of src/core/registry.c.
+ * registered by name in the table of src/warps/registry.c. The core reads a member added
+ * in version N only from tables whose version is at least N (vw_warp_class_method), so a
+ * table written against an older header keeps working.
+ *
+ * What a construction function may give its fieldset beyond the terms (all optional):
+ *   - a whole-set `evaluate` (NULL: the Eq. 3 loop over the terms), and its `jacobian`;
+ *   - `near_sharp`: "may D fail to be smooth inside this ball?" — the hierarchical sampler
+ *     asks it instead of looking at the terms (like OpenVDB's GridResampler asking a
+ *     transformer only isAffine/transform);
+ *   - `image_bounds`: a box holding the image of a box (the output region);
+ *   - per term: a transformation field (Eq. 4) and compact support bounds, which the core
+ *     indexes (src/core/bvh.h) so an evaluation visits only the terms that reach y.
  */
 #ifndef VW_FRAMEWORK_H
 #define VW_FRAMEWORK_H
@@ -21,13 +37,18 @@
 #include "core/error.h"
 #include "core/scaled_transform.h"
 
-#include <jansson.h>
+#include <stddef.h>
+#include <stdint.h>
+
+struct json_t; /* jansson's; only src/warps and src/scene read JSON */
 
 /* A weighting or strength field: value at world point y. */
 typedef double (*vw_field_fn)(const void *ctx, const double y[3]);
+/* A transformation field (Eq. 4): the affine map T_i(y) that applies at y. */
+typedef void (*vw_transform_field_fn)(const void *ctx, const double y[3], vw_affine *T);
 
 typedef struct vw_term {
-    vw_affine transform; /* T_i (output world -> input world) */
+    vw_affine transform; /* T_i, when transform_fn is NULL */
     double strength;     /* s_i when strength_fn is NULL */
     vw_field_fn strength_fn;
     vw_field_fn weight_fn; /* w_i; NULL means the constant 1 */
@@ -37,38 +58,83 @@ typedef struct vw_term {
     vw_field_fn log_weight_fn;
     const void *ctx; /* handed to every field */
     /* Where the weighting field is sharp: a world bbox around the geometry it measures
-     * distance to, and its smoothing length a (world). The hierarchical sampler refines
-     * near it (src/engine/adaptive.c). has_focus = 0 for smooth or constant fields. */
+     * distance to, and its smoothing length a (world). The default near_sharp refines
+     * near it (src/core/sharpness.c). has_focus = 0 for smooth or constant fields. */
     int has_focus;
     double focus_min[3], focus_max[3];
     double focus_scale;
     /* World distance from y to the set where the weighting field is not smooth (a
-     * feature's geometry; a box's surface). Optional: without it the sampler measures
-     * distance to the focus box, which is a lower bound and so refines more. */
+     * feature's geometry; a box's surface). Optional: without it the distance to the
+     * focus box is used, which is a lower bound and so refines more. */
     vw_field_fn focus_distance_fn;
+    /* Eq. 4: T_i varies with y (then `transform` is unused). */
+    vw_transform_field_fn transform_fn;
+    /* Compact support: w_i(y) = 0 outside [support_min, support_max] (world). */
+    int has_support;
+    double support_min[3], support_max[3];
 } vw_term;
 
+typedef enum vw_direction {
+    VW_DEFINES_INVERSE = 0, /* the fields compute D: output -> input (§8.3) */
+    VW_DEFINES_FORWARD = 1  /* the fields compute F: input -> output; the engine inverts */
+} vw_direction;
+
+typedef struct vw_fieldset vw_fieldset;
+
+/* Whole-set methods, each optional; they receive the set (and its `self`). */
+typedef struct vw_fieldset_methods {
+    /* out = the map the set defines, at p (D for inverse sets, F for forward ones). */
+    void (*evaluate)(const vw_fieldset *f, const double p[3], double out[3]);
+    /* J = d(evaluate)/dp. NULL: central differences. */
+    void (*jacobian)(const vw_fieldset *f, const double p[3], double J[3][3]);
+    /* 1 if the map may have a kink, or change faster than a trilinear interpolant over
+     * the ball's diameter can follow, somewhere in the ball (centre, radius), world units
+     * of the set's own space. NULL: the default over the terms' focus data. */
+    int (*near_sharp)(const vw_fieldset *f, const double centre[3], double radius);
+    /* A box holding the forward image of [lo, hi] (F of it for forward sets, D⁻¹ of it for
+     * inverse ones). Returns 0, or -1 if unknown (the engine then samples the map). */
+    int (*image_bounds)(const vw_fieldset *f, const double lo[3], const double hi[3],
+                        double out_lo[3], double out_hi[3]);
+} vw_fieldset_methods;
+
+struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */
+
 /* The fields of one warp: what a construction function produces. */
-typedef struct vw_fieldset {
+struct vw_fieldset {
     vw_term *terms;
     int count;
     vw_scale_method method;
     void *storage; /* owned by the construction function, freed by its destroy */
-} vw_fieldset;
+    vw_direction direction;
+    const vw_fieldset_methods *methods; /* NULL: every default */
+    const void *self;                   /* the methods' own data */
+    /* Made by vw_fieldset_prepare, freed by vw_fieldset_release: the core's. */
+    struct vw_term_index *index;
+};
 
-/* What a construction function may need to know about the output. */
+/* What a construction function may need to know. Fields are only ever added at the end;
+ * read one through VW_CTX_HAS, which checks that the caller's struct has it. */
 typedef struct vw_construct_ctx {
-    size_t struct_size; /* sizeof(vw_construct_ctx): fields may be added later */
+    size_t struct_size; /* sizeof(vw_construct_ctx) of the caller */
     double voxel_size;  /* output voxel size (world), the default of a */
     double time;        /* animation time (morph/batch), 0 otherwise */
+    int exact;          /* --exact: no approximation inside the fields either */
+    double tolerance;   /* world units the fields' own approximations may cost */
 } vw_construct_ctx;
 
+#define VW_CTX_HAS(ctx, field)                                                                     \
+    ((ctx)->struct_size >= offsetof(vw_construct_ctx, field) + sizeof((ctx)->field))
+
+/* The version of vw_warp_class this header describes. 1: name .. is_identity;
+ * 2: interpolate. */
+enum { VW_WARP_CLASS_VERSION = 2 };
+
 typedef struct vw_warp_class {
+    int version; /* VW_WARP_CLASS_VERSION when the table was written */
     const char *name;
-    int version;
     /* Reads the warp's JSON object into private params. `path` names it in errors
      * (e.g. "warps[0]"). */
-    int (*parse)(const json_t *json, const char *path, void **params, vw_error *err);
+    int (*parse)(const struct json_t *json, const char *path, void **params, vw_error *err);
     /* Builds the fields; `out` stays valid until destroy_fields. */
     int (*construct)(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                      vw_error *err);
@@ -76,17 +142,31 @@ typedef struct vw_warp_class {
     void (*destroy_params)(void *params);
     /* Returns 1 if the warp moves nothing (identity); may be NULL. */
     int (*is_identity)(const void *params);
+    /* version >= 2. The warp between a (t = 0) and b (t = 1) of the same class, as new
+     * params (morph). NULL: the class cannot be interpolated. */
+    int (*interpolate)(const void *params_a, const void *params_b, double t, void **params_out,
+                       vw_error *err);
 } vw_warp_class;
 
-const vw_warp_class *vw_warp_class_find(const char *name);
-/* Comma-separated list of registered names, for error messages. */
-const char *vw_warp_class_names(void);
+/* A class's member added in `version`, or NULL for older tables. */
+#define vw_warp_class_method(cls, member, min_version)                                             \
+    ((cls)->version >= (min_version) ? (cls)->member : NULL)
 
-/* The evaluator of Eq. 3: x = D(y) for one warp. */
-void vw_fieldset_evaluate(const vw_fieldset *f, const double y[3], double x[3]);
+/* Indexes the terms' supports and foci; call once after construct. Returns -1 on no
+ * memory. */
+int vw_fieldset_prepare(vw_fieldset *f);
+void vw_fieldset_release(vw_fieldset *f);
+
+/* The map the set defines, at p: its `evaluate`, or the evaluator of Eq. 3/4. */
+void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]);
+/* Its Jacobian: the set's `jacobian`, or central differences with step h (world). */
+void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]);
+/* The set's near_sharp, or the default over the terms' foci. */
+int vw_fieldset_near_sharp(const vw_fieldset *f, const double centre[3], double radius);
 
 /* If every term's transform is the same affine map with constant strength, or there is
- * a single term with constant weight, D is affine: writes it and returns 1. */
+ * a single term with constant weight, the set's map is affine: writes it and returns 1.
+ * (Sets with a whole-set evaluate or transformation fields are never affine here.) */
 int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out);
 
 #endif

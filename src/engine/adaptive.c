@@ -4,15 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A cube of edge s voxels (diagonal s√3) is refined without looking at its samples
- *   - when it may contain a point where a weighting field is not smooth (a feature's
- *     geometry, a box's surface: the distance d has a kink there, and so does the map;
- *     trilinear interpolation is only O(h) accurate across a kink, and the check points
- *     can miss it), so that every voxel next to the geometry is evaluated exactly; and
- *   - when a sharp weighting field of smoothing length a lies within distance d of it and
- *     s√3 > VW_FOCUS_RATIO (a + d): w = (l^p/(a+d))^b changes by a large factor across
- *     such a cube, and a spike between the check points could otherwise go unseen. */
-#define VW_FOCUS_RATIO 4.0
+/* A cube of edge s voxels (diagonal s√3) is refined without looking at its samples when
+ * the mapping says the ball around it may be sharp (vw_mapping_near_sharp: a weighting
+ * field's kink, or one that changes too fast, src/core/sharpness.c). */
 /* A cube that passes is interpolated from its 27 exact points (8 half-size cubes), whose
  * error for a smooth map is a quarter of the coarse interpolant's (trilinear error is
  * O(h^2)). The coarse error measured at the 19 points is compared against
@@ -26,10 +20,13 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->pos = malloc(n * sizeof *l->pos);
     l->state = malloc(n);
     l->culled = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
-    if (!l->pos || !l->state || !l->culled) {
+    l->folded = malloc(n);
+    l->eval = malloc(sizeof *l->eval);
+    if (!l->pos || !l->state || !l->culled || !l->folded || !l->eval) {
         vw_lattice_free(l);
         return -1;
     }
+    vw_stack_eval_init(l->eval);
     return 0;
 }
 
@@ -37,6 +34,8 @@ void vw_lattice_free(vw_lattice *l) {
     free(l->pos);
     free(l->state);
     free(l->culled);
+    free(l->folded);
+    free(l->eval);
     memset(l, 0, sizeof *l);
 }
 
@@ -47,13 +46,19 @@ typedef struct vw__ctx {
     const vw_adaptive_opts *o;
 } vw__ctx;
 
-static void vw__exact(vw__ctx *c, int i, int j, int k) {
+/* An exact evaluation at lattice point (i, j, k); `hint` guesses it (NULL: none). */
+static void vw__exact_hinted(vw__ctx *c, int i, int j, int k, const double *hint) {
     int n = vw_lattice_index(i, j, k);
     if (c->l->state[n] == 2) return;
     double y[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
-    vw_mapping_eval(c->m, y, c->l->pos[n]);
+    vw_mapping_eval_ex(c->m, y, hint, c->l->pos[n], c->l->eval);
+    c->l->folded[n] = c->l->eval->folded_now;
     c->l->state[n] = 2;
     c->l->evaluations++;
+}
+
+static void vw__exact(vw__ctx *c, int i, int j, int k) {
+    vw__exact_hinted(c, i, j, k, NULL);
 }
 
 /* Trilinear interpolation of the cube's 8 corners at fractional (u, v, w). */
@@ -74,27 +79,10 @@ static void vw__trilerp(const vw__ctx *c, int i, int j, int k, int s, double u, 
     }
 }
 
-/* Distance (voxels) between the cube and the nearest sharp field, minus its smoothing
- * length test: 1 if the cube must be refined regardless of its samples. */
-static int vw__near_focus(const vw__ctx *c, int i, int j, int k, int s) {
-    const vw_mapping *m = c->m;
+static int vw__near_sharp(const vw__ctx *c, int i, int j, int k, int s) {
     double centre[3] = {c->origin[0] + i + 0.5 * s, c->origin[1] + j + 0.5 * s,
                         c->origin[2] + k + 0.5 * s};
-    double r = 0.5 * s * sqrt(3.0); /* the cube lies within r of its centre */
-    for (int f = 0; f < m->focus_count; ++f) {
-        const vw_focus *focus = &m->focus[f];
-        /* both tests hold only for d < reach; the bbox distance bounds d from below */
-        double reach = r + fmax(0.0, 2.0 * r / VW_FOCUS_RATIO - focus->scale);
-        double d = vw_focus_box_distance(focus, centre);
-        if (d > reach) continue;
-        if (focus->term) d = vw_focus_distance(m, focus, centre);
-        /* the kink test needs the exact distance: only the fields of the warp applied first
-         * to output points have it (mapping.h); for the others the box distance only feeds
-         * the sharpness test, as a lower bound */
-        if (focus->term && d <= r) return 1;
-        if (2.0 * r > VW_FOCUS_RATIO * (focus->scale + fmax(0.0, d - r))) return 1;
-    }
-    return 0;
+    return vw_mapping_near_sharp(c->m, centre, 0.5 * s * sqrt(3.0)); /* the cube's ball */
 }
 
 static int vw__cull(const vw__ctx *c, int i, int j, int k, int s) {
@@ -148,9 +136,13 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
     int h = s / 2;
     for (int a = 0; a <= 2; ++a)
         for (int b = 0; b <= 2; ++b)
-            for (int d = 0; d <= 2; ++d)
-                vw__exact(c, i + a * h, j + b * h, k + d * h);
-    if (!vw__near_focus(c, i, j, k, s)) {
+            for (int d = 0; d <= 2; ++d) {
+                /* a forward warp's Newton solve starts from the corners' interpolant */
+                double guess[3];
+                if (c->m->solves) vw__trilerp(c, i, j, k, s, 0.5 * a, 0.5 * b, 0.5 * d, guess);
+                vw__exact_hinted(c, i + a * h, j + b * h, k + d * h, c->m->solves ? guess : NULL);
+            }
+    if (!vw__near_sharp(c, i, j, k, s)) {
         double err = 0.0;
         for (int a = 0; a <= 2; ++a)
             for (int b = 0; b <= 2; ++b)
@@ -232,6 +224,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
     memset(l->state, 0, n);
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    memset(l->folded, 0, n);
     uint64_t culled_before = l->culled_voxels;
     vw__ctx c = {l, m, origin, opts};
     if (opts->exact) {

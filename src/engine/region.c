@@ -39,13 +39,8 @@ int vw_output_region(const vw_mapping *m, const vw_ibox64 *in, int margin, vw_ib
         vw__dbox w = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
         vw__grow_image(&w, &box, &to_world);
         for (int i = 0; i < m->stack->count; ++i) {
-            const vw_fieldset *f = &m->stack->fields[i];
-            vw__dbox next = w;
-            for (int t = 0; t < f->count; ++t) {
-                vw_affine fwd;
-                if (vw_affine_invert(&f->terms[t].transform, &fwd) == 0)
-                    vw__grow_image(&next, &w, &fwd);
-            }
+            vw__dbox next;
+            vw_stack_level_image(m->stack, i, w.lo, w.hi, next.lo, next.hi);
             w = next;
         }
         vw__grow_image(&out, &w, &to_index);

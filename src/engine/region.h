@@ -1,9 +1,8 @@
 /* region.h - the output domain: which output index box can receive active voxels.
  * An affine mapping bounds it exactly (the input's active bbox mapped forward). For
- * other stacks, each warp's forward image is bounded by the union of its terms'
- * forward images T_i⁻¹(box) and the box itself (x = y + Σ ŵ_i (T_i(y) − y) is a convex
- * blend); the engine then checks that nothing active reached the border and grows the
- * box if it did (src/engine/warp.c). */
+ * other stacks, each warp bounds its own forward image (vw_stack_level_image: the terms'
+ * images, the set's image_bounds, or samples of the map); the engine then checks that nothing
+ * active reached the border and grows the box if it did (src/engine/warp.c). */
 #ifndef VW_REGION_H
 #define VW_REGION_H
 

@@ -15,6 +15,15 @@ void vw_lattice_jacobian(const vw_lattice *l, int i, int j, int k, double J[3][3
         J[r][1] = py[r] - p[r];
         J[r][2] = pz[r] - p[r];
     }
+    /* a neighbour without a preimage (a forward warp's edge): no local frame to use */
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (!isfinite(J[r][c])) {
+                for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b)
+                        J[a][b] = a == b;
+                return;
+            }
 }
 
 /* Vectors are world-space: with L the index-to-world linear part, the world Jacobian of

@@ -70,6 +70,7 @@ typedef struct vw__worker {
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
     uint64_t evaluated, active, culled_blocks;
+    uint64_t unresolved, folded;  /* voxels without a preimage, voxels where F folds */
     int64_t act_lo[3], act_hi[3]; /* active output voxel bbox */
 } vw__worker;
 
@@ -109,10 +110,15 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                 int i = lx * 8 + x, j = ly * 8 + y, k = lz * 8 + z;
                 uint32_t n = ((uint32_t)x << 6) | ((uint32_t)y << 3) | (uint32_t)z;
                 int culled = l->culled[(i * VW_BLOCK + j) * VW_BLOCK + k];
-                const double *pos = l->pos[vw_lattice_index(i, j, k)];
+                int at = vw_lattice_index(i, j, k);
+                const double *pos = l->pos[at];
                 double J[3][3];
                 int have_j = 0;
-                if (!culled) w->evaluated++;
+                if (!culled && !(isfinite(pos[0]) && isfinite(pos[1]) && isfinite(pos[2]))) {
+                    w->unresolved++; /* no input point maps here: background (contract) */
+                    culled = 1;
+                }
+                if (!culled) w->evaluated++, w->folded += l->folded[at];
                 for (int q = 0; q < g->count; ++q) {
                     int nc = g->info[q]->components;
                     float *v = scratch + ((size_t)q * 512 + n) * 3;
@@ -293,6 +299,13 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         stats->voxels_evaluated += w->evaluated;
         stats->voxels_active_out += w->active;
         stats->mapping_evaluations += w->lattice.evaluations;
+        stats->unresolved_voxels += w->unresolved;
+        stats->folded_voxels += w->folded;
+        if (w->lattice.eval) {
+            stats->inverse_solves += w->lattice.eval->solves;
+            double r = w->lattice.eval->max_residual / g->info[0]->voxel_size[0];
+            if (r > stats->max_residual_voxels) stats->max_residual_voxels = r;
+        }
         stats->blocks_culled += w->culled_blocks;
         vw_lattice_free(&w->lattice);
     }
@@ -335,18 +348,24 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
 }
 
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
-                          const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
+                          const vw_scene_box *box, const vw_warp_opts *opts, vw_warp_stats *stats,
+                          vw_error *err) {
     const vw_grid_info *first = g->info[0];
     vw_affine i2w = vw__affine_of(first->index_to_world),
               w2i = vw__affine_of(first->world_to_index);
-    vw_construct_ctx cctx = {sizeof cctx, first->voxel_size[0], opts->frame};
+    /* the fields' own approximations (aggregated far features) get a quarter of the
+     * tolerance; the hierarchical interpolation the rest */
+    vw_construct_ctx cctx = {sizeof cctx, first->voxel_size[0], opts->frame, opts->exact,
+                             0.25 * opts->tolerance * first->voxel_size[0]};
     vw_stack stack;
-    int rc = vw_stack_build(scene, &cctx, &stack, err);
+    int rc = vw_stack_build_for(scene, &cctx, box, &stack, err);
     if (rc) return rc;
     if (vw_mapping_init(&g->mapping, &stack, &i2w, &w2i)) {
         vw_stack_free(&stack);
         return vw_fail(err, 1, "out of memory");
     }
+    for (int i = 0; i < stack.count; ++i)
+        stats->has_forward |= vw_stack_level_solves(&stack.levels[i]);
     g->band_scale = vw_band_scale(&g->mapping);
     for (int q = 0; q < g->count; ++q)
         g->level_set_scale[q] = g->band_scale > 0.0 &&
@@ -440,6 +459,27 @@ static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band
     return 0;
 }
 
+/* The world bbox of the active voxels of every grid to be warped ("space": "bbox"):
+ * the voxels' cells, [min − ½, max + ½] in index space, mapped to world. */
+static void vw__selected_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box) {
+    for (int q = 0; q < 3; ++q)
+        box->lo[q] = INFINITY, box->hi[q] = -INFINITY;
+    for (int i = 0; i < vw_file_grid_count(in); ++i) {
+        const vw_grid_info *info = vw_file_grid(in, i);
+        if (info->empty || info->kind == VW_GRID_OTHER || !vw__selected(opts, info->name)) continue;
+        vw_affine i2w = vw__affine_of(info->index_to_world);
+        for (int c = 0; c < 8; ++c) {
+            double p[3], w[3];
+            for (int q = 0; q < 3; ++q)
+                p[q] = ((c >> q) & 1) ? info->active_bbox.max[q] + 0.5
+                                      : info->active_bbox.min[q] - 0.5;
+            vw_affine_apply(&i2w, p, w);
+            for (int q = 0; q < 3; ++q)
+                box->lo[q] = fmin(box->lo[q], w[q]), box->hi[q] = fmax(box->hi[q], w[q]);
+        }
+    }
+}
+
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
@@ -453,6 +493,8 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
     }
     if (vw_scene_is_identity(scene))
         return 0; /* moves nothing: every grid is written unchanged (contract) */
+    vw_scene_box box;
+    vw__selected_box(in, opts, &box);
     result->outs = calloc((size_t)(n ? n : 1), sizeof *result->outs);
     uint8_t *done = calloc((size_t)(n ? n : 1), 1);
     vw__group *g = calloc(1, sizeof *g);
@@ -497,7 +539,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                                   o->grid_class != VW_CLASS_LEVEL_SET;
             done[k] = 1;
         }
-        if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
+        if (!rc) rc = vw__warp_group(g, in, scene, &box, opts, &result->stats, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
             if (!rc) rc = vw__finish(g->out[q], g->info[q], g->band_scale > 0.0, err);

@@ -49,6 +49,10 @@ typedef struct vw_warp_stats {
     uint64_t blocks, blocks_culled;
     int threads;
     int region_growths;
+    /* warps defined forward, inverted by the engine (contract's "inverse" stats) */
+    int has_forward;
+    uint64_t inverse_solves, unresolved_voxels, folded_voxels;
+    double max_residual_voxels;
 } vw_warp_stats;
 
 typedef struct vw_warp_result {

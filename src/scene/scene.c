@@ -1,9 +1,27 @@
 #include "scene/scene.h"
 
-#include "scene/json_read.h"
+#include "warps/json_read.h"
+#include "warps/warps.h"
+
+#include <math.h>
 
 #include <stdlib.h>
 #include <string.h>
+
+/* The keys every warp takes: "invert" and "space". */
+static int vw__parse_common(const json_t *w, const char *path, vw_scene_warp *out, vw_error *err) {
+    static const char *const spaces[] = {"world", "bbox", NULL};
+    char sub[96];
+    const json_t *inv = json_object_get(w, "invert");
+    if (inv && !json_is_boolean(inv))
+        return vw_json_fail(err, vw_json_path_key(sub, sizeof sub, path, "invert"),
+                            "expected true or false");
+    out->invert = inv && json_is_true(inv);
+    int space;
+    if (vw_json_choice_key(w, "space", path, spaces, 0, &space, err)) return 2;
+    out->space = (vw_warp_space)space;
+    return 0;
+}
 
 static int vw__parse_root(const json_t *root, vw_scene *scene, vw_error *err) {
     static const char *const keys[] = {"voxwarp", "warps", "comment", NULL};
@@ -32,7 +50,15 @@ static int vw__parse_root(const json_t *root, vw_scene *scene, vw_error *err) {
         if (!cls)
             return vw_json_fail(err, tpath, "unknown warp type \"%s\" (one of: %s)",
                                 json_string_value(type), vw_warp_class_names());
-        if (cls->parse(w, path, &scene->warps[i].params, err)) return 2;
+        if (vw__parse_common(w, path, &scene->warps[i], err)) return 2;
+        /* the class sees its own keys only */
+        json_t *own = json_copy((json_t *)w);
+        if (!own) return vw_fail(err, 1, "out of memory reading the scene");
+        json_object_del(own, "invert");
+        json_object_del(own, "space");
+        int rc = cls->parse(own, path, &scene->warps[i].params, err);
+        json_decref(own);
+        if (rc) return 2;
         scene->warps[i].cls = cls;
         scene->count = (int)i + 1;
     }
@@ -100,50 +126,68 @@ int vw_scene_is_identity(const vw_scene *scene) {
     return 1;
 }
 
-int vw_stack_build(const vw_scene *scene, const vw_construct_ctx *ctx, vw_stack *stack,
-                   vw_error *err) {
-    memset(stack, 0, sizeof *stack);
-    int n = scene->count;
-    stack->fields = calloc(n ? n : 1, sizeof *stack->fields);
-    stack->classes = calloc(n ? n : 1, sizeof *stack->classes);
-    if (!stack->fields || !stack->classes) {
-        vw_stack_free(stack);
-        return vw_fail(err, 1, "out of memory building the warp fields");
+/* S(u) = c + L (u − ½): bbox units to world (contract, "Scene coordinates relative to the
+ * volume"), with c the box's centre and L its largest side. */
+static int vw__bbox_space(const vw_scene_box *box, const char *path, vw_stack_level *l,
+                          vw_error *err) {
+    if (!box)
+        return vw_fail(err, 2, "%s: \"space\": \"bbox\" needs a volume (none is known here)", path);
+    double L = 0.0, c[3];
+    for (int q = 0; q < 3; ++q) {
+        L = fmax(L, box->hi[q] - box->lo[q]);
+        c[q] = 0.5 * (box->lo[q] + box->hi[q]);
     }
-    for (int i = 0; i < n; ++i) {
-        const vw_warp_class *c = scene->warps[i].cls;
-        if (c->construct(scene->warps[i].params, ctx, &stack->fields[i], err)) {
-            vw_stack_free(stack);
-            return err->code ? err->code : 1;
-        }
-        stack->classes[i] = c;
-        stack->count = i + 1;
+    if (!(L > 0.0 && isfinite(L)))
+        return vw_fail(err, 2, "%s: \"space\": \"bbox\" on an empty volume", path);
+    l->local = 1;
+    l->local_scale = L;
+    l->to_world = l->to_local = vw_affine_identity();
+    for (int q = 0; q < 3; ++q) {
+        l->to_world.m[q][q] = L, l->to_world.m[q][3] = c[q] - 0.5 * L;
+        l->to_local.m[q][q] = 1.0 / L, l->to_local.m[q][3] = 0.5 - c[q] / L;
     }
     return 0;
 }
 
-void vw_stack_free(vw_stack *stack) {
-    for (int i = 0; i < stack->count; ++i)
-        if (stack->classes[i]->destroy_fields) stack->classes[i]->destroy_fields(&stack->fields[i]);
-    free(stack->fields);
-    free(stack->classes);
+int vw_stack_build_for(const vw_scene *scene, const vw_construct_ctx *ctx, const vw_scene_box *box,
+                       vw_stack *stack, vw_error *err) {
     memset(stack, 0, sizeof *stack);
-}
-
-void vw_stack_evaluate(const vw_stack *stack, const double y[3], double x[3]) {
-    double p[3] = {y[0], y[1], y[2]};
-    for (int i = stack->count - 1; i >= 0; --i)
-        vw_fieldset_evaluate(&stack->fields[i], p, p);
-    memcpy(x, p, sizeof p);
-}
-
-int vw_stack_as_affine(const vw_stack *stack, vw_affine *out) {
-    vw_affine total = vw_affine_identity();
-    for (int i = 0; i < stack->count; ++i) {
-        vw_affine a;
-        if (!vw_fieldset_as_affine(&stack->fields[i], &a)) return 0;
-        total = vw_affine_compose(&total, &a); /* D_0 ∘ D_1 ∘ ... */
+    int n = scene->count;
+    stack->levels = calloc(n ? n : 1, sizeof *stack->levels);
+    if (!stack->levels) return vw_fail(err, 1, "out of memory building the warp fields");
+    vw_stack_set_resolution(stack, ctx->voxel_size > 0.0 ? ctx->voxel_size : 1.0);
+    for (int i = 0; i < n; ++i) {
+        const vw_scene_warp *w = &scene->warps[i];
+        vw_stack_level *l = &stack->levels[i];
+        char path[64];
+        vw_json_path_index(path, sizeof path, "warps", i);
+        vw_construct_ctx local = {0};
+        memcpy(&local, ctx, ctx->struct_size < sizeof local ? ctx->struct_size : sizeof local);
+        local.struct_size = sizeof local;
+        if (w->space == VW_SPACE_BBOX) {
+            if (vw__bbox_space(box, path, l, err)) {
+                vw_stack_free(stack);
+                return 2;
+            }
+            local.voxel_size /= l->local_scale; /* lengths in bbox units */
+            local.tolerance /= l->local_scale;
+        }
+        l->inverted = w->invert;
+        if (w->cls->construct(w->params, &local, &l->fields, err)) {
+            vw_stack_free(stack);
+            return err->code ? err->code : 1;
+        }
+        l->destroy = w->cls->destroy_fields;
+        stack->count = i + 1;
+        if (vw_fieldset_prepare(&l->fields)) {
+            vw_stack_free(stack);
+            return vw_fail(err, 1, "out of memory indexing the warp fields");
+        }
     }
-    *out = total;
-    return 1;
+    return 0;
+}
+
+int vw_stack_build(const vw_scene *scene, const vw_construct_ctx *ctx, vw_stack *stack,
+                   vw_error *err) {
+    return vw_stack_build_for(scene, ctx, NULL, stack, err);
 }

@@ -4,12 +4,20 @@
 #define VW_SCENE_H
 
 #include "core/framework.h"
+#include "core/stack.h"
 
 enum { VW_SCENE_MAX_WARPS = 256 };
+
+typedef enum vw_warp_space {
+    VW_SPACE_WORLD = 0, /* "space": "world" (the default) */
+    VW_SPACE_BBOX = 1   /* "space": "bbox": units of the input's bounding box (contract) */
+} vw_warp_space;
 
 typedef struct vw_scene_warp {
     const vw_warp_class *cls;
     void *params;
+    int invert; /* "invert": true — use the warp's inverse (§7.4) */
+    vw_warp_space space;
 } vw_scene_warp;
 
 typedef struct vw_scene {
@@ -25,19 +33,16 @@ int vw_scene_parse(const char *text, const char *name, double frame, vw_scene *s
 void vw_scene_free(vw_scene *scene);
 int vw_scene_is_identity(const vw_scene *scene);
 
-/* The constructed fields of every warp of a scene. */
-typedef struct vw_stack {
-    vw_fieldset *fields;
-    const vw_warp_class **classes;
-    int count;
-} vw_stack;
+/* The world box of the grids being warped (active voxels), for "space": "bbox". */
+typedef struct vw_scene_box {
+    double lo[3], hi[3];
+} vw_scene_box;
 
+/* Constructs every warp's fields into a stack (core/stack.h). `box` may be NULL when no
+ * volume is known: a warp in "bbox" space is then an error. */
+int vw_stack_build_for(const vw_scene *scene, const vw_construct_ctx *ctx, const vw_scene_box *box,
+                       vw_stack *stack, vw_error *err);
 int vw_stack_build(const vw_scene *scene, const vw_construct_ctx *ctx, vw_stack *stack,
                    vw_error *err);
-void vw_stack_free(vw_stack *stack);
-/* x = D_0(D_1(...D_{n-1}(y))): the inverse of the forward stack warps[0] then warps[1]... */
-void vw_stack_evaluate(const vw_stack *stack, const double y[3], double x[3]);
-/* 1 and the composite (output world -> input world) if every warp is affine. */
-int vw_stack_as_affine(const vw_stack *stack, vw_affine *out);
 
 #endif

@@ -205,8 +205,8 @@ static int vw__side_is_identity(const void *params) {
 }
 
 const vw_warp_class vw_morph_warp_class = {
-    .name = "morph-features",
     .version = 1,
+    .name = "morph-features",
     .parse = NULL, /* built by vw_morph_sides, never read from a scene file */
     .construct = vw__side_construct,
     .destroy_fields = vw_features_destroy_fields,
@@ -215,7 +215,6 @@ const vw_warp_class vw_morph_warp_class = {
 };
 
 vw_scene vw_morph_side_scene(vw_morph_side *side, vw_scene_warp *storage) {
-    storage->cls = &vw_morph_warp_class;
-    storage->params = side;
+    *storage = (vw_scene_warp){.cls = &vw_morph_warp_class, .params = side};
     return (vw_scene){storage, 1};
 }

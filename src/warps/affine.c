@@ -3,7 +3,7 @@
  * transformation T = M⁻¹ with weight 1 (Milliron et al. 2002, §3). */
 #include "warps/warps.h"
 
-#include "scene/json_read.h"
+#include "warps/json_read.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -72,7 +72,7 @@ static int vw__affine_is_identity(const void *params) {
 
 const vw_warp_class vw_warp_affine = {
     .name = "affine",
-    .version = 1,
+    .version = VW_WARP_CLASS_VERSION,
     .parse = vw__affine_parse,
     .construct = vw__affine_construct,
     .destroy_fields = NULL,

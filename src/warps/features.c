@@ -4,7 +4,7 @@
 #include "warps/features.h"
 
 #include "core/rotation.h"
-#include "scene/json_read.h"
+#include "warps/json_read.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -367,7 +367,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
 
 const vw_warp_class vw_warp_features = {
     .name = "features",
-    .version = 1,
+    .version = VW_WARP_CLASS_VERSION,
     .parse = vw__parse,
     .construct = vw__construct,
     .destroy_fields = vw_features_destroy_fields,

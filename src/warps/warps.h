@@ -1,4 +1,5 @@
-/* warps.h - the built-in construction functions, one file each. */
+/* warps.h - the built-in construction functions, one file each, and their registry
+ * (src/warps/registry.c). */
 #ifndef VW_WARPS_H
 #define VW_WARPS_H
 
@@ -6,5 +7,12 @@
 
 extern const vw_warp_class vw_warp_affine;   /* warps/affine.c */
 extern const vw_warp_class vw_warp_features; /* warps/features.c: Lerios-style 3-D features */
+
+/* The class named `name`, or NULL. */
+const vw_warp_class *vw_warp_class_find(const char *name);
+/* Comma-separated list of registered names, for error messages. */
+const char *vw_warp_class_names(void);
+int vw_warp_class_count(void);
+const vw_warp_class *vw_warp_class_at(int i);
 
 #endif

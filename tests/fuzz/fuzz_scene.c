@@ -71,7 +71,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     }
     (void)vw_scene_is_identity(&scene);
 
-    vw_construct_ctx ctx = {sizeof ctx, 0.1, 0.0};
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.1};
     vw_stack stack;
     memset(&err, 0, sizeof err);
     if (vw_stack_build(&scene, &ctx, &stack, &err)) {

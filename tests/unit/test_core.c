@@ -128,7 +128,7 @@ static void test_evaluator(void **state) {
         {.transform = vw_affine_translation(t1), .strength = 1.0, .weight_fn = constant_weight, .ctx = &w1},
         {.transform = vw_affine_translation(t2), .strength = 1.0, .weight_fn = constant_weight, .ctx = &w3},
     };
-    vw_fieldset f = {terms, 2, VW_SCALE_DISPLACEMENT, NULL};
+    vw_fieldset f = {.terms = terms, .count = 2, .method = VW_SCALE_DISPLACEMENT};
     double y[3] = {1, 2, 3}, x[3];
     vw_fieldset_evaluate(&f, y, x);
     assert_near(x[0], 1 + 0.25 * 4, 1e-12);

@@ -83,7 +83,7 @@ static void test_keyframes(void **state) {
         vw_scene scene;
         vw_error err = {0};
         assert_int_equal(vw_scene_parse(json, "k.json", frames[i], &scene, &err), 0);
-        vw_construct_ctx ctx = {sizeof ctx, 1.0, frames[i]};
+        vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 1.0, .time = frames[i]};
         vw_stack stack;
         assert_int_equal(vw_stack_build(&scene, &ctx, &stack, &err), 0);
         double y[3] = {0, 0, 0}, x[3];

@@ -18,21 +18,19 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-#define assert_near(a, b, tol)                                                                   \
-    do {                                                                                         \
-        double a_ = (a), b_ = (b);                                                               \
-        if (!(fabs(a_ - b_) <= (tol)))                                                           \
-            fail_msg("%s = %.12g, expected %.12g (tolerance %g)", #a, a_, b_, (double)(tol));    \
+#define assert_near(a, b, tol)                                                                     \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (tol)))                                                             \
+            fail_msg("%s = %.12g, expected %.12g (tolerance %g)", #a, a_, b_, (double)(tol));      \
     } while (0)
 
 /* Parses a scene from text and builds its stack; fails the test on error. */
 static inline void tu_build(const char *json, double voxel, vw_scene *scene, vw_stack *stack) {
     vw_error err = {0};
-    if (vw_scene_parse(json, "test", 0.0, scene, &err))
-        fail_msg("scene: %s", err.message);
-    vw_construct_ctx ctx = {sizeof ctx, voxel, 0.0};
-    if (vw_stack_build(scene, &ctx, stack, &err))
-        fail_msg("stack: %s", err.message);
+    if (vw_scene_parse(json, "test", 0.0, scene, &err)) fail_msg("scene: %s", err.message);
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = voxel};
+    if (vw_stack_build(scene, &ctx, stack, &err)) fail_msg("stack: %s", err.message);
 }
 
 /* Deterministic pseudo-random numbers in [lo, hi). */

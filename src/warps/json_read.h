@@ -39,6 +39,8 @@ int vw_json_number(const json_t *j, const char *path, double *out, vw_error *err
 /* obj[key]: if missing and `fallback` is non-NULL, *out = *fallback; else an error. */
 int vw_json_number_key(const json_t *obj, const char *key, const char *path, const double *fallback,
                        double *out, vw_error *err);
+/* An array of 3 finite numbers. */
+int vw_json_vec3(const json_t *j, const char *path, double out[3], vw_error *err);
 int vw_json_vec3_key(const json_t *obj, const char *key, const char *path, double out[3],
                      vw_error *err);
 /* A string among `choices` (NULL-terminated); returns its index in *out. */

@@ -1,4 +1,4 @@
-#include "scene/json_read.h"
+#include "warps/json_read.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -158,19 +158,24 @@ int vw_json_number_key(const json_t *obj, const char *key, const char *path, con
     return vw_json_number(j, sub, out, err);
 }
 
+int vw_json_vec3(const json_t *j, const char *path, double out[3], vw_error *err) {
+    char el[280];
+    if (!json_is_array(j) || json_array_size(j) != 3)
+        return vw_json_fail(err, path, "expected an array of 3 numbers");
+    for (size_t i = 0; i < 3; ++i)
+        if (vw_json_number(json_array_get(j, i), vw_json_path_index(el, sizeof el, path, i),
+                           &out[i], err))
+            return 2;
+    return 0;
+}
+
 int vw_json_vec3_key(const json_t *obj, const char *key, const char *path, double out[3],
                      vw_error *err) {
-    char sub[256], el[280];
+    char sub[256];
     const json_t *j = json_object_get(obj, key);
     vw_json_path_key(sub, sizeof sub, path, key);
     if (!j) return vw_json_fail(err, sub, "missing (an array of 3 numbers is required)");
-    if (!json_is_array(j) || json_array_size(j) != 3)
-        return vw_json_fail(err, sub, "expected an array of 3 numbers");
-    for (size_t i = 0; i < 3; ++i)
-        if (vw_json_number(json_array_get(j, i), vw_json_path_index(el, sizeof el, sub, i), &out[i],
-                           err))
-            return 2;
-    return 0;
+    return vw_json_vec3(j, sub, out, err);
 }
 
 int vw_json_choice_key(const json_t *obj, const char *key, const char *path,

@@ -1,0 +1,134 @@
+/* A BVH built by median splits along the longest axis of the boxes' centres: depth
+ * O(log n), build O(n log² n), no allocation during queries. */
+#include "core/bvh.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+double vw_box_distance2(const double lo[3], const double hi[3], const double p[3]) {
+    double d2 = 0.0;
+    for (int q = 0; q < 3; ++q) {
+        double gap = fmax(0.0, fmax(lo[q] - p[q], p[q] - hi[q]));
+        d2 += gap * gap;
+    }
+    return d2;
+}
+
+typedef struct vw__build {
+    vw_bvh *b;
+    const double (*lo)[3], (*hi)[3];
+    double (*centre)[3];
+    int axis; /* for the comparator */
+} vw__build;
+
+static _Thread_local const vw__build *vw__sorting;
+
+static int vw__by_centre(const void *pa, const void *pb) {
+    int a = *(const int *)pa, b = *(const int *)pb, q = vw__sorting->axis;
+    double ca = vw__sorting->centre[a][q], cb = vw__sorting->centre[b][q];
+    return ca < cb ? -1 : ca > cb ? 1 : (a > b) - (a < b);
+}
+
+static void vw__bounds(const vw__build *s, int first, int count, vw_bvh_node *n) {
+    for (int q = 0; q < 3; ++q)
+        n->lo[q] = INFINITY, n->hi[q] = -INFINITY;
+    for (int i = first; i < first + count; ++i) {
+        int p = s->b->order[i];
+        for (int q = 0; q < 3; ++q)
+            n->lo[q] = fmin(n->lo[q], s->lo[p][q]), n->hi[q] = fmax(n->hi[q], s->hi[p][q]);
+    }
+}
+
+/* Builds node k over order[first .. first+count−1]; children are allocated in pairs. */
+static void vw__split(vw__build *s, int k, int first, int count, int depth) {
+    vw_bvh_node *n = &s->b->nodes[k];
+    n->first = first, n->count = count, n->left = -1;
+    vw__bounds(s, first, count, n);
+    if (count <= VW_BVH_LEAF_SIZE || depth >= VW_BVH_MAX_DEPTH - 1) return;
+    double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = first; i < first + count; ++i)
+        for (int q = 0; q < 3; ++q) {
+            double c = s->centre[s->b->order[i]][q];
+            clo[q] = fmin(clo[q], c), chi[q] = fmax(chi[q], c);
+        }
+    int axis = 0;
+    for (int q = 1; q < 3; ++q)
+        if (chi[q] - clo[q] > chi[axis] - clo[axis]) axis = q;
+    s->axis = axis;
+    vw__sorting = s;
+    qsort(s->b->order + first, (size_t)count, sizeof(int), vw__by_centre);
+    int half = count / 2, left = s->b->node_count;
+    s->b->node_count += 2;
+    n->left = left;
+    vw__split(s, left, first, half, depth + 1);
+    vw__split(s, left + 1, first + half, count - half, depth + 1);
+}
+
+int vw_bvh_build(vw_bvh *b, const double (*lo)[3], const double (*hi)[3], int n) {
+    memset(b, 0, sizeof *b);
+    if (n <= 0) return 0;
+    b->nodes = malloc((size_t)(2 * n) * sizeof *b->nodes); /* a binary tree: < 2n nodes */
+    b->order = malloc((size_t)n * sizeof *b->order);
+    b->prim_lo = malloc((size_t)n * sizeof *b->prim_lo);
+    b->prim_hi = malloc((size_t)n * sizeof *b->prim_hi);
+    double(*centre)[3] = malloc((size_t)n * sizeof *centre);
+    if (!b->nodes || !b->order || !centre || !b->prim_lo || !b->prim_hi) {
+        free(centre);
+        vw_bvh_free(b);
+        return -1;
+    }
+    for (int i = 0; i < n; ++i) {
+        b->order[i] = i;
+        for (int q = 0; q < 3; ++q) {
+            centre[i][q] = 0.5 * (lo[i][q] + hi[i][q]);
+            b->prim_lo[i][q] = lo[i][q], b->prim_hi[i][q] = hi[i][q];
+        }
+    }
+    b->prim_count = n;
+    b->node_count = 1;
+    vw__build s = {b, lo, hi, centre, 0};
+    vw__split(&s, 0, 0, n, 0);
+    free(centre);
+    return 0;
+}
+
+void vw_bvh_free(vw_bvh *b) {
+    free(b->nodes);
+    free(b->order);
+    free(b->prim_lo);
+    free(b->prim_hi);
+    memset(b, 0, sizeof *b);
+}
+
+static int vw__query(const vw_bvh *b, const double c[3], double r2, vw_bvh_visit_fn visit,
+                     void *user) {
+    if (b->node_count == 0) return 0;
+    int stack[VW_BVH_MAX_DEPTH + 1], top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const vw_bvh_node *n = &b->nodes[stack[--top]];
+        if (!(vw_box_distance2(n->lo, n->hi, c) <= r2)) continue;
+        if (n->left < 0) {
+            for (int i = n->first; i < n->first + n->count; ++i) {
+                int p = b->order[i];
+                if (!(vw_box_distance2(b->prim_lo[p], b->prim_hi[p], c) <= r2)) continue;
+                int rc = visit(user, p);
+                if (rc) return rc;
+            }
+            continue;
+        }
+        stack[top++] = n->left + 1;
+        stack[top++] = n->left;
+    }
+    return 0;
+}
+
+int vw_bvh_query_point(const vw_bvh *b, const double p[3], vw_bvh_visit_fn visit, void *user) {
+    return vw__query(b, p, 0.0, visit, user);
+}
+
+int vw_bvh_query_ball(const vw_bvh *b, const double c[3], double r, vw_bvh_visit_fn visit,
+                      void *user) {
+    return vw__query(b, c, r * r, visit, user);
+}
