@@ -120,6 +120,8 @@ typedef struct vw_construct_ctx {
     double time;        /* animation time (morph/batch), 0 otherwise */
     int exact;          /* --exact: no approximation inside the fields either */
     double tolerance;   /* world units the fields' own approximations may cost */
+    int has_volume;     /* the world box of the grids being warped is known: */
+    double volume_lo[3], volume_hi[3];
 } vw_construct_ctx;
 
 #define VW_CTX_HAS(ctx, field)                                                                     \

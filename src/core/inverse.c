@@ -17,10 +17,11 @@ static double vw__residual(const vw_fieldset *f, const double x[3], const double
 static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_opts *o, double x[3],
                       vw_solve_result *res) {
     double r[3], rn = vw__residual(f, x, y, r);
+    res->residual = rn;
     for (int it = 0; it < o->max_iterations; ++it) {
         res->iterations++;
         if (rn <= o->tolerance) break;
-        if (!isfinite(rn)) return -1;
+        if (!isfinite(rn)) return -1; /* no map here (or it overflowed) */
         double J[3][3], Ji[3][3], dx[3];
         vw_fieldset_jacobian(f, x, o->step, J);
         if (vw_mat3_invert(J, Ji) == 0) {

@@ -355,8 +355,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
               w2i = vw__affine_of(first->world_to_index);
     /* the fields' own approximations (aggregated far features) get a quarter of the
      * tolerance; the hierarchical interpolation the rest */
-    vw_construct_ctx cctx = {sizeof cctx, first->voxel_size[0], opts->frame, opts->exact,
-                             0.25 * opts->tolerance * first->voxel_size[0]};
+    vw_construct_ctx cctx = {.struct_size = sizeof cctx,
+                             .voxel_size = first->voxel_size[0],
+                             .time = opts->frame,
+                             .exact = opts->exact,
+                             .tolerance = 0.25 * opts->tolerance * first->voxel_size[0]};
     vw_stack stack;
     int rc = vw_stack_build_for(scene, &cctx, box, &stack, err);
     if (rc) return rc;
@@ -420,6 +423,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         stats->blocks += round_stats.blocks;
         stats->blocks_culled += round_stats.blocks_culled;
         stats->threads = round_stats.threads;
+        stats->inverse_solves += round_stats.inverse_solves;
+        stats->unresolved_voxels += round_stats.unresolved_voxels;
+        stats->folded_voxels += round_stats.folded_voxels;
+        if (round_stats.max_residual_voxels > stats->max_residual_voxels)
+            stats->max_residual_voxels = round_stats.max_residual_voxels;
         /* Nothing active may touch the border layer of the processed blocks: if it does,
          * the region was too small (a strongly non-linear warp); grow it and redo. */
         int grow = 0;

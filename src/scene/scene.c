@@ -164,6 +164,11 @@ int vw_stack_build_for(const vw_scene *scene, const vw_construct_ctx *ctx, const
         vw_construct_ctx local = {0};
         memcpy(&local, ctx, ctx->struct_size < sizeof local ? ctx->struct_size : sizeof local);
         local.struct_size = sizeof local;
+        if (box && box->lo[0] <= box->hi[0]) {
+            local.has_volume = 1;
+            memcpy(local.volume_lo, box->lo, sizeof box->lo);
+            memcpy(local.volume_hi, box->hi, sizeof box->hi);
+        }
         if (w->space == VW_SPACE_BBOX) {
             if (vw__bbox_space(box, path, l, err)) {
                 vw_stack_free(stack);
@@ -171,6 +176,15 @@ int vw_stack_build_for(const vw_scene *scene, const vw_construct_ctx *ctx, const
             }
             local.voxel_size /= l->local_scale; /* lengths in bbox units */
             local.tolerance /= l->local_scale;
+            double lo[3], hi[3], c[3];
+            for (int q = 0; q < 3; ++q) /* the box in bbox units: to_local of its corners */
+                c[q] = box->lo[q];
+            vw_affine_apply(&l->to_local, c, lo);
+            for (int q = 0; q < 3; ++q)
+                c[q] = box->hi[q];
+            vw_affine_apply(&l->to_local, c, hi);
+            memcpy(local.volume_lo, lo, sizeof lo);
+            memcpy(local.volume_hi, hi, sizeof hi);
         }
         l->inverted = w->invert;
         if (w->cls->construct(w->params, &local, &l->fields, err)) {

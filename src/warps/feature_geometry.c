@@ -98,10 +98,10 @@ static double vw__box_surface_distance(const vw_feature_geom *g, const double y[
     return best;
 }
 
-static double vw__box_distance(const vw_feature_geom *g, const double y[3]) {
-    double B[3][3], Binv[3][3], d[3], st[3];
-    vw__set_columns(B, g->u, g->v, g->w);
-    vw_mat3_invert(B, Binv);
+/* Binv: the inverse of the box's frame [u v w], constant per feature (vw_feature_shape). */
+static double vw__box_distance(const vw_feature_geom *g, const double Binv[3][3],
+                               const double y[3]) {
+    double d[3], st[3];
     for (int k = 0; k < 3; ++k)
         d[k] = y[k] - g->origin[k];
     vw_mat3_apply(Binv, d, st);
@@ -115,8 +115,26 @@ double vw_feature_kink_distance(vw_feature_kind kind, const vw_feature_geom *g, 
                                   : vw_feature_distance(kind, g, y);
 }
 
+void vw_feature_shape_init(vw_feature_shape *s, vw_feature_kind kind, const vw_feature_geom *g) {
+    s->kind = kind;
+    s->g = *g;
+    memset(s->Binv, 0, sizeof s->Binv);
+    if (kind == VW_FEATURE_BOX) {
+        double B[3][3];
+        vw__set_columns(B, g->u, g->v, g->w);
+        vw_mat3_invert(B, s->Binv);
+    }
+}
+
 double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]) {
-    switch (kind) {
+    vw_feature_shape s;
+    vw_feature_shape_init(&s, kind, g);
+    return vw_feature_shape_distance(&s, y);
+}
+
+double vw_feature_shape_distance(const vw_feature_shape *s, const double y[3]) {
+    const vw_feature_geom *g = &s->g;
+    switch (s->kind) {
     case VW_FEATURE_POINT: {
         double d[3] = {y[0] - g->origin[0], y[1] - g->origin[1], y[2] - g->origin[2]};
         return vw_norm(d);
@@ -126,7 +144,7 @@ double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const
     case VW_FEATURE_RECTANGLE:
         return vw__parallelogram_distance(g->origin, g->u, g->v, y);
     case VW_FEATURE_BOX:
-        return vw__box_distance(g, y);
+        return vw__box_distance(g, s->Binv, y);
     }
     return INFINITY;
 }

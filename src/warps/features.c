@@ -171,6 +171,7 @@ static int vw__is_identity(const void *params) {
 typedef struct vw__weight_ctx {
     vw_feature_kind kind;
     vw_feature_geom target;
+    vw_feature_shape shape;  /* the target, prepared for distances */
     double a, b, lp, log_lp; /* lp = l^p (may overflow to inf), log_lp = p ln l */
 } vw__weight_ctx;
 
@@ -186,7 +187,7 @@ static double vw__kink_distance(const void *ctx, const double y[3]) {
 
 static double vw__weight(const void *ctx, const double y[3]) {
     const vw__weight_ctx *c = ctx;
-    double d = vw_feature_distance(c->kind, &c->target, y);
+    double d = vw_feature_shape_distance(&c->shape, y);
     double base = c->lp / (c->a + d);
     return c->b == 2.0 ? base * base : pow(base, c->b);
 }
@@ -194,7 +195,7 @@ static double vw__weight(const void *ctx, const double y[3]) {
 /* ln w = b (p ln l − ln(a + d)): the evaluator's fallback when the weights overflow */
 static double vw__log_weight(const void *ctx, const double y[3]) {
     const vw__weight_ctx *c = ctx;
-    double d = vw_feature_distance(c->kind, &c->target, y);
+    double d = vw_feature_shape_distance(&c->shape, y);
     return c->b * (c->log_lp - log(c->a + d));
 }
 
@@ -321,12 +322,13 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         vw_feature_frame_of(f->kind, &f->source, &fs[i]);
         vw_feature_frame_of(f->kind, &f->target, &ft[i]);
         double a = f->weight.a > 0.0 ? f->weight.a : cctx->voxel_size;
-        s->ctx[i] = (vw__weight_ctx){f->kind,
-                                     f->target,
-                                     a,
-                                     f->weight.b,
-                                     pow(ft[i].size, f->weight.p),
-                                     f->weight.p * log(ft[i].size)};
+        s->ctx[i] = (vw__weight_ctx){.kind = f->kind,
+                                     .target = f->target,
+                                     .a = a,
+                                     .b = f->weight.b,
+                                     .lp = pow(ft[i].size, f->weight.p),
+                                     .log_lp = f->weight.p * log(ft[i].size)};
+        vw_feature_shape_init(&s->ctx[i].shape, f->kind, &f->target);
         rot[i] = vw__feature_rotation(f, &fs[i], &ft[i]);
     }
     for (int i = 0; i < n; ++i) {

@@ -48,6 +48,15 @@ typedef struct vw_feature_frame {
 void vw_feature_frame_of(vw_feature_kind kind, const vw_feature_geom *g, vw_feature_frame *f);
 /* d(y): distance from y to the closed geometry (0 inside a box). */
 double vw_feature_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]);
+/* A target geometry with what its distance needs precomputed once per feature (a box's
+ * inverse frame): the weighting fields evaluate this in the hot loop. */
+typedef struct vw_feature_shape {
+    vw_feature_kind kind;
+    vw_feature_geom g;
+    double Binv[3][3];
+} vw_feature_shape;
+void vw_feature_shape_init(vw_feature_shape *s, vw_feature_kind kind, const vw_feature_geom *g);
+double vw_feature_shape_distance(const vw_feature_shape *s, const double y[3]);
 /* Distance from y to where vw_feature_distance is not smooth: the geometry itself, and for a
  * box its surface (inside, the distance is 0 and the weight constant). */
 double vw_feature_kink_distance(vw_feature_kind kind, const vw_feature_geom *g, const double y[3]);

@@ -7,6 +7,10 @@
 
 extern const vw_warp_class vw_warp_affine;   /* warps/affine.c */
 extern const vw_warp_class vw_warp_features; /* warps/features.c: Lerios-style 3-D features */
+extern const vw_warp_class vw_warp_ffd;      /* warps/ffd.c: free-form deformation lattices */
+extern const vw_warp_class vw_warp_twist;    /* warps/barr_twist.c: Barr 1984 */
+extern const vw_warp_class vw_warp_taper;    /* warps/barr_taper.c */
+extern const vw_warp_class vw_warp_bend;     /* warps/barr_bend.c */
 
 /* The class named `name`, or NULL. */
 const vw_warp_class *vw_warp_class_find(const char *name);

@@ -1,0 +1,31 @@
+/* barr.h - Barr's global deformations (Barr 1984, "Global and local deformations of solid
+ * primitives"), defined forward about an axis line through C with unit direction Â:
+ * twist (barr_twist.c), taper (barr_taper.c) and bend (barr_bend.c). With r = x − C and
+ * h = r·Â the height along the axis. */
+#ifndef VW_BARR_H
+#define VW_BARR_H
+
+#include "core/framework.h"
+
+#include <jansson.h>
+
+typedef struct vw_barr_params {
+    double origin[3], axis[3]; /* axis normalised */
+    double rate;               /* radians per world unit (twist, bend), 1/world (taper) */
+    double toward[3];          /* bend: unit direction of the centre of curvature, ⊥ Â */
+    double range[2];           /* bend: the bent part of the axis, h in [range[0], range[1]] */
+    char where[320];           /* "SCENE: warps[i]", for construct-time errors */
+} vw_barr_params;
+
+/* Reads origin, axis and rate (and the keys in `extra`, which the caller reads itself). */
+int vw_barr_parse(const json_t *json, const char *path, const char *const *extra, vw_barr_params *p,
+                  vw_error *err);
+/* 1 if the rate is zero (the warp moves nothing). */
+int vw_barr_is_identity(const void *params);
+/* Heights h of the 8 corners of the construct context's volume box; returns 0 if the
+ * context knows no volume. */
+int vw_barr_volume_heights(const vw_barr_params *p, const vw_construct_ctx *ctx,
+                           const double dir[3], double h[8]);
+void vw_barr_destroy_params(void *params);
+
+#endif

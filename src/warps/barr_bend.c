@@ -1,0 +1,107 @@
+/* Bend (Barr 1984): {"type": "bend", "origin": C, "axis": Â, "toward": N̂, "rate": k,
+ * "range": [h0, h1]} bends the axis line, inside h ∈ [h0, h1], into a circular arc of
+ * radius ρ = 1/k whose centre lies at C + ρN̂ (N̂ is made perpendicular to Â); beyond the
+ * range the ends continue straight along the arc's tangents. With h = (x − C)·Â, z = (x −
+ * C)·N̂, the third coordinate along Â × N̂ unchanged, ĥ = clamp(h, h0, h1), θ = k ĥ:
+ *     F(x) = C + ρN̂ + (ρ − z)(sin θ Â − cos θ N̂) + (h − ĥ)(cos θ Â + sin θ N̂) + b-part
+ * so the neutral line z = 0 keeps its length (arc length ρθ = ĥ) and k → 0 is the
+ * identity. Points beyond the centre of curvature (k z ≥ 1) are turned inside out: the
+ * map folds there, and --stats counts them. Defined forward (a whole-set evaluate); the
+ * engine inverts it. */
+#include "warps/barr.h"
+
+#include "warps/json_read.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
+    const vw_barr_params *p = f->self;
+    const double *A = p->axis, *N = p->toward;
+    double d[3] = {x[0] - p->origin[0], x[1] - p->origin[1], x[2] - p->origin[2]};
+    double h = d[0] * A[0] + d[1] * A[1] + d[2] * A[2], z = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
+    double hc = fmin(fmax(h, p->range[0]), p->range[1]), k = p->rate, th = k * hc;
+    double s = sin(th), c = cos(th);
+    /* (ρ − z) sin θ and ρ − (ρ − z) cos θ, written to stay exact as k → 0 */
+    double along = k == 0.0 ? hc : (1.0 - k * z) * (s / k);
+    double across = z * c + (k == 0.0 ? 0.0 : (1.0 - c) / k);
+    double rest = h - hc;
+    for (int q = 0; q < 3; ++q) {
+        double b = d[q] - h * A[q] - z * N[q]; /* the part along Â × N̂ */
+        out[q] = p->origin[q] + (along + rest * c) * A[q] + (across + rest * s) * N[q] + b;
+    }
+}
+
+static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend};
+
+static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
+    static const char *const extra[] = {"toward", "range", NULL};
+    vw_barr_params *p = calloc(1, sizeof *p);
+    if (!p) return vw_fail(err, 1, "out of memory");
+    char sub[96], el[128];
+    int rc = vw_barr_parse(json, path, extra, p, err);
+    if (!rc) rc = vw_json_vec3_key(json, "toward", path, p->toward, err);
+    if (!rc) {
+        double t =
+            p->toward[0] * p->axis[0] + p->toward[1] * p->axis[1] + p->toward[2] * p->axis[2];
+        for (int q = 0; q < 3; ++q)
+            p->toward[q] -= t * p->axis[q];
+        double n = sqrt(p->toward[0] * p->toward[0] + p->toward[1] * p->toward[1] +
+                        p->toward[2] * p->toward[2]);
+        if (!(n > 1e-9))
+            rc = vw_json_fail(err, vw_json_path_key(sub, sizeof sub, path, "toward"),
+                              "must not be parallel to the axis (the bend needs a direction)");
+        else
+            for (int q = 0; q < 3; ++q)
+                p->toward[q] /= n;
+    }
+    p->range[0] = -INFINITY, p->range[1] = INFINITY;
+    const json_t *range = json_object_get(json, "range");
+    if (!rc && range) {
+        vw_json_path_key(sub, sizeof sub, path, "range");
+        if (!json_is_array(range) || json_array_size(range) != 2)
+            rc = vw_json_fail(err, sub, "expected [h0, h1], the bent part of the axis");
+        for (size_t i = 0; i < 2 && !rc; ++i)
+            rc = vw_json_number(json_array_get(range, i), vw_json_path_index(el, sizeof el, sub, i),
+                                &p->range[i], err);
+        if (!rc && !(p->range[0] <= p->range[1]))
+            rc = vw_json_fail(err, sub, "h0 must not exceed h1");
+    }
+    if (rc) {
+        free(p);
+        return rc;
+    }
+    *params = p;
+    return 0;
+}
+
+static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
+                         vw_error *err) {
+    const vw_barr_params *p = params;
+    double z[8];
+    if (p->rate != 0.0 && vw_barr_volume_heights(p, ctx, p->toward, z)) {
+        int any = 0; /* k z is linear in x: its smallest value is at a corner */
+        for (int c = 0; c < 8; ++c)
+            any |= p->rate * z[c] < 1.0;
+        if (!any)
+            return vw_fail(err, 2,
+                           "%s.rate: the bend folds the whole volume (every point lies beyond "
+                           "the centre of curvature, rate * z >= 1)",
+                           p->where);
+    }
+    *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
+                         .direction = VW_DEFINES_FORWARD,
+                         .methods = &vw__methods,
+                         .self = p};
+    return 0;
+}
+
+const vw_warp_class vw_warp_bend = {
+    .version = VW_WARP_CLASS_VERSION,
+    .name = "bend",
+    .parse = vw__parse,
+    .construct = vw__construct,
+    .destroy_params = vw_barr_destroy_params,
+    .is_identity = vw_barr_is_identity,
+};

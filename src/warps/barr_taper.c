@@ -1,0 +1,96 @@
+/* Taper (contract; Barr 1984): with r = x − C, h = r·Â,
+ *     F(x) = C + hÂ + (1 + R h)(r − hÂ),
+ * the part of r across the axis scaled by 1 + R h. Where 1 + R h ≤ 0 nothing maps (the
+ * map returns NaN there, so those output voxels are unresolved: background). In the
+ * framework: one term whose transformation (Eq. 4) is the scaling across the axis line by
+ * 1 + R h(x). Defined forward; the engine inverts it. */
+#include "warps/barr.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct vw__taper {
+    vw_barr_params p;
+    vw_term term;
+} vw__taper;
+
+static double vw__height(const vw_barr_params *p, const double x[3]) {
+    return (x[0] - p->origin[0]) * p->axis[0] + (x[1] - p->origin[1]) * p->axis[1] +
+           (x[2] - p->origin[2]) * p->axis[2];
+}
+
+/* T(x): x' ↦ C + ÂÂᵀ(x' − C) + k (I − ÂÂᵀ)(x' − C), k = 1 + R h(x) */
+static void vw__transform(const void *ctx, const double x[3], vw_affine *T) {
+    const vw_barr_params *p = ctx;
+    double k = 1.0 + p->rate * vw__height(p, x);
+    if (!(k > 0.0)) k = NAN; /* nothing maps here */
+    const double *a = p->axis;
+    for (int r = 0; r < 3; ++r) {
+        double c = p->origin[r];
+        for (int q = 0; q < 3; ++q) {
+            double aa = a[r] * a[q];
+            T->m[r][q] = aa + k * ((r == q) - aa);
+            c -= T->m[r][q] * p->origin[q];
+        }
+        T->m[r][3] = c;
+    }
+}
+
+/* J = ÂÂᵀ + k (I − ÂÂᵀ) + R (r − hÂ) Âᵀ */
+static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
+    const vw_barr_params *p = f->self;
+    double h = vw__height(p, x), k = 1.0 + p->rate * h;
+    const double *a = p->axis;
+    for (int r = 0; r < 3; ++r) {
+        double perp = x[r] - p->origin[r] - h * a[r];
+        for (int q = 0; q < 3; ++q)
+            J[r][q] = a[r] * a[q] + k * ((r == q) - a[r] * a[q]) + p->rate * perp * a[q];
+    }
+}
+
+static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian};
+
+static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
+    vw__taper *t = calloc(1, sizeof *t);
+    if (!t) return vw_fail(err, 1, "out of memory");
+    if (vw_barr_parse(json, path, NULL, &t->p, err)) {
+        free(t);
+        return 2;
+    }
+    *params = t;
+    return 0;
+}
+
+static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
+                         vw_error *err) {
+    vw__taper *t = (vw__taper *)params;
+    double h[8];
+    if (vw_barr_volume_heights(&t->p, ctx, t->p.axis, h)) {
+        int any = 0; /* 1 + R h is linear in x: its largest value is at a corner */
+        for (int c = 0; c < 8; ++c)
+            any |= 1.0 + t->p.rate * h[c] > 0.0;
+        if (!any)
+            return vw_fail(err, 2,
+                           "%s.rate: the taper folds the whole volume (1 + rate * h <= 0 "
+                           "everywhere in it: nothing would map)",
+                           t->p.where);
+    }
+    t->term = (vw_term){.strength = 1.0, .transform_fn = vw__transform, .ctx = &t->p};
+    *out = (vw_fieldset){.terms = &t->term,
+                         .count = 1,
+                         .method = VW_SCALE_DISPLACEMENT,
+                         .direction = VW_DEFINES_FORWARD,
+                         .methods = &vw__methods,
+                         .self = &t->p};
+    return 0;
+}
+
+const vw_warp_class vw_warp_taper = {
+    .version = VW_WARP_CLASS_VERSION,
+    .name = "taper",
+    .parse = vw__parse,
+    .construct = vw__construct,
+    .destroy_params = vw_barr_destroy_params,
+    .is_identity = vw_barr_is_identity,
+};

@@ -1,0 +1,239 @@
+/* The FFD warp: {"type": "ffd", "basis": "bernstein" | "bspline", "lattice": {"origin": C,
+ * "u": U, "v": V, "w": W, "count": [L, M, N]}, "points": [P'...], "frames": [A...]}.
+ *
+ * In the framework's terms (Milliron et al. 2002 §4.2) the Bernstein FFD is one term per
+ * control point: T_ijk the translation P'_ijk − P_ijk (with frames, the affine map
+ * x ↦ P'_ijk + A_ijk (x − P_ijk), §5.1), weight the Bernstein product B_i(s)B_j(t)B_k(r),
+ * strength 1. The weights sum to one and reproduce linear functions, so Eq. 3 is
+ * F(x) = Σ B_i B_j B_k P'_ijk — which this file evaluates as one tensor product (a
+ * whole-set evaluate) with its exact Jacobian, instead of L·M·N separate terms. */
+#include "warps/ffd.h"
+
+#include "warps/json_read.h"
+#include "warps/warps.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { VW_BERNSTEIN_MAX = 64, VW_BSPLINE_MAX = 512 };
+
+void vw_ffd_term_apply(const vw_ffd_lattice *l, int n, const double P[3], const double x[3],
+                       double out[3]) {
+    if (!l->frames) {
+        for (int q = 0; q < 3; ++q)
+            out[q] = l->points[n][q] + (x[q] - P[q]);
+        return;
+    }
+    double d[3] = {x[0] - P[0], x[1] - P[1], x[2] - P[2]}, ad[3];
+    vw_mat3_apply(l->frames[n], d, ad);
+    for (int q = 0; q < 3; ++q)
+        out[q] = l->points[n][q] + ad[q];
+}
+
+/* Bernstein polynomials of degree n at s, b[i] = C(n,i) s^i (1−s)^(n−i), by the
+ * de Casteljau recurrence, and their derivatives db[i] = n (B_{i−1}^{n−1} − B_i^{n−1}). */
+static void vw__bernstein(int n, double s, double *b, double *db) {
+    double lower[VW_BERNSTEIN_MAX];
+    b[0] = 1.0;
+    for (int d = 1; d <= n; ++d) {
+        if (d == n) memcpy(lower, b, (size_t)n * sizeof *b);
+        b[d] = s * b[d - 1];
+        for (int i = d - 1; i > 0; --i)
+            b[i] = (1.0 - s) * b[i] + s * b[i - 1];
+        b[0] = (1.0 - s) * b[0];
+    }
+    for (int i = 0; i <= n; ++i)
+        db[i] = n * ((i > 0 ? lower[i - 1] : 0.0) - (i < n ? lower[i] : 0.0));
+}
+
+static int vw__inside(const double str[3]) {
+    return str[0] >= 0.0 && str[0] <= 1.0 && str[1] >= 0.0 && str[1] <= 1.0 && str[2] >= 0.0 &&
+           str[2] <= 1.0;
+}
+
+/* F(x) and, if J is non-NULL, dF/dx, for the Bernstein lattice. */
+static void vw__bernstein_map(const vw_ffd_lattice *l, const double x[3], double out[3],
+                              double J[3][3]) {
+    double str[3];
+    vw_ffd_local(l, x, str);
+    if (!vw__inside(str)) {
+        memmove(out, x, 3 * sizeof(double));
+        if (J)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    J[a][b] = a == b;
+        return;
+    }
+    double b[3][VW_BERNSTEIN_MAX + 1], db[3][VW_BERNSTEIN_MAX + 1];
+    for (int a = 0; a < 3; ++a)
+        vw__bernstein(l->count[a] - 1, str[a], b[a], db[a]);
+    double F[3] = {0, 0, 0}, G[3][3] = {{0}}; /* G columns: dF/ds, dF/dt, dF/dr */
+    double Asum[3][3] = {{0}};
+    for (int i = 0; i < l->count[0]; ++i)
+        for (int j = 0; j < l->count[1]; ++j)
+            for (int k = 0; k < l->count[2]; ++k) {
+                int n = vw_ffd_index(l, i, j, k);
+                double t[3];
+                if (l->frames) {
+                    double P[3];
+                    vw_ffd_rest_point(l, i, j, k, P);
+                    vw_ffd_term_apply(l, n, P, x, t);
+                } else {
+                    memcpy(t, l->points[n], sizeof t);
+                }
+                double w = b[0][i] * b[1][j] * b[2][k];
+                for (int q = 0; q < 3; ++q)
+                    F[q] += w * t[q];
+                if (!J) continue;
+                double g[3] = {db[0][i] * b[1][j] * b[2][k], b[0][i] * db[1][j] * b[2][k],
+                               b[0][i] * b[1][j] * db[2][k]};
+                for (int q = 0; q < 3; ++q)
+                    for (int c = 0; c < 3; ++c)
+                        G[q][c] += t[q] * g[c];
+                if (l->frames)
+                    for (int q = 0; q < 3; ++q)
+                        for (int c = 0; c < 3; ++c)
+                            Asum[q][c] += w * l->frames[n][q][c];
+            }
+    memcpy(out, F, sizeof F);
+    if (!J) return;
+    vw_mat3_mul(G, l->Binv, J); /* d(s,t,r)/dx = Binv */
+    for (int q = 0; q < 3; ++q)
+        for (int c = 0; c < 3; ++c)
+            J[q][c] += Asum[q][c];
+}
+
+static void vw__bernstein_evaluate(const vw_fieldset *f, const double p[3], double out[3]) {
+    vw__bernstein_map(f->self, p, out, NULL);
+}
+
+static void vw__bernstein_jacobian(const vw_fieldset *f, const double p[3], double J[3][3]) {
+    double out[3];
+    vw__bernstein_map(f->self, p, out, J);
+}
+
+/* F(box) lies in box ∪ hull(P'): inside the lattice F is a convex combination of the
+ * P'_ijk, outside it the identity. With frames the terms move with x: unknown here. */
+static int vw__bernstein_image(const vw_fieldset *f, const double lo[3], const double hi[3],
+                               double out_lo[3], double out_hi[3]) {
+    const vw_ffd_lattice *l = f->self;
+    if (l->frames) return -1;
+    memcpy(out_lo, lo, 3 * sizeof(double));
+    memcpy(out_hi, hi, 3 * sizeof(double));
+    int n = l->count[0] * l->count[1] * l->count[2];
+    for (int i = 0; i < n; ++i)
+        for (int q = 0; q < 3; ++q)
+            out_lo[q] = fmin(out_lo[q], l->points[i][q]),
+            out_hi[q] = fmax(out_hi[q], l->points[i][q]);
+    return 0;
+}
+
+static const vw_fieldset_methods vw__bernstein_methods = {
+    .evaluate = vw__bernstein_evaluate,
+    .jacobian = vw__bernstein_jacobian,
+    .image_bounds = vw__bernstein_image,
+};
+
+/* ---- the class ------------------------------------------------------------------- */
+
+static void vw__destroy_params(void *params) {
+    vw_ffd_params *p = params;
+    if (p) vw_ffd_lattice_free(&p->lattice);
+    free(p);
+}
+
+static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
+    static const char *const keys[] = {"type",   "basis",   "lattice", "points",
+                                       "frames", "comment", NULL};
+    static const char *const bases[] = {"bernstein", "bspline", NULL};
+    int basis;
+    if (vw_json_check_keys(json, path, keys, err) ||
+        vw_json_choice_key(json, "basis", path, bases, 0, &basis, err))
+        return 2;
+    vw_ffd_params *p = calloc(1, sizeof *p);
+    if (!p) return vw_fail(err, 1, "out of memory");
+    p->basis = (vw_ffd_basis)basis;
+    int rc = vw_ffd_lattice_parse(json, path,
+                                  basis == VW_FFD_BERNSTEIN ? VW_BERNSTEIN_MAX : VW_BSPLINE_MAX,
+                                  &p->lattice, err);
+    if (rc) {
+        free(p);
+        return rc;
+    }
+    *params = p;
+    return 0;
+}
+
+static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
+                         vw_error *err) {
+    (void)ctx;
+    const vw_ffd_params *p = params;
+    if (p->basis == VW_FFD_BSPLINE) return vw_ffd_bspline_construct(p, out, err);
+    *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
+                         .direction = VW_DEFINES_FORWARD,
+                         .methods = &vw__bernstein_methods,
+                         .self = &p->lattice};
+    return 0;
+}
+
+static void vw__destroy_fields(vw_fieldset *f) {
+    if (f->count > 0) vw_ffd_bspline_destroy(f);
+}
+
+/* Moves nothing: every P' equals its P and every frame is the identity. */
+static int vw__is_identity(const void *params) {
+    const vw_ffd_lattice *l = &((const vw_ffd_params *)params)->lattice;
+    for (int i = 0; i < l->count[0]; ++i)
+        for (int j = 0; j < l->count[1]; ++j)
+            for (int k = 0; k < l->count[2]; ++k) {
+                int n = vw_ffd_index(l, i, j, k);
+                double P[3];
+                vw_ffd_rest_point(l, i, j, k, P);
+                for (int q = 0; q < 3; ++q)
+                    if (fabs(l->points[n][q] - P[q]) > 1e-12 * (1.0 + fabs(P[q]))) return 0;
+                if (l->frames)
+                    for (int a = 0; a < 3; ++a)
+                        for (int b = 0; b < 3; ++b)
+                            if (l->frames[n][a][b] != (a == b)) return 0;
+            }
+    return 1;
+}
+
+/* Morph: the control points (and frames) interpolated linearly on the same lattice. */
+static int vw__interpolate(const void *pa, const void *pb, double t, void **out, vw_error *err) {
+    const vw_ffd_params *a = pa, *b = pb;
+    if (a->basis != b->basis || !vw_ffd_lattice_compatible(&a->lattice, &b->lattice))
+        return vw_fail(err, 2,
+                       "ffd warps interpolate only between the same rest lattice (origin, u, v, "
+                       "w, count, basis, frames or none)");
+    vw_ffd_params *p = calloc(1, sizeof *p);
+    if (!p || vw_ffd_lattice_copy(&a->lattice, &p->lattice)) {
+        free(p);
+        return vw_fail(err, 1, "out of memory");
+    }
+    p->basis = a->basis;
+    int n = a->lattice.count[0] * a->lattice.count[1] * a->lattice.count[2];
+    for (int i = 0; i < n; ++i)
+        for (int q = 0; q < 3; ++q) {
+            p->lattice.points[i][q] =
+                (1.0 - t) * a->lattice.points[i][q] + t * b->lattice.points[i][q];
+            if (p->lattice.frames)
+                for (int c = 0; c < 3; ++c)
+                    p->lattice.frames[i][q][c] =
+                        (1.0 - t) * a->lattice.frames[i][q][c] + t * b->lattice.frames[i][q][c];
+        }
+    *out = p;
+    return 0;
+}
+
+const vw_warp_class vw_warp_ffd = {
+    .version = VW_WARP_CLASS_VERSION,
+    .name = "ffd",
+    .parse = vw__parse,
+    .construct = vw__construct,
+    .destroy_fields = vw__destroy_fields,
+    .destroy_params = vw__destroy_params,
+    .is_identity = vw__is_identity,
+    .interpolate = vw__interpolate,
+};

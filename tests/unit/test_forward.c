@@ -1,0 +1,340 @@
+/* Warps defined forward (src/warps/ffd*.c, barr_*.c) and the engine's inversion of them
+ * (src/core/inverse.c, stack.c): each inverse-mapped point x must satisfy F(x) = y for
+ * the warp's own forward definition, re-derived here from the contract's formulas; an
+ * FFD whose control points are an affine image of the rest lattice is that affine map;
+ * "invert": true gives the true inverse; "space": "bbox" conjugates by the box's map. */
+#include "test_util.h"
+
+#include "core/bvh.h"
+#include "core/inverse.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static double dist(const double a[3], const double b[3]) {
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* A 3x3x3 Bernstein lattice on [-1, 1]^3 whose points are M P + t (printed into json). */
+static void affine_lattice_scene(char *buf, size_t n, const char *basis, const double M[3][4],
+                                 int count) {
+    int len = snprintf(buf, n,
+                       "{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"basis\":\"%s\","
+                       "\"lattice\":{\"origin\":[-1,-1,-1],\"u\":[2,0,0],\"v\":[0,2,0],"
+                       "\"w\":[0,0,2],\"count\":[%d,%d,%d]},\"points\":[",
+                       basis, count, count, count);
+    for (int i = 0; i < count; ++i)
+        for (int j = 0; j < count; ++j)
+            for (int k = 0; k < count; ++k) {
+                double P[3] = {-1 + 2.0 * i / (count - 1), -1 + 2.0 * j / (count - 1),
+                               -1 + 2.0 * k / (count - 1)},
+                       Q[3];
+                for (int r = 0; r < 3; ++r)
+                    Q[r] = M[r][0] * P[0] + M[r][1] * P[1] + M[r][2] * P[2] + M[r][3];
+                len += snprintf(buf + len, n - (size_t)len, "%s[%.17g,%.17g,%.17g]",
+                                i + j + k ? "," : "", Q[0], Q[1], Q[2]);
+            }
+    snprintf(buf + len, n - (size_t)len, "]}]}");
+}
+
+static const double shear[3][4] = {
+    {1.1, 0.2, 0.0, 0.05}, {0.0, 0.9, 0.1, -0.1}, {0.1, 0.0, 1.05, 0.02}};
+
+/* The inverse of an FFD made from an affine lattice is the affine map's inverse. */
+static void check_affine_lattice(const char *basis, int count, double inner) {
+    static char json[1 << 16];
+    affine_lattice_scene(json, sizeof json, basis, shear, count);
+    vw_scene scene;
+    vw_stack stack;
+    tu_build(json, 0.01, &scene, &stack);
+    vw_affine fwd, inv;
+    memcpy(fwd.m, shear, sizeof fwd.m);
+    assert_int_equal(vw_affine_invert(&fwd, &inv), 0);
+    uint64_t seed = 7;
+    double worst = 0.0;
+    for (int n = 0; n < 300; ++n) {
+        double x[3] = {tu_rand(&seed, -inner, inner), tu_rand(&seed, -inner, inner),
+                       tu_rand(&seed, -inner, inner)},
+               y[3], got[3], want[3];
+        vw_affine_apply(&fwd, x, y);
+        assert_int_equal(vw_stack_evaluate_ex(&stack, y, NULL, got, NULL), 0);
+        vw_affine_apply(&inv, y, want);
+        worst = fmax(worst, dist(got, want));
+    }
+    printf("%s %d^3, affine lattice: max |x - M^-1 y| = %.3g\n", basis, count, worst);
+    assert_true(worst < 1e-6);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+static void test_ffd_affine_lattice(void **state) {
+    (void)state;
+    /* y = M x stays inside the lattice: outside it F is the identity, so a y outside has
+     * itself as a second preimage (the contract's F is discontinuous at the border) */
+    check_affine_lattice("bernstein", 3, 0.7);
+    check_affine_lattice("bernstein", 5, 0.7);
+    /* B-splines reproduce linear maps one cell inside the border: 6 points, cells of 0.4 */
+    check_affine_lattice("bspline", 6, 0.5);
+}
+
+/* Contract: F(x) = Σ B B B P' inside the lattice, x outside. Every solved x maps to y. */
+static double bernstein(int n, int i, double s) {
+    double c = 1.0;
+    for (int k = 1; k <= i; ++k)
+        c = c * (n - i + k) / k;
+    return c * pow(s, i) * pow(1 - s, n - i);
+}
+
+static void test_ffd_inverse_satisfies_forward(void **state) {
+    (void)state;
+    const char *json =
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"lattice\":{\"origin\":[0,0,0],"
+        "\"u\":[1,0,0],\"v\":[0,1,0],\"w\":[0,0,1],\"count\":[2,2,3]},\"points\":["
+        "[0,0,0],[0,0,0.5],[0,0,1],[0,1,0],[0.1,1.2,0.5],[0,1,1],"
+        "[1,0,0],[1.2,0.1,0.6],[1,0,1],[1,1,0],[1.3,1.3,0.4],[1,1,1]]}]}";
+    vw_scene scene;
+    vw_stack stack;
+    tu_build(json, 0.01, &scene, &stack);
+    const double P[12][3] = {/* the points above, index (i·M + j)·N + k */
+                             {0, 0, 0},       {0, 0, 0.5}, {0, 0, 1},       {0, 1, 0},
+                             {0.1, 1.2, 0.5}, {0, 1, 1},   {1, 0, 0},       {1.2, 0.1, 0.6},
+                             {1, 0, 1},       {1, 1, 0},   {1.3, 1.3, 0.4}, {1, 1, 1}};
+    uint64_t seed = 3;
+    vw_stack_eval e;
+    vw_stack_eval_init(&e);
+    double worst = 0.0;
+    for (int n = 0; n < 400; ++n) {
+        double y[3] = {tu_rand(&seed, 0.05, 1.1), tu_rand(&seed, 0.05, 1.1),
+                       tu_rand(&seed, 0.05, 0.95)},
+               x[3], F[3] = {0, 0, 0};
+        assert_int_equal(vw_stack_evaluate_ex(&stack, y, NULL, x, &e), 0);
+        int inside = x[0] >= 0 && x[0] <= 1 && x[1] >= 0 && x[1] <= 1 && x[2] >= 0 && x[2] <= 1;
+        if (!inside) {
+            memcpy(F, x, sizeof F);
+        } else {
+            for (int i = 0; i < 2; ++i)
+                for (int j = 0; j < 2; ++j)
+                    for (int k = 0; k < 3; ++k) {
+                        double w =
+                            bernstein(1, i, x[0]) * bernstein(1, j, x[1]) * bernstein(2, k, x[2]);
+                        for (int q = 0; q < 3; ++q)
+                            F[q] += w * P[(i * 2 + j) * 3 + k][q];
+                    }
+        }
+        worst = fmax(worst, dist(F, y));
+    }
+    printf("ffd 2x2x3: max |F(x) - y| = %.3g (world; tolerance 1e-5 x 0.01); %llu solves\n", worst,
+           (unsigned long long)e.solves);
+    assert_true(worst <= 1e-6);
+    assert_int_equal(e.unresolved, 0);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+/* Twist and taper against the contract's formulas; the taper's far side has no preimage. */
+static void test_barr(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    tu_build("{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":[0.1,0,0],\"axis\":[0,0,2],"
+             "\"rate\":0.7}]}",
+             0.01, &scene, &stack);
+    uint64_t seed = 11;
+    for (int n = 0; n < 100; ++n) {
+        double y[3] = {tu_rand(&seed, -1, 1), tu_rand(&seed, -1, 1), tu_rand(&seed, -1, 1)}, x[3];
+        assert_int_equal(vw_stack_evaluate_ex(&stack, y, NULL, x, NULL), 0);
+        double t = 0.7 * x[2], rx = x[0] - 0.1,
+               F[3] = {0.1 + cos(t) * rx - sin(t) * x[1], sin(t) * rx + cos(t) * x[1], x[2]};
+        assert_true(dist(F, y) < 1e-6);
+    }
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    tu_build("{\"voxwarp\":1,\"warps\":[{\"type\":\"taper\",\"origin\":[0,0,0],\"axis\":[1,0,0],"
+             "\"rate\":0.5}]}",
+             0.01, &scene, &stack);
+    for (int n = 0; n < 100; ++n) {
+        double y[3] = {tu_rand(&seed, -1.5, 1.5), tu_rand(&seed, -1, 1), tu_rand(&seed, -1, 1)},
+               x[3];
+        assert_int_equal(vw_stack_evaluate_ex(&stack, y, NULL, x, NULL), 0);
+        double k = 1 + 0.5 * x[0], F[3] = {x[0], k * x[1], k * x[2]};
+        assert_true(dist(F, y) < 1e-6);
+    }
+    double far[3] = {-2.5, 0.3, 0.1}, x[3]; /* 1 + R h <= 0 for every h <= -2 */
+    vw_stack_eval e;
+    vw_stack_eval_init(&e);
+    assert_int_equal(vw_stack_evaluate_ex(&stack, far, NULL, x, &e), -1);
+    assert_true(isnan(x[0]));
+    assert_int_equal(e.unresolved, 1);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+/* "invert": true on a feature warp is its true inverse: D(D⁻¹(y)) = y. */
+static void test_invert(void **state) {
+    (void)state;
+    const char *warp = "{\"type\":\"features\",\"weight\":{\"a\":0.5},\"features\":["
+                       "{\"kind\":\"point\",\"source\":{\"origin\":[0,0,0]},"
+                       "\"target\":{\"origin\":[0.2,0.1,0]}},"
+                       "{\"kind\":\"point\",\"source\":{\"origin\":[1,0,0]},"
+                       "\"target\":{\"origin\":[1,0.1,0.05]}}]";
+    char a[1024], b[1024];
+    snprintf(a, sizeof a, "{\"voxwarp\":1,\"warps\":[%s}]}", warp);
+    snprintf(b, sizeof b, "{\"voxwarp\":1,\"warps\":[%s,\"invert\":true}]}", warp);
+    vw_scene sa, sb;
+    vw_stack ta, tb;
+    tu_build(a, 0.01, &sa, &ta);
+    tu_build(b, 0.01, &sb, &tb);
+    uint64_t seed = 5;
+    for (int n = 0; n < 100; ++n) {
+        double y[3] = {tu_rand(&seed, -1, 2), tu_rand(&seed, -1, 1), tu_rand(&seed, -1, 1)}, x[3],
+               back[3];
+        assert_int_equal(vw_stack_evaluate_ex(&tb, y, NULL, x, NULL), 0);
+        vw_stack_evaluate(&ta, x, back);
+        assert_true(dist(back, y) < 1e-6);
+    }
+    vw_stack_free(&ta), vw_stack_free(&tb);
+    vw_scene_free(&sa), vw_scene_free(&sb);
+}
+
+/* "space": "bbox": world = c + L (u − ½); a bbox-space translation by (0.1, 0, 0) moves a
+ * box of largest side 4 by 0.4 world units, and a bbox-space warp without a volume is an
+ * error naming the warp. */
+static void test_bbox_space(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    vw_error err = {0};
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"affine\",\"space\":"
+                                    "\"bbox\",\"matrix\":[[1,0,0,0.1],[0,2,0,0],[0,0,1,0]]}]}",
+                                    "t", 0, &scene, &err),
+                     0);
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.1};
+    assert_int_equal(vw_stack_build(&scene, &ctx, &stack, &err), 2);
+    assert_non_null(strstr(err.message, "warps[0]"));
+    vw_scene_box box = {{-1, 0, 0}, {3, 2, 1}}; /* centre (1, 1, 0.5), L = 4 */
+    assert_int_equal(vw_stack_build_for(&scene, &ctx, &box, &stack, &err), 0);
+    /* forward in bbox units: u' = (u_x + 0.1, 2 u_y, u_z); inverse-mapped at the centre
+     * u = (½, ½, ½): x_u = (0.4, 0.25, 0.5) → world c + L (x_u − ½) */
+    double y[3] = {1, 1, 0.5}, x[3];
+    vw_stack_evaluate(&stack, y, x);
+    assert_near(x[0], 1 + 4 * (0.4 - 0.5), 1e-12);
+    assert_near(x[1], 1 + 4 * (0.25 - 0.5), 1e-12);
+    assert_near(x[2], 0.5, 1e-12);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+/* The core BVH visits exactly the boxes within the ball (brute force agrees). */
+typedef struct hits {
+    int n, seen[256];
+} hits;
+static int count_hit(void *user, int prim) {
+    hits *h = user;
+    h->seen[prim]++;
+    h->n++;
+    return 0;
+}
+
+static void test_bvh(void **state) {
+    (void)state;
+    double lo[256][3], hi[256][3];
+    uint64_t seed = 9;
+    for (int i = 0; i < 256; ++i)
+        for (int q = 0; q < 3; ++q) {
+            lo[i][q] = tu_rand(&seed, -10, 10);
+            hi[i][q] = lo[i][q] + tu_rand(&seed, 0, 2);
+        }
+    vw_bvh b;
+    assert_int_equal(vw_bvh_build(&b, (const double(*)[3])lo, (const double(*)[3])hi, 256), 0);
+    for (int t = 0; t < 50; ++t) {
+        double c[3] = {tu_rand(&seed, -10, 10), tu_rand(&seed, -10, 10), tu_rand(&seed, -10, 10)};
+        double r = tu_rand(&seed, 0, 4);
+        hits h = {0};
+        vw_bvh_query_ball(&b, c, r, count_hit, &h);
+        for (int i = 0; i < 256; ++i) {
+            int in = vw_box_distance2(lo[i], hi[i], c) <= r * r;
+            assert_int_equal(h.seen[i], in);
+        }
+    }
+    vw_bvh_free(&b);
+}
+
+/* Bad input names the JSON path. */
+static void expect_error(const char *json, const char *fragment) {
+    vw_scene scene;
+    vw_error err = {0};
+    int rc = vw_scene_parse(json, "bad.json", 0.0, &scene, &err);
+    if (rc == 0) {
+        vw_scene_free(&scene);
+        fail_msg("accepted: %s", json);
+    }
+    assert_int_equal(rc, 2);
+    if (!strstr(err.message, fragment))
+        fail_msg("message \"%s\" lacks \"%s\"", err.message, fragment);
+}
+
+static void test_bad_input(void **state) {
+    (void)state;
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"lattice\":{\"origin\":[0,0,0],"
+                 "\"u\":[1,0,0],\"v\":[2,0,0],\"w\":[0,0,1],\"count\":[2,2,2]},\"points\":[]}]}",
+                 "warps[0].lattice: u, v and w do not span a volume");
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"lattice\":{\"origin\":[0,0,0],"
+                 "\"u\":[1,0,0],\"v\":[0,1,0],\"w\":[0,0,1],\"count\":[2,2,2]},\"points\":["
+                 "[0,0,0]]}]}",
+                 "warps[0].points: expected 8 points (2 x 2 x 2), got 1");
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"lattice\":{\"origin\":[0,0,0],"
+                 "\"u\":[1,0,0],\"v\":[0,1,0],\"w\":[0,0,1],\"count\":[1,2,2]},\"points\":[]}]}",
+                 "warps[0].lattice.count[0]: expected an integer from 2");
+    expect_error(
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":[0,0,0],\"axis\":[0,0,0],"
+        "\"rate\":1}]}",
+        "warps[0].axis: zero axis");
+    expect_error(
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"taper\",\"origin\":[0,0,0],\"axis\":[0,1,0],"
+        "\"rate\":\"fast\"}]}",
+        "warps[0].rate");
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0,0,0],\"axis\":[0,1,0],"
+                 "\"toward\":[0,2,0],\"rate\":1}]}",
+                 "warps[0].toward: must not be parallel");
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"affine\",\"invert\":1,"
+                 "\"matrix\":[[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}",
+                 "warps[0].invert: expected true or false");
+    expect_error("{\"voxwarp\":1,\"warps\":[{\"type\":\"affine\",\"space\":\"uv\","
+                 "\"matrix\":[[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}",
+                 "warps[0].space: expected one of world | bbox");
+}
+
+/* A taper that folds the whole volume is refused at construction, naming its rate. */
+static void test_folding_rate(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    vw_error err = {0};
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"taper\",\"origin\":"
+                                    "[0,0,0],\"axis\":[1,0,0],\"rate\":-2}]}",
+                                    "t.json", 0, &scene, &err),
+                     0);
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.1};
+    vw_scene_box box = {{1, -1, -1}, {3, 1, 1}}; /* h in [1, 3]: 1 − 2h <= −1 */
+    assert_int_equal(vw_stack_build_for(&scene, &ctx, &box, &stack, &err), 2);
+    assert_non_null(strstr(err.message, "t.json: warps[0].rate: the taper folds the whole volume"));
+    vw_scene_box near = {{-1, -1, -1}, {1, 1, 1}};
+    assert_int_equal(vw_stack_build_for(&scene, &ctx, &near, &stack, &err), 0);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ffd_affine_lattice),
+        cmocka_unit_test(test_ffd_inverse_satisfies_forward),
+        cmocka_unit_test(test_barr),
+        cmocka_unit_test(test_invert),
+        cmocka_unit_test(test_bbox_space),
+        cmocka_unit_test(test_bvh),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_folding_rate),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
