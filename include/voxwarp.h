@@ -197,6 +197,10 @@ typedef struct voxwarp_stats {
     int threads;
     int region_growths;
     double seconds_read, seconds_warp, seconds_write, seconds_total;
+    /* a stack with warps defined forward, which the engine inverts (--stats "inverse") */
+    int has_inverse;
+    uint64_t inverse_solves, unresolved_voxels, folded_voxels;
+    double max_residual_voxels;
 } voxwarp_stats_t;
 
 /* Warps `in` by the scene: *out gets a new volume (the input's grids, the warped ones

@@ -80,7 +80,9 @@ class _Stats(_c.Structure):
         ("blocks", _c.c_uint64), ("blocks_culled", _c.c_uint64), ("threads", _c.c_int),
         ("region_growths", _c.c_int), ("seconds_read", _c.c_double),
         ("seconds_warp", _c.c_double), ("seconds_write", _c.c_double),
-        ("seconds_total", _c.c_double),
+        ("seconds_total", _c.c_double), ("has_inverse", _c.c_int),
+        ("inverse_solves", _c.c_uint64), ("unresolved_voxels", _c.c_uint64),
+        ("folded_voxels", _c.c_uint64), ("max_residual_voxels", _c.c_double),
     ]
 
 

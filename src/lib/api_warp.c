@@ -85,6 +85,11 @@ void vw_api_stats(const vw_warp_stats *s, const vw_run_times *t, voxwarp_stats_t
     full.seconds_warp = t->warp;
     full.seconds_write = t->write;
     full.seconds_total = t->total;
+    full.has_inverse = s->has_forward;
+    full.inverse_solves = s->inverse_solves;
+    full.unresolved_voxels = s->unresolved_voxels;
+    full.folded_voxels = s->folded_voxels;
+    full.max_residual_voxels = s->max_residual_voxels;
     memcpy(out, &full, out->struct_size < sizeof full ? out->struct_size : sizeof full);
 }
 
@@ -93,9 +98,12 @@ voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json) {
     if (!stats || !json || stats->struct_size < sizeof(voxwarp_stats_t))
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
                             "voxwarp_stats_json: no statistics (struct_size < sizeof) or no output");
-    vw_warp_stats s = {stats->voxels_evaluated, stats->voxels_active_out,
-                       stats->mapping_evaluations, stats->blocks, stats->blocks_culled,
-                       stats->threads, stats->region_growths};
+    vw_warp_stats s = {stats->voxels_evaluated,  stats->voxels_active_out,
+                       stats->mapping_evaluations, stats->blocks,
+                       stats->blocks_culled,     stats->threads,
+                       stats->region_growths,    stats->has_inverse,
+                       stats->inverse_solves,    stats->unresolved_voxels,
+                       stats->folded_voxels,     stats->max_residual_voxels};
     vw_run_times t = {stats->seconds_read, stats->seconds_warp, stats->seconds_write,
                       stats->seconds_total};
     *json = vw_stats_json(&s, &t);

@@ -35,10 +35,14 @@ endif()
 # the engine (voxwarp, the unit tests) then needs the sanitizer runtimes too.
 set(VW_FUZZ_COMPILE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                     -fno-omit-frame-pointer -g)
-target_compile_options(voxwarp_core PRIVATE ${VW_FUZZ_COMPILE})
-target_compile_options(vw_volume PRIVATE ${VW_FUZZ_COMPILE}
+foreach(layer ${VW_LAYERS})
+  target_compile_options(${layer} PRIVATE ${VW_FUZZ_COMPILE})
+endforeach()
+target_compile_options(vw_volume PRIVATE
                        -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignore.txt)
 target_link_options(voxwarp_core INTERFACE -fsanitize=address,undefined)
+target_link_options(voxwarp_shared PRIVATE -fsanitize=address,undefined)
+target_link_options(voxwarp PRIVATE -fsanitize=address,undefined)
 
 set(VOXWARP_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs under the fuzz target")
 # Open bugs the harnesses tolerate so that a run looks past them (fuzz_scene.c,
