@@ -42,10 +42,12 @@ target_link_libraries(example PRIVATE voxwarp::voxwarp)
 CMAKE
 cmake -S cm -B cm/build -DCMAKE_PREFIX_PATH="$prefix" > cm.log
 cmake --build cm/build > cm-build.log
-check "the example links libvoxwarp.so.0 from the prefix (pkg-config)" \
-  sh -c "ldd example_pc | grep -q '$libdir/libvoxwarp.so.0'"
-check "the example links libvoxwarp.so.0 from the prefix (find_package)" \
-  sh -c "ldd cm/build/example | grep -q '$libdir/libvoxwarp.so.0'"
+links_prefix() { # the libvoxwarp.so.0 the dynamic linker picks for $1 is the prefix's
+  local found; found=$(ldd "$1" | sed -n 's/.*libvoxwarp.so.0 => \([^ ]*\) .*/\1/p')
+  [ -n "$found" ] && [ "$(realpath "$found")" = "$(realpath "$libdir/libvoxwarp.so.0")" ]
+}
+check "the example links libvoxwarp.so.0 from the prefix (pkg-config)" links_prefix example_pc
+check "the example links libvoxwarp.so.0 from the prefix (find_package)" links_prefix cm/build/example
 
 "$VW_REF" make fog-sphere in.vdb --radius 1.0 --voxel 0.05
 # the example's built-in scene, as a file for the command

@@ -6,7 +6,7 @@ lib="$1" header="$2" major="$3"
 failed=0
 exported=$(nm -D --defined-only "$lib" | awk '$2 ~ /^[TDBRVW]$/ {print $3}' | sed 's/@.*//' |
            grep -v '^VOXWARP_0$' | sort -u)
-declared=$(tr '\n' ' ' < "$header" | grep -o 'VOXWARP_API[^;(]*(' |
+declared=$(grep -v '^#' "$header" | tr '\n' ' ' | grep -o 'VOXWARP_API[^;(]*(' |
            sed 's/.*[ *]\(voxwarp_[a-z_0-9]*\)[ ]*(/\1/' | sort -u)
 others=$(comm -23 <(echo "$exported") <(echo "$declared"))
 missing=$(comm -13 <(echo "$exported") <(echo "$declared"))
