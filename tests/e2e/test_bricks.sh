@@ -1,7 +1,7 @@
 # Bricks (contract, "Bricks for one huge volume"): `voxwarp warp ... --brick K/N` for every
 # K, then `voxwarp merge`, gives the very file the unsplit warp writes (byte for byte but
 # for the random UUID OpenVDB writes into every file header, and voxel for voxel by
-# vw_ref compare --tol 0); the parts share out the output voxels (their active counts add
+# vw_ref compare --tol 0), also for a warp defined forward (FFD, inverted by Newton); the parts share out the output voxels (their active counts add
 # up to the whole); merge refuses parts that do not make one warp.
 source "$(dirname "$0")/lib.sh"
 "$VW_REF" make fog-sphere fog.vdb --radius 1.2 --voxel 0.05
@@ -18,6 +18,13 @@ cat > bend.json <<'JSON'
   {"kind": "point", "source": {"origin": [0, -1, 0]}, "target": {"origin": [0, -1.1, 0.05]}}]}]}
 JSON
 echo '{"voxwarp": 1, "warps": [{"type": "affine", "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}' > identity.json
+# a warp defined forward, inverted by Newton in the engine
+cat > ffd.json <<'JSON'
+{"voxwarp": 1, "warps": [{"type": "ffd", "basis": "bernstein", "lattice": {"origin": [-1.3, -1.3, -1.3],
+  "u": [2.6, 0, 0], "v": [0, 2.6, 0], "w": [0, 0, 2.6], "count": [2, 2, 2]},
+  "points": [[-1.3, -1.3, -1.3], [-1.3, -1.3, 1.3], [-1.3, 1.3, -1.3], [-1.3, 1.3, 1.6],
+             [1.3, -1.3, -1.3], [1.6, -1.3, 1.3], [1.3, 1.3, -1.3], [1.5, 1.6, 1.4]]}]}
+JSON
 
 # the OpenVDB header: magic (8), file version (4), library version (8), offsets flag (1),
 # then the UUID as 36 characters
@@ -26,7 +33,7 @@ active() { "$VOXWARP" warp identity.json "$1" /dev/null 2>/dev/null; }
 stat_active() { sed -n 's/.*"voxels_active_out": \([0-9]*\).*/\1/p' "$1"; }
 
 for input in fog ls multi vec; do
-  for scene in rot bend; do
+  for scene in rot bend $([ $input = fog ] && echo ffd); do
     "$VOXWARP" warp $scene.json $input.vdb whole.vdb --quiet --stats whole.json
     for n in 1 3; do
       parts="" sum=0
