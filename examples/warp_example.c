@@ -9,9 +9,8 @@
 #include <stdio.h>
 
 /* a shear of x by y and a shift of half a unit */
-static const char scene_json[] =
-    "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\","
-    " \"matrix\": [[1, 0.25, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0]]}]}";
+static const char scene_json[] = "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\","
+                                 " \"matrix\": [[1, 0.25, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 0]]}]}";
 
 int main(int argc, char **argv) {
     if (argc != 3) {

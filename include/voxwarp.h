@@ -70,7 +70,7 @@ typedef enum voxwarp_result {
                                          an output beyond OpenVDB's index range) */
     VOXWARP_ERR_INTERRUPTED = 7,      /* opts.cancel was set */
     VOXWARP_ERR_OUT_OF_MEMORY = 8,
-    VOXWARP_ERR_BAD_PARTS = 9         /* voxwarp_merge: parts that do not make one warp */
+    VOXWARP_ERR_BAD_PARTS = 9 /* voxwarp_merge: parts that do not make one warp */
 } voxwarp_result_t;
 
 /* The generic text of a result ("bad scene"); never NULL. */
@@ -129,8 +129,8 @@ typedef struct voxwarp_grid_info {
     const char *type_name; /* OpenVDB's, e.g. "Tree_float_5_4_3" */
     voxwarp_grid_kind_t kind;
     voxwarp_grid_class_t grid_class;
-    uint64_t active_voxels; /* active tiles counted voxel by voxel */
-    int empty;              /* no active voxel */
+    uint64_t active_voxels;               /* active tiles counted voxel by voxel */
+    int empty;                            /* no active voxel */
     int32_t active_min[3], active_max[3]; /* index bbox of the active voxels (inclusive) */
     double voxel_size[3];                 /* world units */
     double index_to_world[3][4];          /* world = M [i j k 1]^T */
@@ -140,8 +140,7 @@ VOXWARP_API voxwarp_result_t voxwarp_volume_open(const char *path, voxwarp_volum
 /* Reads a .vdb file image from memory (copied: data may go after the call); `name`
  * stands for the file in messages (NULL: "memory"). */
 VOXWARP_API voxwarp_result_t voxwarp_volume_open_memory(const void *data, size_t size,
-                                                        const char *name,
-                                                        voxwarp_volume_t *volume);
+                                                        const char *name, voxwarp_volume_t *volume);
 VOXWARP_API int voxwarp_volume_grid_count(voxwarp_volume_t volume);
 /* info->struct_size must be set (sizeof); fills the fields it covers. */
 VOXWARP_API voxwarp_result_t voxwarp_volume_grid_info(voxwarp_volume_t volume, int index,
@@ -207,8 +206,8 @@ typedef struct voxwarp_stats {
  * replaced; it keeps what it needs of `in`, which may be closed at once). stats may be
  * NULL. A brick (opts->brick_count > 0) can only be written by voxwarp_warp_files. */
 VOXWARP_API voxwarp_result_t voxwarp_warp(voxwarp_scene_t scene, voxwarp_volume_t in,
-                                          const voxwarp_warp_options_t *opts,
-                                          voxwarp_volume_t *out, voxwarp_stats_t *stats);
+                                          const voxwarp_warp_options_t *opts, voxwarp_volume_t *out,
+                                          voxwarp_stats_t *stats);
 /* What `voxwarp warp SCENE IN OUT` does: read, warp, write atomically, with the same
  * checks and messages (the output folder is checked before anything is read). */
 VOXWARP_API voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,

@@ -149,8 +149,9 @@ extern "C" int vw_file_write_brick(const char *path, const vw_file *in, vw_out_g
         for (int k = 0; k < n_outs; ++k) {
             if (!outs[k] || outs[k]->owner != in || outs[k]->index < 0 ||
                 size_t(outs[k]->index) >= out_of.size())
-                return fail(err, errlen, 1, target + ": output grid " + std::to_string(k) +
-                                                " does not belong to " + in->path);
+                return fail(err, errlen, 1,
+                            target + ": output grid " + std::to_string(k) + " does not belong to " +
+                                in->path);
             out_of[size_t(outs[k]->index)] = k;
         }
         openvdb::GridCPtrVec grids;
@@ -245,7 +246,8 @@ extern "C" int vw_bricks_merge(const char *out_path, const char *const *part_pat
                     if (&q == &base) continue;
                     const std::string why = join_grid(g, (*q.grids)[i]);
                     if (!why.empty())
-                        return fail(err, errlen, 2, q.path + ": grid \"" + g->getName() + "\": " + why);
+                        return fail(err, errlen, 2,
+                                    q.path + ": grid \"" + g->getName() + "\": " + why);
                 }
                 const int bits = finish->value();
                 g->removeMeta(kFinish);
@@ -262,7 +264,8 @@ extern "C" int vw_bricks_merge(const char *out_path, const char *const *part_pat
             grids.push_back(g);
         }
         auto compression = base.meta->getMetadata<openvdb::Int32Metadata>(kCompression);
-        const uint32_t flags = compression ? uint32_t(compression->value()) : vw::default_compression();
+        const uint32_t flags =
+            compression ? uint32_t(compression->value()) : vw::default_compression();
         base.meta->removeMeta(kBrick);
         base.meta->removeMeta(kCompression);
         base.meta->removeMeta(kRun);

@@ -256,7 +256,8 @@ int open_image(const char *data, size_t size, const std::string &p, vw_file **ou
         try {
             f->grids.push_back(make_input_grid(g));
         } catch (...) {
-            return fail(err, errlen, p, "grid \"" + name + "\": " + vw::describe_current_exception());
+            return fail(err, errlen, p,
+                        "grid \"" + name + "\": " + vw::describe_current_exception());
         }
     }
     /* The trees dropped after conversion (attach_nanovdb) go now; hand their pages
@@ -287,8 +288,8 @@ extern "C" int vw_file_open(const char *path, vw_file **out, char *err, size_t e
     }
 }
 
-extern "C" int vw_file_open_memory(const void *data, size_t size, const char *name,
-                                   vw_file **out, char *err, size_t errlen) {
+extern "C" int vw_file_open_memory(const void *data, size_t size, const char *name, vw_file **out,
+                                   char *err, size_t errlen) {
     if (out) *out = nullptr;
     const std::string p(name ? name : "memory");
     if ((!data && size) || !out) return fail(err, errlen, p, "invalid arguments");

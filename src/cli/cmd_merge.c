@@ -8,10 +8,11 @@
 #include <string.h>
 
 static void vw__merge_help(FILE *f) {
-    fprintf(f, "usage: voxwarp merge OUT.vdb PART.vdb...\n\n"
-               "Joins the N parts that `voxwarp warp ... --brick K/N` wrote (every K of 1..N once,\n"
-               "in any order) into OUT.vdb, the file the unsplit warp writes. OUT is written\n"
-               "atomically; the parts are not touched. docs/bricks.md.\n");
+    fprintf(f,
+            "usage: voxwarp merge OUT.vdb PART.vdb...\n\n"
+            "Joins the N parts that `voxwarp warp ... --brick K/N` wrote (every K of 1..N once,\n"
+            "in any order) into OUT.vdb, the file the unsplit warp writes. OUT is written\n"
+            "atomically; the parts are not touched. docs/bricks.md.\n");
 }
 
 int vw_cmd_merge(int argc, char **argv) {

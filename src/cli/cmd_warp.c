@@ -31,9 +31,9 @@ int vw_cmd_warp(int argc, char **argv) {
             if (i + 1 >= argc) return vw_cli_fail(VW_EXIT_USAGE, "--brick needs a value");
             vw_shard brick;
             if (vw_shard_parse(argv[++i], &brick, &err) || brick.count > 65536)
-                return vw_cli_fail(VW_EXIT_USAGE,
-                                   "--brick \"%s\": expected K/N with 1 <= K <= N <= 65536, e.g. 2/3",
-                                   argv[i]);
+                return vw_cli_fail(
+                    VW_EXIT_USAGE,
+                    "--brick \"%s\": expected K/N with 1 <= K <= N <= 65536, e.g. 2/3", argv[i]);
             o.warp.brick_index = (int)brick.index;
             o.warp.brick_count = (int)brick.count;
             continue;

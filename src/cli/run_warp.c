@@ -19,7 +19,8 @@ static int vw__preview(const char *in_path, const char *out_path, const char *pi
                        vw_error *err) {
     vw_file *in = NULL, *out = NULL;
     char msg[VW_ERROR_MAX];
-    if (vw_file_open(in_path, &in, msg, sizeof msg) || vw_file_open(out_path, &out, msg, sizeof msg)) {
+    if (vw_file_open(in_path, &in, msg, sizeof msg) ||
+        vw_file_open(out_path, &out, msg, sizeof msg)) {
         vw_file_close(in);
         return vw_fail(err, 1, "%s", msg);
     }

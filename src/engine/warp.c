@@ -179,8 +179,8 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
 /* Blocks outside the brick that still have to be processed: those on the border of the
  * block range, whose activity decides the region's growth. */
 static int vw__brick_block(const vw__group *g, const int64_t b[3], int *keep) {
-    *keep = g->brick_axis < 0 ||
-            (b[g->brick_axis] >= g->brick_lo && b[g->brick_axis] < g->brick_hi);
+    *keep =
+        g->brick_axis < 0 || (b[g->brick_axis] >= g->brick_lo && b[g->brick_axis] < g->brick_hi);
     if (*keep) return 1;
     for (int a = 0; a < 3; ++a)
         if (b[a] == 0 || b[a] == g->nblocks[a] - 1) return 1;
@@ -567,8 +567,8 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
     int n = vw_file_grid_count(in);
-    if (opts->brick_count < 0 || (opts->brick_count > 0 && (opts->brick_index < 1 ||
-                                                           opts->brick_index > opts->brick_count)))
+    if (opts->brick_count < 0 ||
+        (opts->brick_count > 0 && (opts->brick_index < 1 || opts->brick_index > opts->brick_count)))
         return vw_fail(err, 2, "brick %d/%d: expected K/N with 1 <= K <= N", opts->brick_index,
                        opts->brick_count);
     for (int i = 0; i < opts->grid_count; ++i) {
@@ -587,7 +587,8 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
     result->finish = calloc((size_t)(n ? n : 1), sizeof *result->finish);
     uint8_t *done = calloc((size_t)(n ? n : 1), 1);
     vw__group *g = calloc(1, sizeof *g);
-    int rc = (!result->outs || !result->finish || !done || !g) ? vw_fail(err, 1, "out of memory") : 0;
+    int rc =
+        (!result->outs || !result->finish || !done || !g) ? vw_fail(err, 1, "out of memory") : 0;
     for (int i = 0; i < n && !rc; ++i) {
         const vw_grid_info *info = vw_file_grid(in, i);
         if (done[i] || info->kind == VW_GRID_OTHER || !vw__selected(opts, info->name)) continue;
@@ -629,7 +630,8 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
             done[k] = 1;
         }
         if (!rc)
-            rc = vw__warp_group(g, in, scene, &box, opts, &result->stats, &result->fingerprint, err);
+            rc =
+                vw__warp_group(g, in, scene, &box, opts, &result->stats, &result->fingerprint, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
             if (!rc)

@@ -16,16 +16,26 @@ const char *voxwarp_version(void) {
 
 const char *voxwarp_result_message(voxwarp_result_t result) {
     switch (result) {
-    case VOXWARP_OK: return "success";
-    case VOXWARP_ERR_INVALID_ARGUMENT: return "invalid argument";
-    case VOXWARP_ERR_BAD_SCENE: return "bad scene";
-    case VOXWARP_ERR_BAD_REQUEST: return "request does not fit the input";
-    case VOXWARP_ERR_READ: return "volume cannot be read";
-    case VOXWARP_ERR_WRITE: return "output cannot be written";
-    case VOXWARP_ERR_WARP: return "warp failed";
-    case VOXWARP_ERR_INTERRUPTED: return "interrupted";
-    case VOXWARP_ERR_OUT_OF_MEMORY: return "out of memory";
-    case VOXWARP_ERR_BAD_PARTS: return "parts do not make one warp";
+    case VOXWARP_OK:
+        return "success";
+    case VOXWARP_ERR_INVALID_ARGUMENT:
+        return "invalid argument";
+    case VOXWARP_ERR_BAD_SCENE:
+        return "bad scene";
+    case VOXWARP_ERR_BAD_REQUEST:
+        return "request does not fit the input";
+    case VOXWARP_ERR_READ:
+        return "volume cannot be read";
+    case VOXWARP_ERR_WRITE:
+        return "output cannot be written";
+    case VOXWARP_ERR_WARP:
+        return "warp failed";
+    case VOXWARP_ERR_INTERRUPTED:
+        return "interrupted";
+    case VOXWARP_ERR_OUT_OF_MEMORY:
+        return "out of memory";
+    case VOXWARP_ERR_BAD_PARTS:
+        return "parts do not make one warp";
     }
     return "unknown result";
 }
@@ -36,12 +46,15 @@ const char *voxwarp_last_message(void) {
 
 int voxwarp_result_exit_status(voxwarp_result_t result) {
     switch (result) {
-    case VOXWARP_OK: return 0;
+    case VOXWARP_OK:
+        return 0;
     case VOXWARP_ERR_INVALID_ARGUMENT:
     case VOXWARP_ERR_BAD_SCENE:
     case VOXWARP_ERR_BAD_REQUEST:
-    case VOXWARP_ERR_BAD_PARTS: return 2;
-    default: return 1;
+    case VOXWARP_ERR_BAD_PARTS:
+        return 2;
+    default:
+        return 1;
     }
 }
 

@@ -9,18 +9,18 @@
 #include <stdatomic.h>
 
 struct voxwarp_scene_s {
-    char *path; /* read from this file, or */
-    char *text; /* parsed from this JSON text */
-    char *name; /* the name messages use for text */
+    char *path;     /* read from this file, or */
+    char *text;     /* parsed from this JSON text */
+    char *name;     /* the name messages use for text */
     vw_scene scene; /* parsed at frame 0 */
 };
 
 struct voxwarp_volume_s {
     atomic_int refs;
-    vw_file *file;                    /* an opened file, or */
-    struct voxwarp_volume_s *source;  /* the input of a warp (a reference held) ... */
-    vw_warp_result result;            /* ... and its warped grids */
-    int brick_index, brick_count;     /* a brick of the output */
+    vw_file *file;                   /* an opened file, or */
+    struct voxwarp_volume_s *source; /* the input of a warp (a reference held) ... */
+    vw_warp_result result;           /* ... and its warped grids */
+    int brick_index, brick_count;    /* a brick of the output */
 };
 
 /* Records err as this thread's last message; returns res. */

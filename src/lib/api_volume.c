@@ -59,8 +59,8 @@ static const vw_out_grid *vw__warped(voxwarp_volume_t v, int index) {
 voxwarp_result_t voxwarp_volume_grid_info(voxwarp_volume_t volume, int index,
                                           voxwarp_grid_info_t *info) {
     if (!volume || !info || info->struct_size < offsetof(voxwarp_grid_info_t, name))
-        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
-                            "voxwarp_volume_grid_info: %s", !volume || !info
+        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "voxwarp_volume_grid_info: %s",
+                            !volume || !info
                                 ? "no volume or info given"
                                 : "info->struct_size is not set (sizeof(voxwarp_grid_info_t))");
     const vw_grid_info *g = vw_file_grid(vw__file_of(volume), index);

@@ -8,7 +8,7 @@
 #include <string.h>
 
 /* opts->cancel is handed to the engine as its sig_atomic_t flag. */
-_Static_assert(_Generic((sig_atomic_t)0, int: 1, default: 0), "sig_atomic_t must be int");
+_Static_assert(_Generic((sig_atomic_t)0, int : 1, default : 0), "sig_atomic_t must be int");
 
 void voxwarp_warp_options_init(voxwarp_warp_options_t *opts) {
     if (!opts) return;
@@ -41,14 +41,13 @@ voxwarp_result_t vw_api_warp_opts(const voxwarp_warp_options_t *opts, vw_warp_op
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "grids: %d names but no array",
                             o->grid_count);
     for (int i = 0; i < o->grid_count; ++i)
-        if (!o->grids[i])
-            return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "grids[%d] is NULL", i);
+        if (!o->grids[i]) return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "grids[%d] is NULL", i);
     if (o->brick_count < 0 || o->brick_count > 65536 ||
         (o->brick_count > 0 && (o->brick_index < 1 || o->brick_index > o->brick_count)) ||
         (o->brick_count == 0 && o->brick_index != 0))
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
-                            "brick %d/%d: expected K/N with 1 <= K <= N <= 65536",
-                            o->brick_index, o->brick_count);
+                            "brick %d/%d: expected K/N with 1 <= K <= N <= 65536", o->brick_index,
+                            o->brick_count);
     *wo = vw_warp_opts_default();
     wo->sampler = (vw_sampler_kind)o->sampler;
     wo->tolerance = o->tolerance;
@@ -96,21 +95,21 @@ void vw_api_stats(const vw_warp_stats *s, const vw_run_times *t, voxwarp_stats_t
 voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json) {
     if (json) *json = NULL;
     if (!stats || !json || stats->struct_size < sizeof(voxwarp_stats_t))
-        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
-                            "voxwarp_stats_json: no statistics (struct_size < sizeof) or no output");
-    vw_warp_stats s = {stats->voxels_evaluated,  stats->voxels_active_out,
+        return vw_api_failf(
+            VOXWARP_ERR_INVALID_ARGUMENT,
+            "voxwarp_stats_json: no statistics (struct_size < sizeof) or no output");
+    vw_warp_stats s = {stats->voxels_evaluated,    stats->voxels_active_out,
                        stats->mapping_evaluations, stats->blocks,
-                       stats->blocks_culled,     stats->threads,
-                       stats->region_growths,    stats->has_inverse,
-                       stats->inverse_solves,    stats->unresolved_voxels,
-                       stats->folded_voxels,     stats->max_residual_voxels};
+                       stats->blocks_culled,       stats->threads,
+                       stats->region_growths,      stats->has_inverse,
+                       stats->inverse_solves,      stats->unresolved_voxels,
+                       stats->folded_voxels,       stats->max_residual_voxels};
     vw_run_times t = {stats->seconds_read, stats->seconds_warp, stats->seconds_write,
                       stats->seconds_total};
     *json = vw_stats_json(&s, &t);
     return *json ? VOXWARP_OK
                  : vw_api_failf(VOXWARP_ERR_OUT_OF_MEMORY, "out of memory for the statistics");
 }
-
 
 static void vw__note(void *user, const char *line) {
     const voxwarp_warp_options_t *o = user;
@@ -122,7 +121,9 @@ voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
                                     voxwarp_stats_t *stats) {
     if (!scene || !in_path || !out_path)
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "voxwarp_warp_files: no %s given",
-                            !scene ? "scene" : !in_path ? "input path" : "output path");
+                            !scene     ? "scene"
+                            : !in_path ? "input path"
+                                       : "output path");
     voxwarp_warp_options_t o;
     vw_warp_opts wo;
     voxwarp_result_t res = vw_api_warp_opts(opts, &wo, &o);
@@ -148,7 +149,9 @@ voxwarp_result_t voxwarp_warp(voxwarp_scene_t scene, voxwarp_volume_t in,
     if (out) *out = NULL;
     if (!scene || !in || !out)
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "voxwarp_warp: no %s given",
-                            !scene ? "scene" : !in ? "input volume" : "output handle");
+                            !scene ? "scene"
+                            : !in  ? "input volume"
+                                   : "output handle");
     if (!in->file)
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
                             "voxwarp_warp: the input is itself a warp's result; write it and "
@@ -201,7 +204,9 @@ voxwarp_result_t voxwarp_merge(const char *out_path, const char *const *part_pat
     if (vw_check_output_path(out_path, &err)) return vw_api_fail(VOXWARP_ERR_WRITE, &err);
     int rc = vw_bricks_merge(out_path, part_paths, part_count, err.message, sizeof err.message);
     if (!rc) return VOXWARP_OK;
-    return vw_api_fail(rc == 2 ? VOXWARP_ERR_BAD_PARTS : rc == 3 ? VOXWARP_ERR_READ : VOXWARP_ERR_WRITE,
+    return vw_api_fail(rc == 2   ? VOXWARP_ERR_BAD_PARTS
+                       : rc == 3 ? VOXWARP_ERR_READ
+                                 : VOXWARP_ERR_WRITE,
                        &err);
 }
 

@@ -8,8 +8,7 @@
 
 int vw_check_output_path(const char *path, vw_error *err) {
     char *dir = strdup(path);
-    if (!dir)
-        return vw_fail(err, 1, "out of memory");
+    if (!dir) return vw_fail(err, 1, "out of memory");
     char *slash = strrchr(dir, '/');
     const char *folder = slash ? (slash == dir ? "/" : (*slash = '\0', dir)) : ".";
     struct stat st;

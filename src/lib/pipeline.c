@@ -40,8 +40,8 @@ voxwarp_result_t vw_result_of_warp(const vw_error *err) {
     return err->code == 2 ? VOXWARP_ERR_BAD_REQUEST : VOXWARP_ERR_WARP;
 }
 
-voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in,
-                                   const vw_warp_result *r, const vw_warp_opts *o, vw_error *err) {
+voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in, const vw_warp_result *r,
+                                   const vw_warp_opts *o, vw_error *err) {
     char msg[VW_ERROR_MAX];
     int rc = o->brick_count > 0
                  ? vw_file_write_brick(out_path, in, r->outs, r->finish, r->count, o->brick_index,

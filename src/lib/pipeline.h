@@ -28,8 +28,8 @@ voxwarp_result_t vw_pipeline_warp(const vw_scene *scene, const char *in_path, co
                                   vw_warp_stats *stats, vw_run_times *times, vw_error *err);
 
 /* Writes the output of a warp (or a brick's part) atomically. */
-voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in,
-                                   const vw_warp_result *r, const vw_warp_opts *o, vw_error *err);
+voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in, const vw_warp_result *r,
+                                   const vw_warp_opts *o, vw_error *err);
 
 /* Hands the notes about the grids of `in` to hooks->note. */
 void vw_pipeline_notes(const vw_file *in, const vw_pipeline_hooks *hooks);

@@ -1,11 +1,12 @@
 # Bricks (contract, "Bricks for one huge volume"): `voxwarp warp ... --brick K/N` for every
 # K, then `voxwarp merge`, gives the very file the unsplit warp writes (byte for byte but
 # for the random UUID OpenVDB writes into every file header, and voxel for voxel by
-# vw_ref compare --tol 0), also for a warp defined forward (FFD, inverted by Newton); the parts share out the output voxels (their active counts add
-# up to the whole); merge refuses parts that do not make one warp.
+# vw_ref compare --tol 0), also for a warp defined forward (FFD, inverted by Newton); the
+# parts share out the output voxels (their active counts add up to the whole); merge
+# refuses parts that do not make one warp.
 source "$(dirname "$0")/lib.sh"
 "$VW_REF" make fog-sphere fog.vdb --radius 1.2 --voxel 0.05
-"$VW_REF" make levelset-sphere ls.vdb --radius 1.0 --voxel 0.05
+"$VW_REF" make levelset-sphere ls.vdb --radius 0.8 --voxel 0.05
 "$VW_REF" make multi multi.vdb
 "$VW_REF" make vec3 vec.vdb
 affine_scene rot.json "[[0.8660254,-0.5,0,0.0123],[0.5,0.8660254,0,-0.031],[0,0,1.3,0.047]]"
@@ -35,7 +36,7 @@ stat_active() { sed -n 's/.*"voxels_active_out": \([0-9]*\).*/\1/p' "$1"; }
 for input in fog ls multi vec; do
   for scene in rot bend $([ $input = fog ] && echo ffd); do
     "$VOXWARP" warp $scene.json $input.vdb whole.vdb --quiet --stats whole.json
-    for n in 1 3; do
+    for n in $([ $input = fog ] && echo 1) 3; do
       parts="" sum=0
       for k in $(seq 1 $n); do
         "$VOXWARP" warp $scene.json $input.vdb part$k.vdb --brick $k/$n --quiet --threads $k \

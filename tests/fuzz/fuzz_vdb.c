@@ -41,8 +41,7 @@ static void vw__check_failure(voxwarp_result_t r, const char *what) {
 
 static void vw__check_no_temporaries(void) {
     DIR *d = opendir(vw__dir);
-    if (!d)
-        return;
+    if (!d) return;
     struct dirent *e;
     while ((e = readdir(d)))
         if (strstr(e->d_name, ".vwtmp.")) {

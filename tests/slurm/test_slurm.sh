@@ -36,7 +36,7 @@ count=$((last - first + 1))
 
 # ---- the shot: one small fog ball per frame, a keyframed bend ----
 mkdir -p shots/sh010 cache/sh010 warped/sh010 logs stats bin ref
-"$VW_REF" make fog-sphere cache/ball.vdb --radius 0.4 --voxel 0.03
+"$VW_REF" make fog-sphere cache/ball.vdb --radius 0.5 --voxel 0.03
 for f in $(seq "$first" "$last"); do ln -s ../ball.vdb "cache/sh010/smoke.$(printf %04d "$f").vdb"; done
 cat > shots/sh010/bend.json <<JSON
 {"voxwarp": 1, "warps": [{"type": "features", "features": [
