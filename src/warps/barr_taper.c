@@ -49,7 +49,19 @@ static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]
     }
 }
 
-static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian};
+/* Toward the plane k = 1 + R h = 0 the inverse x⊥ = y⊥ / k has a pole (F preserves h, so
+ * output points see the same k): a ball is sharp where it reaches within a few of its
+ * diameters of the pole, as the feature weights are near their geometry (src/core/
+ * sharpness.c). */
+static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
+    const vw_barr_params *p = f->self;
+    if (p->rate == 0.0) return 0;
+    double gap = (1.0 + p->rate * vw__height(p, c)) / fabs(p->rate) - radius;
+    return gap <= 0.0 || 2.0 * radius > 4.0 * gap;
+}
+
+static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian,
+                                                .near_sharp = vw__near_sharp};
 
 static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
     vw__taper *t = calloc(1, sizeof *t);

@@ -83,5 +83,7 @@ int cmdInfo(int argc, char** argv);
 int cmdSphereError(int argc, char** argv);
 int cmdJacobianFolds(int argc, char** argv);
 int cmdMap(int argc, char** argv);
+int cmdMakeCoords(int argc, char** argv);
+int cmdForwardCheck(int argc, char** argv);
 
 } // namespace vwref

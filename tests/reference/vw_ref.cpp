@@ -116,6 +116,8 @@ int main(int argc, char** argv)
         if (cmd == "sphere-error") return cmdSphereError(argc, argv);
         if (cmd == "jacobian-folds") return cmdJacobianFolds(argc, argv);
         if (cmd == "map") return cmdMap(argc, argv);
+        if (cmd == "make-coords") return cmdMakeCoords(argc, argv);
+        if (cmd == "forward-check") return cmdForwardCheck(argc, argv);
         usage("unknown command '" + cmd + "' (try --help)");
     } catch (const RefError& e) {
         std::fprintf(stderr, "vw_ref: %s\n", e.what());

@@ -1,0 +1,207 @@
+// The warps defined forward, as CONTRACT.md defines F (input -> output), for checking
+// voxwarp's inversion against its own definition:
+//   make-coords OUT.vdb [--voxel V] [--half H]   three float grids x, y, z holding each
+//       voxel's world coordinates over the cube [-H, H]^3 (dense, active; trilinear
+//       sampling reproduces them exactly), and `inside`, 1 on the same voxels: its sampled
+//       value is 1 only where no stencil weight fell outside the cube (background 0);
+//   forward-check SCENE.json WARPED.vdb --voxel V [--max-error E] [--margin M] [--half H]
+//       for every active voxel y of the warped x/y/z grids whose stencil lay inside the
+//       cube (`inside` = 1) and whose sampled input point x lies at least M voxels inside: |F(x) − y| in voxels, where F is the
+//       scene's forward map (warps[0] first); prints max and count, fails above E.
+// Written from the contract alone: ffd (bernstein), twist, taper, affine.
+#include "ref_common.h"
+
+#include <jansson.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+namespace vwref {
+
+using openvdb::Vec3d;
+
+namespace {
+
+Vec3d vec3(const json_t* j)
+{
+    if (!json_is_array(j) || json_array_size(j) != 3) usage("scene: expected a vec3");
+    return Vec3d(json_number_value(json_array_get(j, 0)), json_number_value(json_array_get(j, 1)),
+                 json_number_value(json_array_get(j, 2)));
+}
+
+double binom(int n, int k)
+{
+    double r = 1;
+    for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+    return r;
+}
+
+double bernstein(int n, int i, double s) { return binom(n, i) * std::pow(s, i) * std::pow(1 - s, n - i); }
+
+using Map = std::function<Vec3d(const Vec3d&)>;
+
+Map ffdMap(const json_t* w)
+{
+    const json_t* lat = json_object_get(w, "lattice");
+    const Vec3d C = vec3(json_object_get(lat, "origin")), U = vec3(json_object_get(lat, "u")),
+                V = vec3(json_object_get(lat, "v")), W = vec3(json_object_get(lat, "w"));
+    const json_t* cnt = json_object_get(lat, "count");
+    const int L = int(json_integer_value(json_array_get(cnt, 0))),
+              M = int(json_integer_value(json_array_get(cnt, 1))),
+              N = int(json_integer_value(json_array_get(cnt, 2)));
+    std::vector<Vec3d> P;
+    const json_t* pts = json_object_get(w, "points");
+    for (size_t i = 0; i < json_array_size(pts); ++i) P.push_back(vec3(json_array_get(pts, i)));
+    if (int(P.size()) != L * M * N) usage("scene: wrong point count");
+    openvdb::math::Mat3d B(U[0], V[0], W[0], U[1], V[1], W[1], U[2], V[2], W[2]);
+    const openvdb::math::Mat3d Binv = B.inverse();
+    return [=](const Vec3d& x) {
+        const Vec3d str = Binv * (x - C);
+        for (int a = 0; a < 3; ++a)
+            if (str[a] < 0 || str[a] > 1) return x;
+        Vec3d F(0.0);
+        for (int i = 0; i < L; ++i)
+            for (int j = 0; j < M; ++j)
+                for (int k = 0; k < N; ++k)
+                    F += bernstein(L - 1, i, str[0]) * bernstein(M - 1, j, str[1]) *
+                         bernstein(N - 1, k, str[2]) * P[size_t((i * M + j) * N + k)];
+        return F;
+    };
+}
+
+Map axisMap(const json_t* w, bool twist)
+{
+    const Vec3d C = vec3(json_object_get(w, "origin"));
+    Vec3d A = vec3(json_object_get(w, "axis"));
+    A.normalize();
+    const double R = json_number_value(json_object_get(w, "rate"));
+    return [=](const Vec3d& x) {
+        const Vec3d r = x - C;
+        const double h = r.dot(A);
+        if (!twist) return Vec3d(C + h * A + (1 + R * h) * (r - h * A));
+        // Rodrigues: rotate r by R h about A, right-handed
+        const double t = R * h;
+        return Vec3d(C + r * std::cos(t) + A.cross(r) * std::sin(t) + A * A.dot(r) * (1 - std::cos(t)));
+    };
+}
+
+Map affineMap(const json_t* w)
+{
+    const json_t* m = json_object_get(w, "matrix");
+    double a[3][4];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) a[r][c] = json_number_value(json_array_get(json_array_get(m, r), c));
+    return [=](const Vec3d& x) {
+        Vec3d y;
+        for (int r = 0; r < 3; ++r) y[r] = a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2] + a[r][3];
+        return y;
+    };
+}
+
+Map loadForward(const std::string& path)
+{
+    json_error_t e;
+    json_t* root = json_load_file(path.c_str(), 0, &e);
+    if (!root) usage(path + ": " + e.text);
+    std::vector<Map> maps;
+    const json_t* warps = json_object_get(root, "warps");
+    for (size_t i = 0; i < json_array_size(warps); ++i) {
+        const json_t* w = json_array_get(warps, i);
+        const std::string type = json_string_value(json_object_get(w, "type"));
+        if (json_object_get(w, "invert") || json_object_get(w, "space"))
+            usage(path + ": forward-check reads world-space, non-inverted warps only");
+        if (type == "ffd") {
+            const json_t* basis = json_object_get(w, "basis");
+            if (basis && std::string(json_string_value(basis)) != "bernstein")
+                usage(path + ": forward-check knows the bernstein ffd only");
+            maps.push_back(ffdMap(w));
+        } else if (type == "twist" || type == "taper") {
+            maps.push_back(axisMap(w, type == "twist"));
+        } else if (type == "affine") {
+            maps.push_back(affineMap(w));
+        } else {
+            usage(path + ": forward-check does not know warp type " + type);
+        }
+    }
+    json_decref(root);
+    return [maps](const Vec3d& x) {
+        Vec3d p = x;
+        for (const Map& m : maps) p = m(p);
+        return p;
+    };
+}
+
+} // namespace
+
+int cmdMakeCoords(int argc, char** argv)
+{
+    Args A(argc, argv, 2, {});
+    A.allow({"voxel", "half"});
+    if (A.pos.size() != 1) usage("usage: vw_ref make-coords OUT.vdb [--voxel V] [--half H]");
+    const double v = A.getDouble("voxel", 0.1), H = A.getDouble("half", 2.4);
+    const int n = int(std::lround(H / v));
+    openvdb::GridPtrVec grids;
+    for (int a = 0; a < 4; ++a) {
+        auto g = openvdb::FloatGrid::create(0.0f);
+        g->setTransform(openvdb::math::Transform::createLinearTransform(v));
+        g->setName(a < 3 ? std::string(1, "xyz"[a]) : std::string("inside"));
+        auto acc = g->getAccessor();
+        for (int i = -n; i <= n; ++i)
+            for (int j = -n; j <= n; ++j)
+                for (int k = -n; k <= n; ++k) {
+                    const int ijk[3] = {i, j, k};
+                    acc.setValue(openvdb::Coord(i, j, k), a < 3 ? float(ijk[a] * v) : 1.0f);
+                }
+        grids.push_back(g);
+    }
+    writeVdb(A.pos[0], grids, openvdb::MetaMap());
+    return 0;
+}
+
+int cmdForwardCheck(int argc, char** argv)
+{
+    Args A(argc, argv, 2, {});
+    A.allow({"voxel", "max-error", "margin", "half"});
+    if (A.pos.size() != 2)
+        usage("usage: vw_ref forward-check SCENE.json WARPED.vdb --voxel V [--max-error E] "
+              "[--margin M] [--half H]");
+    const double v = A.getDouble("voxel", 0.1), maxErr = A.getDouble("max-error", 1e-3),
+                 margin = A.getDouble("margin", 2.0), H = A.getDouble("half", 2.4);
+    const Map F = loadForward(A.pos[0]);
+    VdbFile f = readVdb(A.pos[1]);
+    openvdb::FloatGrid::Ptr g[4];
+    for (auto& base : f.grids)
+        for (int a = 0; a < 4; ++a)
+            if (base->getName() == (a < 3 ? std::string(1, "xyz"[a]) : std::string("inside")))
+                g[a] = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+    for (int a = 0; a < 4; ++a)
+        if (!g[a]) usage(A.pos[1] + ": needs float grids x, y, z and inside (make-coords)");
+    auto ay = g[1]->getConstAccessor();
+    auto az = g[2]->getConstAccessor();
+    auto ain = g[3]->getConstAccessor();
+    double worst = 0;
+    uint64_t checked = 0;
+    const double inner = H - margin * v;
+    for (auto it = g[0]->cbeginValueOn(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        if (!ay.isValueOn(c) || !az.isValueOn(c)) continue;
+        if (!(std::fabs(ain.getValue(c) - 1.0f) <= 1e-6f)) continue; /* stencil left the cube */
+        const Vec3d x(*it, ay.getValue(c), az.getValue(c));
+        if (std::fabs(x[0]) > inner || std::fabs(x[1]) > inner || std::fabs(x[2]) > inner) continue;
+        const Vec3d y = g[0]->transform().indexToWorld(c);
+        const double e = (F(x) - y).length() / v;
+        worst = std::max(worst, e);
+        ++checked;
+    }
+    std::printf("checked=%llu max_error_voxels=%.3g\n", (unsigned long long)checked, worst);
+    if (checked == 0) throw RefError(1, "no voxel inside the coordinate cube to check");
+    if (!(worst <= maxErr))
+        throw RefError(1, "max |F(x) - y| " + std::to_string(worst) + " voxels exceeds " +
+                              std::to_string(maxErr));
+    return 0;
+}
+
+} // namespace vwref
