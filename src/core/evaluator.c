@@ -101,6 +101,10 @@ void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]
     vw__eq3(f, p, out);
 }
 
+void vw_fieldset_evaluate_terms(const vw_fieldset *f, const double p[3], double out[3]) {
+    vw__eq3(f, p, out);
+}
+
 void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]) {
     if (f->methods && f->methods->jacobian) {
         f->methods->jacobian(f, p, J);

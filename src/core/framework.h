@@ -161,6 +161,9 @@ void vw_fieldset_release(vw_fieldset *f);
 
 /* The map the set defines, at p: its `evaluate`, or the evaluator of Eq. 3/4. */
 void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]);
+/* Eq. 3/4 over the terms alone, even when the set has its own `evaluate` (a set may give
+ * both: terms that say what it is, a whole-set evaluate that is faster; tests compare). */
+void vw_fieldset_evaluate_terms(const vw_fieldset *f, const double p[3], double out[3]);
 /* Its Jacobian: the set's `jacobian`, or central differences with step h (world). */
 void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]);
 /* The set's near_sharp, or the default over the terms' foci. */

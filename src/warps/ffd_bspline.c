@@ -10,7 +10,13 @@
  * normalisation exact everywhere: F(x) = x + Σ N_i N_j N_k (T_ijk(x) − x). So F is C²,
  * equals x where no control point reaches (two cells beyond the lattice), and reproduces
  * an affine image of the rest lattice exactly in its interior (one cell from the border
- * inwards), where the B-splines have linear precision. */
+ * inwards), where the B-splines have linear precision.
+ *
+ * The set also has a whole-set evaluate and an exact Jacobian that walk the 4·4·4
+ * neighbourhood of x directly: the same sum as the terms (a unit test compares them),
+ * without the index's visits, and J = I + Σ ∇w_ijk ⊗ (T_ijk(x) − x) + w_ijk (A_ijk − I)
+ * (the complement's T is the identity, so it adds nothing) instead of finite differences
+ * inside every Newton step. */
 #include "warps/ffd.h"
 
 #include <math.h>
@@ -55,6 +61,7 @@ static double vw__complement(const void *ctx, const double x[3]) {
     double uvw[3], prod = 1.0;
     vw__lattice_coords(t->lattice, x, uvw);
     for (int a = 0; a < 3 && prod > 0.0; ++a) {
+        if (!(fabs(uvw[a]) < 1e9)) return 1.0;
         double s = 0.0;
         int first = (int)floor(uvw[a]) - 1;
         for (int i = first; i <= first + 3; ++i)
@@ -63,6 +70,83 @@ static double vw__complement(const void *ctx, const double x[3]) {
     }
     return fmax(0.0, 1.0 - prod);
 }
+
+static double vw__cubic_slope(double t) {
+    double a = fabs(t), s = t < 0.0 ? -1.0 : 1.0;
+    if (a < 1.0) return s * (-12.0 * a + 9.0 * a * a) / 6.0;
+    if (a < 2.0) return s * -3.0 * (2.0 - a) * (2.0 - a) / 6.0;
+    return 0.0;
+}
+
+/* F(x) = x + Σ w (T(x) − x) over the neighbourhood, and J if non-NULL. */
+static void vw__neighbourhood(const vw_fieldset *f, const double x[3], double out[3],
+                              double J[3][3]) {
+    const vw__bspline_storage *s = f->storage;
+    const vw_ffd_lattice *l = s->ctx[0].lattice;
+    double uvw[3], b[3][4], db[3][4];
+    int first[3];
+    vw__lattice_coords(l, x, uvw);
+    if (!(fabs(uvw[0]) < 1e9 && fabs(uvw[1]) < 1e9 && fabs(uvw[2]) < 1e9)) {
+        memmove(out, x, 3 * sizeof(double)); /* far beyond every control point (or NaN) */
+        if (J)
+            for (int q = 0; q < 3; ++q)
+                for (int c = 0; c < 3; ++c)
+                    J[q][c] = q == c;
+        return;
+    }
+    for (int a = 0; a < 3; ++a) {
+        first[a] = (int)floor(uvw[a]) - 1;
+        for (int i = 0; i < 4; ++i) {
+            double t = uvw[a] - (first[a] + i);
+            b[a][i] = vw__cubic(t), db[a][i] = vw__cubic_slope(t) * (l->count[a] - 1);
+        }
+    }
+    double acc[3] = {0, 0, 0}, G[3][3] = {{0}}; /* G: Σ (T(x) − x) ⊗ ∇_uvw-scaled w */
+    double A[3][3] = {{0}};                     /* Σ w (A − I) */
+    for (int i = 0; i < 4; ++i) {
+        int gi = first[0] + i;
+        if (gi < 0 || gi >= l->count[0] || b[0][i] == 0.0) continue;
+        for (int j = 0; j < 4; ++j) {
+            int gj = first[1] + j;
+            if (gj < 0 || gj >= l->count[1] || b[1][j] == 0.0) continue;
+            for (int k = 0; k < 4; ++k) {
+                int gk = first[2] + k;
+                if (gk < 0 || gk >= l->count[2]) continue;
+                const vw_term *t = &s->terms[vw_ffd_index(l, gi, gj, gk)];
+                double w = b[0][i] * b[1][j] * b[2][k], tx[3], d[3];
+                vw_affine_apply(&t->transform, x, tx);
+                for (int q = 0; q < 3; ++q)
+                    d[q] = tx[q] - x[q], acc[q] += w * d[q];
+                if (!J) continue;
+                double g[3] = {db[0][i] * b[1][j] * b[2][k], b[0][i] * db[1][j] * b[2][k],
+                               b[0][i] * b[1][j] * db[2][k]};
+                for (int q = 0; q < 3; ++q)
+                    for (int c = 0; c < 3; ++c) {
+                        G[q][c] += d[q] * g[c];
+                        A[q][c] += w * (t->transform.m[q][c] - (q == c));
+                    }
+            }
+        }
+    }
+    for (int q = 0; q < 3; ++q)
+        out[q] = x[q] + acc[q];
+    if (!J) return;
+    vw_mat3_mul(G, l->Binv, J); /* ∇_x w = Binvᵀ ∇_str w */
+    for (int q = 0; q < 3; ++q)
+        for (int c = 0; c < 3; ++c)
+            J[q][c] += A[q][c] + (q == c);
+}
+
+static void vw__evaluate(const vw_fieldset *f, const double x[3], double out[3]) {
+    vw__neighbourhood(f, x, out, NULL);
+}
+
+static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
+    double out[3];
+    vw__neighbourhood(f, x, out, J);
+}
+
+static const vw_fieldset_methods vw__methods = {.evaluate = vw__evaluate, .jacobian = vw__jacobian};
 
 /* T_ijk as an affine map: x ↦ A x + (P' − A P). */
 static vw_affine vw__term_transform(const vw_ffd_lattice *l, int n, const double P[3]) {
@@ -131,7 +215,8 @@ int vw_ffd_bspline_construct(const vw_ffd_params *p, vw_fieldset *out, vw_error 
                          .count = n + 1,
                          .method = VW_SCALE_DISPLACEMENT,
                          .storage = s,
-                         .direction = VW_DEFINES_FORWARD};
+                         .direction = VW_DEFINES_FORWARD,
+                         .methods = &vw__methods};
     return 0;
 }
 

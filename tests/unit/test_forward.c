@@ -78,6 +78,44 @@ static void test_ffd_affine_lattice(void **state) {
     check_affine_lattice("bspline", 6, 0.5);
 }
 
+/* The B-spline FFD's whole-set evaluate (its 4x4x4 neighbourhood) equals Eq. 3 over its
+ * terms found through the core's support index, and its Jacobian equals differences. */
+static void test_bspline_terms(void **state) {
+    (void)state;
+    static char json[1 << 16];
+    affine_lattice_scene(json, sizeof json, "bspline", shear, 5);
+    /* perturb: a smooth non-affine lattice (the scene's points, then moved by sin) */
+    vw_scene scene;
+    vw_stack stack;
+    tu_build(json, 0.01, &scene, &stack);
+    vw_fieldset *f = &stack.levels[0].fields;
+    uint64_t seed = 21;
+    for (int n = 0; n < f->count - 1; ++n)
+        f->terms[n].transform.m[1][3] += 0.1 * sin(3.0 * n);
+    double worst = 0.0, worst_j = 0.0;
+    for (int n = 0; n < 300; ++n) {
+        double x[3] = {tu_rand(&seed, -2, 2), tu_rand(&seed, -2, 2), tu_rand(&seed, -2, 2)}, a[3],
+               b[3], J[3][3], h = 1e-6;
+        vw_fieldset_evaluate(f, x, a);
+        vw_fieldset_evaluate_terms(f, x, b);
+        worst = fmax(worst, dist(a, b));
+        f->methods->jacobian(f, x, J);
+        for (int c = 0; c < 3; ++c) {
+            double p[3] = {x[0], x[1], x[2]}, m[3] = {x[0], x[1], x[2]}, fp[3], fm[3];
+            p[c] += h, m[c] -= h;
+            vw_fieldset_evaluate(f, p, fp);
+            vw_fieldset_evaluate(f, m, fm);
+            for (int r = 0; r < 3; ++r)
+                worst_j = fmax(worst_j, fabs(J[r][c] - (fp[r] - fm[r]) / (2 * h)));
+        }
+    }
+    printf("bspline: whole-set vs terms %.3g, Jacobian vs differences %.3g\n", worst, worst_j);
+    assert_true(worst < 1e-12);
+    assert_true(worst_j < 1e-6);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 /* Contract: F(x) = Σ B B B P' inside the lattice, x outside. Every solved x maps to y. */
 static double bernstein(int n, int i, double s) {
     double c = 1.0;
@@ -329,6 +367,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ffd_affine_lattice),
         cmocka_unit_test(test_ffd_inverse_satisfies_forward),
+        cmocka_unit_test(test_bspline_terms),
         cmocka_unit_test(test_barr),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
