@@ -51,3 +51,24 @@ int vw_barr_volume_heights(const vw_barr_params *p, const vw_construct_ctx *ctx,
 void vw_barr_destroy_params(void *params) {
     free(params);
 }
+
+int vw_barr_interpolate(const void *pa, const void *pb, double t, size_t size, void **out,
+                        vw_error *err) {
+    const vw_barr_params *a = pa, *b = pb;
+    if (memcmp(a->origin, b->origin, sizeof a->origin) ||
+        memcmp(a->axis, b->axis, sizeof a->axis) || memcmp(a->toward, b->toward, sizeof a->toward))
+        return vw_fail(err, 2,
+                       "%s: morphs only between warps about the same axis (origin, axis, toward); "
+                       "the rate and range are interpolated",
+                       a->where);
+    vw_barr_params *p = calloc(1, size);
+    if (!p) return vw_fail(err, 1, "out of memory");
+    memcpy(p, a, sizeof *p);
+    p->rate = (1.0 - t) * a->rate + t * b->rate;
+    for (int i = 0; i < 2; ++i) /* an unbounded end of either takes the nearer side's */
+        p->range[i] = isfinite(a->range[i]) && isfinite(b->range[i])
+                          ? (1.0 - t) * a->range[i] + t * b->range[i]
+                          : (t < 0.5 ? a->range[i] : b->range[i]);
+    *out = p;
+    return 0;
+}

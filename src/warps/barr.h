@@ -27,5 +27,10 @@ int vw_barr_is_identity(const void *params);
 int vw_barr_volume_heights(const vw_barr_params *p, const vw_construct_ctx *ctx,
                            const double dir[3], double h[8]);
 void vw_barr_destroy_params(void *params);
+/* Morph between two warps of one Barr class whose params structs (of `size` bytes) start
+ * with vw_barr_params: the same axis line (and bend direction) required, the rate and the
+ * bend's range interpolated linearly. */
+int vw_barr_interpolate(const void *a, const void *b, double t, size_t size, void **out,
+                        vw_error *err);
 
 #endif

@@ -98,6 +98,10 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
     return 0;
 }
 
+static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {
+    return vw_barr_interpolate(a, b, t, sizeof(vw__taper), out, err);
+}
+
 const vw_warp_class vw_warp_taper = {
     .version = VW_WARP_CLASS_VERSION,
     .name = "taper",
@@ -105,4 +109,5 @@ const vw_warp_class vw_warp_taper = {
     .construct = vw__construct,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,
+    .interpolate = vw__interpolate,
 };

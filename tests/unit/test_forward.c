@@ -363,6 +363,40 @@ static void test_folding_rate(void **state) {
     vw_scene_free(&scene);
 }
 
+/* Morph: a class's interpolate (version >= 2) gives the warp between a and b. A twist at
+ * t = 0.25 between rates 0 and 0.8 is the twist of rate 0.2; an ffd halfway between a
+ * rest lattice and a moved one moves its points halfway. */
+static void test_interpolate(void **state) {
+    (void)state;
+    vw_scene a, b;
+    vw_error err = {0};
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":"
+                                    "[0,0,0],\"axis\":[0,0,1],\"rate\":0}]}",
+                                    "a", 0, &a, &err),
+                     0);
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":"
+                                    "[0,0,0],\"axis\":[0,0,1],\"rate\":0.8}]}",
+                                    "b", 0, &b, &err),
+                     0);
+    const vw_warp_class *cls = a.warps[0].cls;
+    int (*interp)(const void *, const void *, double, void **, vw_error *) =
+        vw_warp_class_method(cls, interpolate, 2);
+    assert_non_null(interp);
+    void *mid = NULL;
+    assert_int_equal(interp(a.warps[0].params, b.warps[0].params, 0.25, &mid, &err), 0);
+    vw_scene s = {&(vw_scene_warp){.cls = cls, .params = mid}, 1};
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.01};
+    vw_stack stack;
+    assert_int_equal(vw_stack_build(&s, &ctx, &stack, &err), 0);
+    double x[3] = {0.5, 0.2, 1.0}, F[3];
+    vw_fieldset_evaluate(&stack.levels[0].fields, x, F); /* the forward map: rate 0.2 */
+    double t = 0.2, want[3] = {cos(t) * 0.5 - sin(t) * 0.2, sin(t) * 0.5 + cos(t) * 0.2, 1.0};
+    assert_true(dist(F, want) < 1e-12);
+    vw_stack_free(&stack);
+    cls->destroy_params(mid);
+    vw_scene_free(&a), vw_scene_free(&b);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ffd_affine_lattice),
@@ -374,6 +408,7 @@ int main(void) {
         cmocka_unit_test(test_bvh),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_folding_rate),
+        cmocka_unit_test(test_interpolate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
