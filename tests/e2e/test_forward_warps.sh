@@ -1,4 +1,4 @@
-# Warps defined forward (ffd, twist, taper), inverted by the engine, checked against their
+# Warps defined forward (ffd, twist, taper, bend), inverted by the engine, checked against their
 # own forward definitions (vw_ref forward-check, written from the contract): a coordinate
 # volume (float grids x, y, z holding world coordinates, reproduced exactly by trilinear
 # sampling) is warped, and at every output voxel y the input point x it sampled must satisfy
@@ -20,9 +20,10 @@ cat > ffd.json <<'JSON'
 JSON
 printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"rate":0.4}]}\n' > twist.json
 printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,0],"axis":[0,0,1],"rate":0.25}]}\n' > taper.json
+printf '{"voxwarp":1,"warps":[{"type":"bend","origin":[0,-0.5,0],"axis":[0,1,0],"toward":[1,0,0],"rate":0.25,"range":[0,1.5]}]}\n' > bend.json
 printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"rate":0.3},{"type":"affine","matrix":[[1,0,0,0.2],[0,1,0,0],[0,0,1,0]]}]}\n' > stack.json
 
-for s in ffd twist taper stack; do
+for s in ffd twist taper bend stack; do
   for mode in exact default; do
     flag=""; limit=0.001
     [ "$mode" = exact ] && flag="--exact"

@@ -8,7 +8,8 @@
 //       for every active voxel y of the warped x/y/z grids whose stencil lay inside the
 //       cube (`inside` = 1) and whose sampled input point x lies at least M voxels inside: |F(x) − y| in voxels, where F is the
 //       scene's forward map (warps[0] first); prints max and count, fails above E.
-// Written from the contract alone: ffd (bernstein), twist, taper, affine.
+// Written from the contract alone: ffd (bernstein), twist, taper, affine; bend from its
+// definition in docs/math.md.
 #include "ref_common.h"
 
 #include <jansson.h>
@@ -88,6 +89,34 @@ Map axisMap(const json_t* w, bool twist)
     };
 }
 
+// bend (docs/math.md, Barr 1984): the axis inside [h0, h1] becomes an arc of radius 1/k
+// around C + N/k; written here from the geometry (the arc point, then the offsets along
+// the arc's normal and tangent), not from voxwarp's closed form.
+Map bendMap(const json_t* w)
+{
+    const Vec3d C = vec3(json_object_get(w, "origin"));
+    Vec3d A = vec3(json_object_get(w, "axis"));
+    A.normalize();
+    Vec3d N = vec3(json_object_get(w, "toward"));
+    N = N - N.dot(A) * A;
+    N.normalize();
+    const double k = json_number_value(json_object_get(w, "rate"));
+    double h0 = -1e300, h1 = 1e300;
+    if (const json_t* r = json_object_get(w, "range"))
+        h0 = json_number_value(json_array_get(r, 0)), h1 = json_number_value(json_array_get(r, 1));
+    return [=](const Vec3d& x) {
+        const Vec3d r = x - C;
+        const double h = r.dot(A), z = r.dot(N), hc = std::min(std::max(h, h0), h1);
+        const Vec3d b = r - h * A - z * N;
+        if (k == 0) return Vec3d(x);
+        const double th = k * hc;
+        const Vec3d centre = C + N / k;
+        const Vec3d arc = centre + (1 / k) * (std::sin(th) * A - std::cos(th) * N); // z = 0 point
+        const Vec3d inward = centre - arc, tangent = std::cos(th) * A + std::sin(th) * N;
+        return Vec3d(arc + z * k * inward + (h - hc) * tangent + b);
+    };
+}
+
 Map affineMap(const json_t* w)
 {
     const json_t* m = json_object_get(w, "matrix");
@@ -120,6 +149,8 @@ Map loadForward(const std::string& path)
             maps.push_back(ffdMap(w));
         } else if (type == "twist" || type == "taper") {
             maps.push_back(axisMap(w, type == "twist"));
+        } else if (type == "bend") {
+            maps.push_back(bendMap(w));
         } else if (type == "affine") {
             maps.push_back(affineMap(w));
         } else {
