@@ -128,6 +128,39 @@ static void vw__interpolate(vw__ctx *c, int i, int j, int k, int s) {
             }
 }
 
+/* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
+ * bbox of its 27 exact points, padded by the bbox's own largest side (a map that strays
+ * farther than its samples' spread inside one cube is one the error check cannot follow
+ * either), the tolerance and the sampler's reach, misses every input's active region.
+ * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
+ * lattice border or a feature far from the volume otherwise forces exact evaluations all
+ * through empty space. */
+static int vw__cull_before_split(const vw__ctx *c, int i, int j, int k, int s) {
+    const vw_adaptive_opts *o = c->o;
+    if (!o->occupancy) return 0;
+    int h = s / 2;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int a = 0; a <= 2; ++a)
+        for (int b = 0; b <= 2; ++b)
+            for (int d = 0; d <= 2; ++d) {
+                const double *p = c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)];
+                for (int q = 0; q < 3; ++q)
+                    lo[q] = fmin(lo[q], p[q]), hi[q] = fmax(hi[q], p[q]);
+            }
+    double spread = 0.0;
+    for (int q = 0; q < 3; ++q) {
+        if (!(lo[q] > -1e9 && hi[q] < 1e9)) return 0; /* non-finite: let the voxels decide */
+        spread = fmax(spread, hi[q] - lo[q]);
+    }
+    double pad = spread + o->tolerance + o->margin + 1.0;
+    int64_t a[3], b[3];
+    for (int q = 0; q < 3; ++q)
+        a[q] = (int64_t)floor(lo[q] - pad), b[q] = (int64_t)ceil(hi[q] + pad);
+    for (int g = 0; g < o->occupancy_count; ++g)
+        if (vw_occupancy_any(o->occupancy[g], a, b)) return 0;
+    return 1;
+}
+
 static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
     if (s == 1) {
         if (vw__cull(c, i, j, k, 1)) vw__mark_culled(c, i, j, k, 1);
@@ -167,6 +200,10 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
                                 k + ((n & 4) ? h : 0), h);
             return;
         }
+    }
+    if (vw__cull_before_split(c, i, j, k, s)) {
+        vw__mark_culled(c, i, j, k, s);
+        return;
     }
     for (int n = 0; n < 8; ++n)
         vw__refine(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0), k + ((n & 4) ? h : 0), h);

@@ -553,7 +553,9 @@ struct EngineMapping {
     EngineMapping(const Input& in, const Case& c)
     {
         const vw_grid_info* info = vw_file_grid(in.file, 0);
-        vw_construct_ctx cctx = {sizeof cctx, info->voxel_size[0], 0.0, 0, 0.0};
+        vw_construct_ctx cctx{};
+        cctx.struct_size = sizeof cctx;
+        cctx.voxel_size = info->voxel_size[0];
         vw_error err;
         if (vw_stack_build(&c.scene, &cctx, &stack, &err)) die("%s", err.message);
         vw_affine i2w, w2i;
@@ -587,7 +589,9 @@ struct ErrorStats {
 ErrorStats measureError(const Input& in, const Case& c, double tolerance, int threads)
 {
     const vw_grid_info* info = vw_file_grid(in.file, 0);
-    vw_construct_ctx cctx = {sizeof cctx, info->voxel_size[0], 0.0, 0, 0.0};
+    vw_construct_ctx cctx{};
+    cctx.struct_size = sizeof cctx;
+    cctx.voxel_size = info->voxel_size[0];
     vw_stack stack;
     vw_error err;
     if (vw_stack_build(&c.scene, &cctx, &stack, &err)) die("%s", err.message);

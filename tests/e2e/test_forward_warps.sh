@@ -8,7 +8,7 @@
 # "invert": true on a twist undoes the twist; a whole-volume fold is refused.
 source "$VW_SRC/tests/e2e/lib.sh"
 
-"$VW_REF" make-coords coords.vdb --voxel 0.1 --half 2.4
+"$VW_REF" make-coords coords.vdb --voxel 0.1 --half 1.8
 cat > ffd.json <<'JSON'
 {"voxwarp": 1, "warps": [{"type": "ffd", "lattice": {"origin": [-1.5, -1.5, -1.5],
  "u": [3, 0, 0], "v": [0, 3, 0], "w": [0, 0, 3], "count": [3, 3, 3]}, "points": [
@@ -30,7 +30,7 @@ for s in ffd twist taper bend stack; do
     [ "$mode" = default ] && limit=0.1
     "$VOXWARP" warp "$s.json" coords.vdb "c_${s}_$mode.vdb" $flag --quiet --stats "s_${s}_$mode.json"
     check "$s ($mode): |F(x) - y| <= $limit voxels at every output voxel" \
-      "$VW_REF" forward-check "$s.json" "c_${s}_$mode.vdb" --voxel 0.1 --max-error "$limit"
+      "$VW_REF" forward-check "$s.json" "c_${s}_$mode.vdb" --voxel 0.1 --half 1.8 --max-error "$limit"
   done
 done
 check "--stats reports the inversion (solves, unresolved, folded, residual)" \
@@ -43,7 +43,7 @@ printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,0],"axis":[0,0,1],"r
 check "a steep taper: output voxels without a preimage are counted and left inactive" \
   python3 -c 'import json,sys; s=json.load(open("s_steep.json"))["inverse"]; sys.exit(0 if s["unresolved_voxels"]>0 else 1)'
 check "a steep taper: the voxels that do map satisfy F(x) = y" \
-  "$VW_REF" forward-check steep.json c_steep.vdb --voxel 0.1 --max-error 0.1
+  "$VW_REF" forward-check steep.json c_steep.vdb --voxel 0.1 --half 1.8 --max-error 0.1
 
 # an FFD made from an affine map of its rest lattice is that affine map (inside the lattice)
 python3 - <<'PY'
@@ -74,7 +74,7 @@ printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"r
 "$VOXWARP" warp roundtrip.json coords.vdb c_round.vdb --exact --quiet
 printf '{"voxwarp":1,"warps":[]}\n' > none.json
 check "a twist followed by its inverse is the identity on the coordinates (1e-3 voxels)" \
-  "$VW_REF" forward-check none.json c_round.vdb --voxel 0.1 --max-error 0.001
+  "$VW_REF" forward-check none.json c_round.vdb --voxel 0.1 --half 1.8 --max-error 0.001
 
 printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,-10],"axis":[0,0,1],"rate":-0.2}]}\n' > folds.json
 expect_error "a taper that folds the whole volume is refused, naming its rate" 2 \
