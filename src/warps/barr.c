@@ -52,23 +52,38 @@ void vw_barr_destroy_params(void *params) {
     free(params);
 }
 
-int vw_barr_interpolate(const void *pa, const void *pb, double t, size_t size, void **out,
-                        vw_error *err) {
+int vw_barr_interpolate(const void *pa, const void *pb, double t, size_t size, int reversible,
+                        void **out, vw_error *err) {
     const vw_barr_params *a = pa, *b = pb;
-    if (memcmp(a->origin, b->origin, sizeof a->origin) ||
-        memcmp(a->axis, b->axis, sizeof a->axis) || memcmp(a->toward, b->toward, sizeof a->toward))
+    *out = NULL;
+    if (!b && !reversible)
+        return vw_fail(err, 2,
+                       "%s: this Barr warp has no reverse of its kind (undone with "
+                       "\"invert\" instead)",
+                       a->where);
+    vw_barr_params from, to;
+    if (!a) { /* from the identity: the same axis with rate 0 */
+        to = *b, from = *b, from.rate = 0.0;
+    } else if (!b) { /* a twist's reverse is the twist of rate −R; to the identity */
+        from = *a, from.rate = -a->rate, to = *a, to.rate = 0.0;
+    } else {
+        from = *a, to = *b;
+    }
+    if (memcmp(from.origin, to.origin, sizeof from.origin) ||
+        memcmp(from.axis, to.axis, sizeof from.axis) ||
+        memcmp(from.toward, to.toward, sizeof from.toward))
         return vw_fail(err, 2,
                        "%s: morphs only between warps about the same axis (origin, axis, toward); "
                        "the rate and range are interpolated",
-                       a->where);
+                       from.where);
     vw_barr_params *p = calloc(1, size);
     if (!p) return vw_fail(err, 1, "out of memory");
-    memcpy(p, a, sizeof *p);
-    p->rate = (1.0 - t) * a->rate + t * b->rate;
+    *p = from;
+    p->rate = t >= 1.0 ? to.rate : (1.0 - t) * from.rate + t * to.rate;
     for (int i = 0; i < 2; ++i) /* an unbounded end of either takes the nearer side's */
-        p->range[i] = isfinite(a->range[i]) && isfinite(b->range[i])
-                          ? (1.0 - t) * a->range[i] + t * b->range[i]
-                          : (t < 0.5 ? a->range[i] : b->range[i]);
+        p->range[i] = isfinite(from.range[i]) && isfinite(to.range[i])
+                          ? (1.0 - t) * from.range[i] + t * to.range[i]
+                          : (t < 0.5 ? from.range[i] : to.range[i]);
     *out = p;
     return 0;
 }

@@ -27,10 +27,12 @@ int vw_barr_is_identity(const void *params);
 int vw_barr_volume_heights(const vw_barr_params *p, const vw_construct_ctx *ctx,
                            const double dir[3], double h[8]);
 void vw_barr_destroy_params(void *params);
-/* Morph between two warps of one Barr class whose params structs (of `size` bytes) start
- * with vw_barr_params: the same axis line (and bend direction) required, the rate and the
- * bend's range interpolated linearly. */
-int vw_barr_interpolate(const void *a, const void *b, double t, size_t size, void **out,
-                        vw_error *err);
+/* The class `interpolate` of the Barr warps (framework.h's convention for NULL ends),
+ * whose params structs (of `size` bytes) start with vw_barr_params: the same axis line (and
+ * bend direction) required, the rate and the bend's range interpolated linearly; a NULL
+ * start is the rate 0; a NULL end needs a reverse of the same kind (`reversible`: a
+ * twist's is the rate −R; a taper or bend has none). */
+int vw_barr_interpolate(const void *a, const void *b, double t, size_t size, int reversible,
+                        void **out, vw_error *err);
 
 #endif

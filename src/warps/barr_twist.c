@@ -88,7 +88,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {
-    return vw_barr_interpolate(a, b, t, sizeof(vw__twist), out, err);
+    return vw_barr_interpolate(a, b, t, sizeof(vw__twist), 1, out, err);
 }
 
 const vw_warp_class vw_warp_twist = {
