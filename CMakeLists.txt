@@ -114,7 +114,10 @@ add_library(voxwarp_shared SHARED $<TARGET_OBJECTS:vw_lib>)
 target_link_libraries(voxwarp_shared PRIVATE vw_lib_deps)
 target_include_directories(voxwarp_shared INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_options(voxwarp_shared PRIVATE
-                    -Wl,--version-script=${PROJECT_SOURCE_DIR}/src/lib/voxwarp.map -Wl,--no-undefined)
+                    -Wl,--version-script=${PROJECT_SOURCE_DIR}/src/lib/voxwarp.map)
+if(NOT (VOXWARP_SANITIZE OR VOXWARP_TSAN OR VOXWARP_FUZZ)) # sanitizer runtimes come with the program
+  target_link_options(voxwarp_shared PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(voxwarp_shared PROPERTIES
   OUTPUT_NAME voxwarp EXPORT_NAME voxwarp LINKER_LANGUAGE CXX
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
