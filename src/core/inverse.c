@@ -37,7 +37,7 @@ static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_op
                 dx[q] = g[q] * rn / gn;
         }
         double lambda = 1.0, trial[3], rt[3], rtn = INFINITY;
-        for (; lambda > 1e-6; lambda *= 0.5) {
+        for (; lambda > 1e-4; lambda *= 0.5) {
             for (int q = 0; q < 3; ++q)
                 trial[q] = x[q] - lambda * dx[q];
             rtn = vw__residual(f, trial, y, rt);

@@ -12,7 +12,7 @@ void vw_stack_set_resolution(vw_stack *s, double voxel_size) {
     /* well inside the contract's 1e-3 voxels for --exact */
     s->solve.tolerance = 1e-5 * voxel_size;
     s->solve.step = 1e-3 * voxel_size;
-    s->solve.max_iterations = 40;
+    s->solve.max_iterations = 30;
 }
 
 void vw_stack_eval_init(vw_stack_eval *e) {

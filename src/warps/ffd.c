@@ -16,7 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { VW_BERNSTEIN_MAX = 64, VW_BSPLINE_MAX = 512 };
+/* Bernstein polynomials of degree above ~30 cancel catastrophically, and every point of
+ * the lattice reaches every x: 32 per axis and 8192 points in all. */
+enum { VW_BERNSTEIN_MAX = 32, VW_BERNSTEIN_MAX_POINTS = 8192, VW_BSPLINE_MAX = 512 };
 
 void vw_ffd_term_apply(const vw_ffd_lattice *l, int n, const double P[3], const double x[3],
                        double out[3]) {
@@ -157,6 +159,16 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
     int rc = vw_ffd_lattice_parse(json, path,
                                   basis == VW_FFD_BERNSTEIN ? VW_BERNSTEIN_MAX : VW_BSPLINE_MAX,
                                   &p->lattice, err);
+    if (!rc && basis == VW_FFD_BERNSTEIN &&
+        p->lattice.count[0] * p->lattice.count[1] * p->lattice.count[2] > VW_BERNSTEIN_MAX_POINTS) {
+        char sub[96];
+        vw_json_path_key(sub, sizeof sub, path, "lattice");
+        rc = vw_json_fail(err, sub,
+                          "a Bernstein lattice of at most %d control points (every one reaches "
+                          "every point); \"basis\": \"bspline\" takes larger ones",
+                          VW_BERNSTEIN_MAX_POINTS);
+        vw_ffd_lattice_free(&p->lattice);
+    }
     if (rc) {
         free(p);
         return rc;

@@ -9,7 +9,7 @@
 
 #include <jansson.h>
 
-enum { VW_LATTICE_MAX_POINTS = 1 << 20 };
+enum { VW_LATTICE_MAX_POINTS = 1 << 18 };
 
 typedef struct vw_ffd_lattice {
     double origin[3];
