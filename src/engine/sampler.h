@@ -1,11 +1,15 @@
-/* sampler.h - the three samplers of the contract, exactly as OpenVDB 10's
- * tools::PointSampler, BoxSampler and QuadraticSampler (tools/Interpolation.h):
+/* sampler.h - the three samplers of the contract, with OpenVDB 10's tools::PointSampler,
+ * BoxSampler and QuadraticSampler (tools/Interpolation.h) for the values:
  *   point:     the voxel at round(x) (half away from zero)
  *   linear:    trilinear over floor(x) .. floor(x)+1
  *   quadratic: per axis a parabola through floor(x)-1 .. floor(x)+1 evaluated at the
  *              fractional part (OpenVDB's form)
- * Each returns 1 if any voxel of its stencil is active (tiles count), 0 otherwise; the
- * value is computed from the tree as it stands (tile values and background included). */
+ * Values come from the tree as it stands (tile values and background included).
+ * Each returns 1 if a stencil voxel that carries a non-zero weight is active (tiles count),
+ * 0 otherwise: at an integer coordinate only the layer floor(x) weighs, so a one-voxel shift
+ * keeps the input's active voxel count (contract, "Sampling and the output grid").
+ * A stencil whose interpolation is not finite (it holds +-inf: a level set's "far" voxels)
+ * gives the nearest voxel's value instead of NaN. */
 #ifndef VW_SAMPLER_H
 #define VW_SAMPLER_H
 
@@ -17,10 +21,23 @@ typedef enum vw_sampler_kind {
     VW_SAMPLER_QUADRATIC = 2
 } vw_sampler_kind;
 
+enum {
+    /* quadratic: clamp each component to the range of the stencil voxels that weigh (fog
+     * densities and temperatures stay within their neighbours', never negative) */
+    VW_SAMPLE_CLAMP = 1
+};
+
 /* Voxels the stencil reaches beyond floor(x) (for bounding the output domain). */
 int vw_sampler_radius(vw_sampler_kind kind);
 /* x in input index space; out gets r->grid->components floats. */
 int vw_sample(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float *out);
+/* The same with VW_SAMPLE_* flags. */
+int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const double x[3],
+                    float *out);
+/* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
+ * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
+ * c from a sample at x + 1/2 e_c. */
+int vw_sample_staggered(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float out[3]);
 /* Parses "point" | "linear" | "quadratic"; returns -1 if unknown. */
 int vw_sampler_parse(const char *name);
 

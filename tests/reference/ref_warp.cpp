@@ -184,8 +184,34 @@ CoordBBox outputBox(const CoordBBox& activeBox, const IndexMap& map, int pad, co
     return CoordBBox(Coord::floor(mn) - Coord(p), Coord::floor(mx) + Coord(p + 1));
 }
 
-// Evaluates every voxel of `box`: invTransform, then Sampler::sample (an output voxel is
-// active iff the sampler's stencil holds an active input voxel, tiles included).
+// The contract's activity: some voxel of the sampler's stencil that carries a non-zero
+// interpolation weight is active (tiles included). Per axis, with f = x - floor(x): the box
+// stencil floor(x) + {0, 1} weighs (1 - f, f); the quadratic one floor(x) + {-1, 0, 1}
+// weighs (f(f-1)/2, 1 - f^2, f(f+1)/2); so at f = 0 only floor(x) weighs.
+template<typename Sampler, typename AccT>
+bool weighedActive(const AccT& acc, const Vec3d& x)
+{
+    if constexpr (std::is_same<Sampler, openvdb::tools::PointSampler>::value) {
+        return acc.isValueOn(Coord::round(x));
+    } else {
+        const bool quad = std::is_same<Sampler, openvdb::tools::QuadraticSampler>::value;
+        const Coord i0 = Coord::floor(x);
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            const bool frac = x[a] - double(i0[a]) > 0.0;
+            lo[a] = quad && frac ? -1 : 0;
+            hi[a] = frac ? 1 : 0;
+        }
+        for (int i = lo[0]; i <= hi[0]; ++i)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int k = lo[2]; k <= hi[2]; ++k)
+                    if (acc.isValueOn(i0.offsetBy(i, j, k))) return true;
+        return false;
+    }
+}
+
+// Evaluates every voxel of `box`: invTransform, then Sampler::sample for the value; active
+// as weighedActive says.
 template<typename Sampler, typename GridT>
 void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBBox& box)
 {
@@ -208,7 +234,9 @@ void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBB
                 const Coord ijk = leaf->offsetToGlobalCoord(n);
                 if (!box.isInside(ijk)) continue;
                 ValueT v;
-                if (Sampler::sample(acc, map.invTransform(ijk.asVec3d()), v)) {
+                const Vec3d x = map.invTransform(ijk.asVec3d());
+                Sampler::sample(acc, x, v);
+                if (weighedActive<Sampler>(acc, x)) {
                     leaf->setValueOn(n, v);
                     keep = true;
                 } else if (!openvdb::math::isExactlyEqual(v, bg)) {
