@@ -38,7 +38,9 @@ void rebuild_level_set(openvdb::FloatGrid &grid, double half_width) {
 template <typename GridT> void prune_grid(GridT &grid) {
     auto &tree = grid.tree();
     if constexpr (std::is_same<GridT, openvdb::FloatGrid>::value) {
-        if (is_level_set(grid)) {
+        /* a "level set" with background <= 0 (Mantaflow's phi_inflow) has no outside
+         * distance to flood fill with: only the lossless merge below */
+        if (is_level_set(grid) && grid.background() > 0.0f) {
             /* the engine wrote only leaves: the inside needs its negative tiles */
             openvdb::tools::signedFloodFill(tree);
             openvdb::tools::pruneLevelSet(tree);
@@ -50,7 +52,10 @@ template <typename GridT> void prune_grid(GridT &grid) {
 }
 
 void finish_grid(vw_out_grid &g, const vw_finish_opts &opts) {
-    if (g.fgrid && opts.rebuild_levelset && is_level_set(*g.fgrid)) {
+    if (opts.plain) {
+        if (g.fgrid) openvdb::tools::prune(g.fgrid->tree());
+        if (g.vgrid) openvdb::tools::prune(g.vgrid->tree());
+    } else if (g.fgrid && opts.rebuild_levelset && is_level_set(*g.fgrid)) {
         rebuild_level_set(*g.fgrid, g.half_width);
     } else if (opts.prune) {
         if (g.fgrid) prune_grid(*g.fgrid);
@@ -170,7 +175,8 @@ extern "C" int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, ch
                       "a leaf could not be added (out of memory, or a leaf of another grid type)");
         return 1;
     }
-    const bool rebuild = opts->rebuild_levelset && g->fgrid && is_level_set(*g->fgrid);
+    const bool rebuild =
+        opts->rebuild_levelset && !opts->plain && g->fgrid && is_level_set(*g->fgrid);
     try {
         finish_grid(*g, *opts);
         return 0;

@@ -223,6 +223,8 @@ std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid) {
     info.kind = kind_of(*grid);
     info.grid_class = class_of(*grid);
     info.vector_type = vector_type_of(*grid);
+    info.vector_type_declared =
+        grid->getMetadata<openvdb::StringMetadata>(openvdb::GridBase::META_VECTOR_TYPE) ? 1 : 0;
     describe_transform(*grid, info);
     describe_background(grid, info);
     describe_activity(*grid, info);

@@ -65,22 +65,25 @@ typedef struct vw_grid_info {
     vw_grid_kind kind;
     vw_grid_class grid_class;
     vw_vector_type vector_type;
-    int components;       /* 1 for float, 3 for vec3f, 0 for other */
-    int linear_transform; /* 1 if the transform is linear (affine); 0 for frustum etc. */
+    int components;              /* 1 for float, 3 for vec3f, 0 for other */
+    int linear_transform;        /* 1 if the transform is linear (affine); 0 for frustum etc. */
     double index_to_world[3][4]; /* world = M * [i j k 1] */
     double world_to_index[3][4];
     double voxel_size[3];
-    float background[3];       /* background[0] for float grids */
-    double half_width;         /* level sets: narrow-band half width in voxels (bg / dx) */
-    int empty;                 /* no active voxels or tiles */
-    vw_ibox active_bbox;       /* bbox of active voxels and active tiles (if !empty) */
-    uint64_t active_voxels;    /* active voxel count, tiles included */
-    uint64_t memory_bytes;     /* in-memory size of the OpenVDB tree as read */
+    float background[3];    /* background[0] for float grids */
+    double half_width;      /* level sets: narrow-band half width in voxels (bg / dx) */
+    int empty;              /* no active voxels or tiles */
+    vw_ibox active_bbox;    /* bbox of active voxels and active tiles (if !empty) */
+    uint64_t active_voxels; /* active voxel count, tiles included */
+    uint64_t memory_bytes;  /* in-memory size of the OpenVDB tree as read */
     /* NanoVDB copy of the grid for float/vec3f grids (NULL otherwise), to be read
      * from C with PNanoVDB.h (PNANOVDB_C): pnanovdb_buf_t{ (uint32_t*)nano_data,
      * nano_bytes / 4 }. Grid type PNANOVDB_GRID_TYPE_FLOAT or _VEC3F. Read-only. */
     const void *nano_data;
     uint64_t nano_bytes;
+    /* 1 if the grid carries OpenVDB's "vector_type" metadata; 0 if vector_type is only
+     * OpenVDB's default (invariant), as in Blender's and Mantaflow's caches */
+    int vector_type_declared;
 } vw_grid_info;
 
 /* ---- input -------------------------------------------------------------------- */
@@ -111,9 +114,11 @@ void vw_out_grid_add_leaf(vw_out_grid *g, vw_leaf *leaf);
 void vw_out_grid_add_tile(vw_out_grid *g, const int32_t origin[3], const float *value);
 
 typedef struct vw_finish_opts {
-    int prune; /* fog / other: prune inactive background leaves and tiles; level sets:
-                * flood-fill the signs and prune */
+    int prune;            /* fog / other: prune inactive background leaves and tiles; level sets:
+                           * flood-fill the signs and prune */
     int rebuild_levelset; /* level sets: rebuild a narrow band of the input's half width */
+    int plain;            /* a level set that cannot be one (e.g. background 0): only the lossless
+                           * merge of constant nodes, no sign flood fill, no rebuild */
 } vw_finish_opts;
 /* Makes the tree final (pruning, level-set rebuild). */
 int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, char *err, size_t errlen);
@@ -139,6 +144,10 @@ void vw_volume_remove_temporaries(void);
  * `centre` (world), of `radius` (world) and voxel size `voxel`. */
 int vw_make_demo_volume(const char *path, const double centre[3], double radius, double voxel,
                         char *err, size_t errlen);
+/* The same sphere, voxelized, with a lattice in it: density 1 on the sheets x = c_x + k s and
+ * y = c_y + k s (1.5 voxels thick), 0.12 between them (spacing s >= 4 voxels). */
+int vw_make_demo_lattice_volume(const char *path, const double centre[3], double radius,
+                                double voxel, double spacing, char *err, size_t errlen);
 
 #ifdef __cplusplus
 }
