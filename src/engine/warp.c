@@ -7,8 +7,11 @@
 #include "engine/memory_limit.h"
 #include "engine/region.h"
 
+#include <fnmatch.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +44,9 @@ typedef struct vw__group {
     vw_out_grid *out[VW_MAX_GROUP];
     int transform_vectors[VW_MAX_GROUP]; /* 1 contravariant, 2 covariant, 3 cov. normalize */
     int scale_density[VW_MAX_GROUP];
+    int sample_flags[VW_MAX_GROUP]; /* VW_SAMPLE_CLAMP for fog */
+    int staggered[VW_MAX_GROUP];    /* a staggered vec3 grid: components on the faces */
+    int plain[VW_MAX_GROUP];        /* a level set that cannot be one: warped as a plain grid */
     double level_set_scale[VW_MAX_GROUP]; /* band_scale for level sets, else 1 */
     vw_mapping mapping;
     /* The mapping is a similarity x = c R y + t with c <= 1 (the forward warp is a rotation
@@ -48,6 +54,8 @@ typedef struct vw__group {
      * 1/c are exact distances again over a band at least as wide as before, so it needs
      * no rebuild. 0 otherwise. */
     double band_scale;
+    int clip; /* --clip-to-input: output voxels only inside clip_lo..hi */
+    int64_t clip_lo[3], clip_hi[3];
     int64_t lo[3];      /* first block's origin */
     int64_t nblocks[3]; /* blocks per axis */
 } vw__group;
@@ -80,6 +88,34 @@ static double vw__now(void) {
 }
 
 /* ---- the hot loop ------------------------------------------------------------------ */
+
+/* A staggered vec3 grid's output voxel y holds component c on its face y - 1/2 e_c. Each
+ * face maps to the input point x(y) - 1/2 J e_c (J = dx/dy, index space), where the
+ * vector is read as OpenVDB's StaggeredBoxSampler reads it and turned by the warp; the
+ * face keeps its own component. (Sampling every component at x(y), as a resampler with
+ * StaggeredBoxSampler does, would shift the field by half a voxel.) */
+static int vw__sample_faces(vw_nano_reader *r, vw_sampler_kind kind, int transform,
+                            const double pos[3], const double J[3][3], const double L[3][3],
+                            const double Linv[3][3], float out[3]) {
+    int active = 0;
+    for (int c = 0; c < 3; ++c) {
+        double p[3];
+        float v[3];
+        for (int a = 0; a < 3; ++a)
+            p[a] = pos[a] - 0.5 * J[a][c];
+        active |= vw_sample_staggered(r, kind, p, v);
+        if (transform) vw_transform_vector(transform, J, L, Linv, v);
+        out[c] = v[c];
+    }
+    return active;
+}
+
+static int vw__inside_clip(const vw__group *g, const int32_t block[3], int i, int j, int k) {
+    int64_t p[3] = {(int64_t)block[0] + i, (int64_t)block[1] + j, (int64_t)block[2] + k};
+    for (int a = 0; a < 3; ++a)
+        if (p[a] < g->clip_lo[a] || p[a] > g->clip_hi[a]) return 0;
+    return 1;
+}
 
 static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
                              float *scratch, uint64_t (*masks)[8]) {
@@ -120,8 +156,18 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                         memcpy(v, g->info[q]->background, (size_t)nc * sizeof(float));
                         continue;
                     }
-                    int active = vw_sample(&w->readers[q], s->opts->sampler, pos, v);
-                    if (active && (g->transform_vectors[q] || g->scale_density[q])) {
+                    int active;
+                    if (g->staggered[q]) {
+                        if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
+                        active = vw__sample_faces(&w->readers[q], s->opts->sampler,
+                                                  g->transform_vectors[q], pos, J, L, Linv, v);
+                    } else {
+                        active = vw_sample_flags(&w->readers[q], s->opts->sampler,
+                                                 g->sample_flags[q], pos, v);
+                    }
+                    if (active && g->clip && !vw__inside_clip(g, block, i, j, k)) active = 0;
+                    if (active && !g->staggered[q] &&
+                        (g->transform_vectors[q] || g->scale_density[q])) {
                         if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
                         if (g->transform_vectors[q])
                             vw_transform_vector(g->transform_vectors[q], J, L, Linv, v);
@@ -211,10 +257,7 @@ static int vw__same_transform(const vw_grid_info *a, const vw_grid_info *b) {
 }
 
 static int vw__selected(const vw_warp_opts *o, const char *name) {
-    if (!o->grids || o->grid_count == 0) return 1;
-    for (int i = 0; i < o->grid_count; ++i)
-        if (strcmp(o->grids[i], name) == 0) return 1;
-    return 0;
+    return vw_warp_selects(o, name);
 }
 
 static vw_affine vw__affine_of(const double m[3][4]) {
@@ -240,8 +283,11 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
     memset(&s, 0, sizeof s);
     s.g = g;
     s.opts = opts;
-    s.aopts = (vw_adaptive_opts){opts->tolerance, opts->exact, vw_sampler_radius(opts->sampler),
-                                 g->occ_ptr, g->count};
+    int reach = vw_sampler_radius(opts->sampler);
+    for (int q = 0; q < g->count; ++q)
+        if (g->staggered[q])
+            reach = vw_sampler_radius(opts->sampler) + 1; /* the faces' half voxel */
+    s.aopts = (vw_adaptive_opts){opts->tolerance, opts->exact, reach, g->occ_ptr, g->count};
     s.total_blocks = (uint64_t)(g->nblocks[0] * g->nblocks[1] * g->nblocks[2]);
     vw__worker *ws = calloc((size_t)threads, sizeof *ws);
     pthread_t *tids = calloc((size_t)threads, sizeof *tids);
@@ -334,6 +380,21 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
     return 0;
 }
 
+/* --clip-to-input: the union of the active boxes of every grid of the file that shares
+ * the group's transform (a resumable cache's flags grid spans its whole domain). */
+static void vw__clip_box(vw__group *g, const vw_file *in) {
+    for (int a = 0; a < 3; ++a)
+        g->clip_lo[a] = INT64_MAX, g->clip_hi[a] = INT64_MIN;
+    for (int k = 0; k < vw_file_grid_count(in); ++k) {
+        const vw_grid_info *o = vw_file_grid(in, k);
+        if (o->empty || !vw__same_transform(o, g->info[0])) continue;
+        for (int a = 0; a < 3; ++a) {
+            if (o->active_bbox.min[a] < g->clip_lo[a]) g->clip_lo[a] = o->active_bbox.min[a];
+            if (o->active_bbox.max[a] > g->clip_hi[a]) g->clip_hi[a] = o->active_bbox.max[a];
+        }
+    }
+}
+
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
                           const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
     const vw_grid_info *first = g->info[0];
@@ -351,7 +412,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     for (int q = 0; q < g->count; ++q)
         g->level_set_scale[q] = g->band_scale > 0.0 &&
                                         g->info[q]->grid_class == VW_CLASS_LEVEL_SET &&
-                                        g->info[q]->kind == VW_GRID_FLOAT
+                                        g->info[q]->kind == VW_GRID_FLOAT && !g->plain[q]
                                     ? g->band_scale
                                     : 1.0;
     vw_ibox64 in_box = {{INT64_MAX, INT64_MAX, INT64_MAX}, {INT64_MIN, INT64_MIN, INT64_MIN}};
@@ -367,9 +428,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         }
     }
     if (!rc) rc = vw__estimate(g, opts, err);
+    g->clip = opts->clip_to_input;
+    if (g->clip) vw__clip_box(g, in);
     int all_empty = in_box.lo[0] > in_box.hi[0];
     /* a leaf of slack beyond the stencil, so that real output never touches the border leaf */
-    int margin = vw_sampler_radius(opts->sampler) + 2 + 8;
+    int margin = vw_sampler_radius(opts->sampler) + 3 + 8; /* + a staggered face's voxel */
     vw_ibox64 region = in_box;
     if (!rc && !all_empty && vw_output_region(&g->mapping, &in_box, margin, &region))
         rc = vw_fail(err, 1,
@@ -432,12 +495,64 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
  * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
  * values scaled and trimmed to the background, only needs its signs flood-filled (what
  * OpenVDB's resamplers do); any other warp scales distances unevenly. */
-static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band, vw_error *err) {
-    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band};
+static void vw__note(const vw_warp_opts *o, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+static void vw__note(const vw_warp_opts *o, const char *fmt, ...) {
+    if (!o->note) return;
+    char line[VW_ERROR_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    o->note(o->note_user, line);
+}
+
+/* A grid whose class says level set but whose background is not a positive distance
+ * (Mantaflow's phi_inflow, phi_outflow: background 0) cannot be finished as one. */
+static int vw__level_set_impossible(const vw_grid_info *info) {
+    return info->kind == VW_GRID_FLOAT && info->grid_class == VW_CLASS_LEVEL_SET &&
+           !(info->background[0] > 0.0f && isfinite(info->background[0]));
+}
+
+/* Level sets are rebuilt to the input's half width unless the warp is a rigid motion or a
+ * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
+ * values scaled and trimmed to the background, only needs its signs flood-filled (what
+ * OpenVDB's resamplers do); any other warp scales distances unevenly. A level set that
+ * cannot be finished as one is kept as the plain resampled grid, with a note: one odd
+ * grid must not sink a whole cache. */
+static int vw__finish(const vw_file *in, vw_out_grid *out, const vw_grid_info *info, int keeps_band,
+                      int plain, const vw_warp_opts *opts, vw_error *err) {
+    vw_finish_opts fo = {1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band, plain};
     char msg[VW_ERROR_MAX];
-    if (vw_out_grid_finish(out, &fo, msg, sizeof msg))
-        return vw_fail(err, 1, "grid \"%s\": %s", info->name, msg);
+    if (!vw_out_grid_finish(out, &fo, msg, sizeof msg)) return 0;
+    if (info->grid_class != VW_CLASS_LEVEL_SET || plain)
+        return vw_fail(err, 1, "%s: grid \"%s\": %s", vw_file_path(in), info->name, msg);
+    vw_finish_opts as_plain = {1, 0, 1};
+    char again[VW_ERROR_MAX];
+    if (vw_out_grid_finish(out, &as_plain, again, sizeof again))
+        return vw_fail(err, 1, "%s: grid \"%s\": %s", vw_file_path(in), info->name, again);
+    vw__note(opts,
+             "%s: grid \"%s\" could not be finished as a level set (%s); warped as a plain grid",
+             vw_file_path(in), info->name, msg);
     return 0;
+}
+
+/* "no grid named X; the file has a, b, c" */
+static int vw__no_grid(const vw_file *in, const char *pattern, vw_error *err) {
+    char names[VW_ERROR_MAX / 2];
+    size_t len = 0;
+    names[0] = '\0';
+    int n = vw_file_grid_count(in);
+    for (int k = 0; k < n && len + 1 < sizeof names; ++k) {
+        int w = snprintf(names + len, sizeof names - len, "%s\"%s\"", k ? ", " : "",
+                         vw_file_grid(in, k)->name);
+        if (w < 0) break;
+        len += (size_t)w;
+    }
+    if (len >= sizeof names) memcpy(names + sizeof names - 4, "...", 4);
+    int wild = strpbrk(pattern, "*?[") != NULL;
+    return vw_fail(err, 2, "%s: no grid %s \"%s\"; the file has %s", vw_file_path(in),
+                   wild ? "matches" : "named", pattern, n ? names : "no grids");
 }
 
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
@@ -448,8 +563,9 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         int found = 0;
         for (int k = 0; k < n && !found; ++k)
             found = strcmp(vw_file_grid(in, k)->name, opts->grids[i]) == 0;
-        if (!found)
-            return vw_fail(err, 2, "%s: no grid named \"%s\"", vw_file_path(in), opts->grids[i]);
+        for (int k = 0; k < n && !found; ++k)
+            found = fnmatch(opts->grids[i], vw_file_grid(in, k)->name, 0) == 0;
+        if (!found) return vw__no_grid(in, opts->grids[i], err);
     }
     if (vw_scene_is_identity(scene))
         return 0; /* moves nothing: every grid is written unchanged (contract) */
@@ -478,7 +594,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
             g->index[q] = k;
             g->info[q] = o;
             if (o->kind == VW_GRID_VEC3F && opts->vectors == VW_VECTORS_TRANSFORM) {
-                switch (o->vector_type) {
+                switch (vw_warp_vector_type(opts, o, NULL)) {
                 case VW_VEC_COVARIANT:
                     g->transform_vectors[q] = 2;
                     break;
@@ -493,14 +609,27 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                     break;
                 }
             }
+            g->plain[q] = vw__level_set_impossible(o);
             g->scale_density[q] = opts->conserve_mass && o->kind == VW_GRID_FLOAT &&
                                   o->grid_class != VW_CLASS_LEVEL_SET;
+            g->sample_flags[q] =
+                o->kind == VW_GRID_FLOAT && o->grid_class != VW_CLASS_LEVEL_SET && !g->plain[q]
+                    ? VW_SAMPLE_CLAMP
+                    : 0;
+            g->staggered[q] = o->kind == VW_GRID_VEC3F && o->grid_class == VW_CLASS_STAGGERED;
+            if (g->plain[q])
+                vw__note(opts,
+                         "%s: grid \"%s\" is a level set with background %g, not a positive "
+                         "distance; warped as a plain grid",
+                         vw_file_path(in), o->name, (double)o->background[0]);
             done[k] = 1;
         }
         if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
-            if (!rc) rc = vw__finish(g->out[q], g->info[q], g->band_scale > 0.0, err);
+            if (!rc)
+                rc = vw__finish(in, g->out[q], g->info[q], g->band_scale > 0.0, g->plain[q], opts,
+                                err);
             result->outs[result->count++] = g->out[q];
         }
         vw__group_free(g);

@@ -40,6 +40,19 @@ typedef struct vw_warp_opts {
     volatile sig_atomic_t *cancel;
     void (*progress)(void *user, uint64_t done, uint64_t total);
     void *progress_user;
+    /* grid selection: `grids` and `exclude` hold names or shell patterns (fnmatch: * ? [..]) */
+    const char *const *exclude; /* grids never warped (copied through unchanged) */
+    int exclude_count;
+    /* vector types declared for grids by name, overriding the file's metadata */
+    const char *const *vector_names;
+    const vw_vector_type *vector_types;
+    int vector_count;
+    /* the output keeps the input's index domain: nothing active outside the union of the
+     * active bounding boxes of the file's grids (for caches with a fixed domain) */
+    int clip_to_input;
+    /* one line about what the engine decided for a grid (no "voxwarp:" prefix); NULL: none */
+    void (*note)(void *user, const char *text);
+    void *note_user;
 } vw_warp_opts;
 
 typedef struct vw_warp_stats {
@@ -58,6 +71,16 @@ typedef struct vw_warp_result {
 } vw_warp_result;
 
 vw_warp_opts vw_warp_opts_default(void);
+/* Is grid `name` warped under these options (--grid and --exclude-grid)? */
+int vw_warp_selects(const vw_warp_opts *o, const char *name);
+/* How a vec3 grid's values are treated: its declared (--vector-type) or stored vector_type,
+ * else the convention that velocity grids named vel, velocity or v are contravariant-
+ * relative (Houdini, Blender); `why` gets a short reason (static text). */
+vw_vector_type vw_warp_vector_type(const vw_warp_opts *o, const vw_grid_info *g, const char **why);
+/* "invariant", "covariant", "covariant-normalize", "contravariant-relative",
+ * "contravariant-absolute" -> the type; -1 if unknown. */
+int vw_vector_type_parse(const char *name);
+const char *vw_vector_type_name(vw_vector_type t);
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
                  vw_warp_result *result, vw_error *err);
 void vw_warp_result_free(vw_warp_result *r);
