@@ -8,6 +8,9 @@
 #include <signal.h>
 #include <stdint.h>
 
+/* Pictures the commands write are scaled up to at least this many pixels a side. */
+enum { VW_CLI_PICTURE_MIN = 512 };
+
 /* Exit statuses (contract). */
 enum { VW_EXIT_OK = 0, VW_EXIT_FAILURE = 1, VW_EXIT_USAGE = 2 };
 
@@ -42,6 +45,8 @@ int vw_cli_check_positional(const char *command, const char *synopsis, int npos,
 
 /* Checks that `path` can be created: its folder exists and is writable. */
 int vw_cli_check_output(const char *path, vw_error *err);
+/* Creates the folder of `path` and its parents where missing (mkdir -p). */
+int vw_cli_make_folder_of(const char *path, vw_error *err);
 
 /* Option values. */
 int vw_cli_parse_double(const char *opt, const char *text, double *out, vw_error *err);
@@ -61,11 +66,18 @@ int vw_cli_write_stats(const char *path, const vw_warp_stats *s, const vw_run_ti
 typedef struct vw_common_opts {
     vw_warp_opts warp;
     const char *grids[64];
+    const char *exclude[64];
+    char vector_names[16][128];
+    const char *vector_name_ptrs[16];
+    vw_vector_type vector_types[16];
     int quiet;
     const char *stats_path;
     const char *preview_path; /* warp --preview: input and output side by side */
 } vw_common_opts;
 void vw_common_opts_init(vw_common_opts *o);
+/* The engine's notes (level sets kept as plain grids...) on stderr; user: an int* "quiet"
+ * flag or NULL. */
+void vw_cli_engine_note(void *quiet, const char *text);
 int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_error *err);
 extern const char vw_common_opts_help[];
 

@@ -38,8 +38,9 @@ static const char *vw__getenv(const char *name) {
 }
 
 typedef struct vw__failure {
-    long frame;
-    char reason[VW_ERROR_MAX];
+    long frame, last; /* first and last frame with this reason */
+    size_t count;
+    char reason[VW_ERROR_MAX]; /* file names as their patterns */
 } vw__failure;
 
 static void vw__batch_progress(vw_progress *bar, size_t done, size_t total, long frame) {
@@ -52,6 +53,26 @@ static void vw__batch_progress(vw_progress *bar, size_t done, size_t total, long
         fprintf(stderr, "\r\033[Kbatch: %zu/%zu frames, %.2f frames/s, %.0fs left; frame %ld ",
                 done, total, rate, left, frame);
     fflush(stderr);
+}
+
+/* The message with this frame's file names replaced by their patterns, so that the same
+ * failure at every frame (a grid the whole sequence lacks) is recognised and said once. */
+static void vw__generic(const char *msg, const char *const names[2], const char *const pats[2],
+                        char *out, size_t n) {
+    size_t len = 0;
+    while (*msg && len + 1 < n) {
+        int hit = -1;
+        for (int k = 0; k < 2 && hit < 0; ++k)
+            if (names[k][0] && strncmp(msg, names[k], strlen(names[k])) == 0) hit = k;
+        if (hit >= 0) {
+            int w = snprintf(out + len, n - len, "%s", pats[hit]);
+            len += w > 0 ? (size_t)w : 0;
+            msg += strlen(names[hit]);
+        } else {
+            out[len++] = *msg++;
+        }
+    }
+    out[len < n ? len : n - 1] = '\0';
 }
 
 /* Is `path` there and readable as a volume? (Outputs are written atomically: a file that
@@ -158,7 +179,13 @@ int vw_cmd_batch(int argc, char **argv) {
         free(fails), free(in_name), free(out_name), free(stats_name);
         return vw_cli_fail(VW_EXIT_FAILURE, "out of memory");
     }
-    size_t failed = 0, done = 0, skipped = 0, attempted = 0;
+    size_t failed = 0, done = 0, skipped = 0, attempted = 0, distinct = 0;
+    char *first_message = calloc(1, VW_ERROR_MAX), *generic = malloc(VW_ERROR_MAX);
+    if (!first_message || !generic) {
+        free(fails), free(in_name), free(out_name), free(stats_name), free(first_message),
+            free(generic);
+        return vw_cli_fail(VW_EXIT_FAILURE, "out of memory");
+    }
     long stopped_at = 0;
     int interrupted = 0;
     vw_progress bar;
@@ -186,6 +213,8 @@ int vw_cmd_batch(int argc, char **argv) {
                 vw_cli_note(o.quiet, "frame %ld: %s does not read (%s); warping it again", frame,
                             out_name, reason);
         }
+        if (!rc) rc = vw_cli_make_folder_of(out_name, &ferr);
+        if (!rc && o.stats_path) rc = vw_cli_make_folder_of(stats_name, &ferr);
         if (!rc) rc = vw_scene_read(pos[0], (double)frame, &scene, &ferr);
         if (!rc) {
             vw_common_opts fo = o;
@@ -202,13 +231,31 @@ int vw_cmd_batch(int argc, char **argv) {
             break;
         }
         if (rc) {
-            if (bar.enabled) fputs("\r\033[K", stderr);
-            fprintf(stderr, "voxwarp: frame %ld: %s\n", frame, ferr.message);
-            if (failed < VW_REASONS_SHOWN) {
-                fails[failed].frame = frame;
-                snprintf(fails[failed].reason, sizeof fails[failed].reason, "%s", ferr.message);
-            }
+            const char *names[2] = {in_name, out_name}, *pats[2] = {pos[1], pos[2]};
+            vw__generic(ferr.message, names, pats, generic, VW_ERROR_MAX);
             ++failed;
+            size_t r = 0;
+            while (r < distinct && r < VW_REASONS_SHOWN && strcmp(fails[r].reason, generic) != 0)
+                ++r;
+            if (r < distinct && r < VW_REASONS_SHOWN) { /* said already: the summary counts it */
+                fails[r].count++, fails[r].last = frame;
+                continue;
+            }
+            /* a new reason: the frames' lines appear once there are two (one reason for
+             * every frame is said once, in the summary) */
+            if (bar.enabled) fputs("\r\033[K", stderr);
+            if (distinct == 1)
+                fprintf(stderr, "voxwarp: frame %ld: %s\n", fails[0].frame, first_message);
+            if (distinct >= 1)
+                fprintf(stderr, "voxwarp: frame %ld: %s\n", frame, ferr.message);
+            else
+                snprintf(first_message, VW_ERROR_MAX, "%s", ferr.message);
+            if (distinct < VW_REASONS_SHOWN) {
+                fails[distinct].frame = fails[distinct].last = frame;
+                fails[distinct].count = 1;
+                snprintf(fails[distinct].reason, sizeof fails[distinct].reason, "%s", generic);
+            }
+            ++distinct;
             continue;
         }
         ++done;
@@ -229,12 +276,19 @@ int vw_cmd_batch(int argc, char **argv) {
         if (line) {
             len +=
                 (size_t)snprintf(line + len, cap - len, "%zu of %zu frames failed:", failed, mine);
-            for (size_t k = 0; k < failed && k < VW_REASONS_SHOWN; ++k)
-                len += (size_t)snprintf(line + len, cap - len, "%s %ld (%s)", k ? "," : "",
-                                        fails[k].frame, fails[k].reason);
-            if (failed > VW_REASONS_SHOWN)
-                snprintf(line + len, cap - len, " and %zu more (see above)",
-                         failed - VW_REASONS_SHOWN);
+            for (size_t k = 0; k < distinct && k < VW_REASONS_SHOWN; ++k) {
+                const vw__failure *f = &fails[k];
+                if (f->count == 1)
+                    len += (size_t)snprintf(line + len, cap - len, "%s %ld (%s)", k ? "," : "",
+                                            f->frame, distinct == 1 ? first_message : f->reason);
+                else
+                    len += (size_t)snprintf(line + len, cap - len,
+                                            "%s %zu frames from %ld to %ld (%s)", k ? "," : "",
+                                            f->count, f->frame, f->last, f->reason);
+                if (len >= cap) len = cap - 1;
+            }
+            if (distinct > VW_REASONS_SHOWN)
+                snprintf(line + len, cap - len, " and other reasons (see above)");
             vw_cli_fail(VW_EXIT_FAILURE, "%s", line);
             free(line);
         }
@@ -242,6 +296,7 @@ int vw_cmd_batch(int argc, char **argv) {
     } else if (skipped) {
         vw_cli_note(o.quiet, "%zu frames written, %zu already there (--resume)", done, skipped);
     }
-    free(fails), free(in_name), free(out_name), free(stats_name);
+    free(fails), free(in_name), free(out_name), free(stats_name), free(first_message),
+        free(generic);
     return status;
 }

@@ -2,6 +2,7 @@
 #include "cli/cli.h"
 
 #include "cli/run.h"
+#include "cli/scene_lines.h"
 #include "preview/preview.h"
 #include "vw_volume.h"
 
@@ -12,23 +13,47 @@
 static void vw__notes(const vw_file *in, const vw_common_opts *o) {
     for (int i = 0; i < vw_file_grid_count(in); ++i) {
         const vw_grid_info *g = vw_file_grid(in, i);
-        if (g->kind == VW_GRID_OTHER)
+        if (g->kind == VW_GRID_OTHER) {
             vw_cli_note(o->quiet,
                         "%s: grid \"%s\" (%s) is not float or vec3; copied through unchanged",
                         vw_file_path(in), g->name, g->type_name);
+            continue;
+        }
+        if (!vw_warp_selects(&o->warp, g->name) || g->kind != VW_GRID_VEC3F) continue;
+        /* vec3 grids: say which are turned by the warp and which only resampled, and why */
+        const char *why = "";
+        vw_vector_type t = vw_warp_vector_type(&o->warp, g, &why);
+        if (o->warp.vectors == VW_VECTORS_SAMPLE)
+            vw_cli_note(o->quiet, "%s: vec3 grid \"%s\" resampled, not turned (--vectors sample)",
+                        vw_file_path(in), g->name);
+        else if (t == VW_VEC_INVARIANT)
+            vw_cli_note(o->quiet,
+                        "%s: vec3 grid \"%s\" resampled, not turned by the warp: invariant (%s); "
+                        "--vector-type %s=contravariant-relative turns it as a velocity",
+                        vw_file_path(in), g->name, why, g->name);
+        else if (!g->vector_type_declared || o->warp.vector_count)
+            vw_cli_note(o->quiet, "%s: vec3 grid \"%s\" turned by the warp as %s (%s)",
+                        vw_file_path(in), g->name, vw_vector_type_name(t), why);
     }
 }
 
-/* Input and output side by side, looking along z (the output is read back). */
-static int vw__preview(const vw_file *in, const char *out_path, const char *picture,
-                       vw_error *err) {
+/* Input and output side by side, looking along z (the output is read back), the scene's
+ * features drawn over them, at least VW_CLI_PICTURE_MIN pixels wide. */
+static int vw__preview(const vw_scene *scene, const vw_file *in, const char *out_path,
+                       const char *picture, vw_error *err) {
     vw_file *out = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(out_path, &out, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
     size_t n = strlen(picture);
     int png = n > 4 && strcmp(picture + n - 4, ".png") == 0;
     vw_preview_opts po = vw_preview_opts_default();
+    po.size = -VW_CLI_PICTURE_MIN;
+    vw_scene_lines lines;
+    const vw_grid_info *g = vw_file_grid_count(in) ? vw_file_grid(in, 0) : NULL;
+    if (vw_scene_lines_build(scene, g ? 3.0 * g->voxel_size[0] : 0.05, &lines) == 0)
+        vw_scene_lines_attach(&lines, &po);
     int rc = vw_preview_pair(in, out, &po, png ? NULL : picture, png ? picture : NULL, err);
+    vw_scene_lines_free(&lines);
     vw_file_close(out);
     return rc;
 }
@@ -57,6 +82,7 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     wo.cancel = &vw_cli_interrupted;
     wo.progress = vw_progress_update;
     wo.progress_user = &bar;
+    wo.note_user = (void *)&o->quiet;
     vw_warp_result r;
     double t1 = vw_cli_now();
     int rc = vw_warp_file(in, scene, &wo, &r, err);
@@ -74,7 +100,7 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     t.write = vw_cli_now() - t2;
     t.total = vw_cli_now() - t0;
     if (!rc && o->stats_path) rc = vw_cli_write_stats(o->stats_path, &r.stats, &t, err);
-    if (!rc && o->preview_path) rc = vw__preview(in, out_path, o->preview_path, err);
+    if (!rc && o->preview_path) rc = vw__preview(scene, in, out_path, o->preview_path, err);
     vw_warp_result_free(&r);
     vw_file_close(in);
     /* a signal during the write: the handler removed the temporary, so the write failed */

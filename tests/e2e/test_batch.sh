@@ -89,7 +89,7 @@ cat bad.txt
 check "a failed frame makes the exit status 1" test "$rc" -eq 1
 check "the other five frames are written" test "$(ls bad | tr '\n' ' ')" = "o_0001.vdb o_0002.vdb o_0004.vdb o_0005.vdb o_0006.vdb "
 check "the summary names frame 3 and why" grep -q '^voxwarp: 1 of 6 frames failed: 3 (in_0003.vdb: ' bad.txt
-check "the frame's own error line" grep -q '^voxwarp: frame 3: in_0003.vdb' bad.txt
+check "one failure is said once (in the summary)" test "$(grep -c in_0003.vdb bad.txt)" -eq 1
 check "no temporary files are left" test "$(ls -a bad | grep -c vwtmp)" -eq 0
 for f in 1 5; do
   check "frame $f still right" "$VW_REF" compare "bad/o_000$f.vdb" "all/out_000$f.vdb" --tol 0
