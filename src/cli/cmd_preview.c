@@ -1,4 +1,5 @@
-/* voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--slice INDEX] [--png] */
+/* voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--up x|y|z] [--size N]
+ *                 [--slice INDEX] [--png] */
 #include "cli/cli.h"
 
 #include "preview/preview.h"
@@ -9,11 +10,15 @@
 #include <string.h>
 
 static void vw__preview_help(void) {
-    printf("usage: voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--slice INDEX]\n"
-           "                       [--png] [--density-scale S]\n\n"
+    printf("usage: voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--up x|y|z]\n"
+           "                       [--size N] [--slice INDEX] [--png] [--density-scale S]\n\n"
            "Renders a grid orthographically along an axis: fog as emission-absorption, level\n"
            "sets shaded, vec3 grids by magnitude; --slice writes one slice of raw values.\n"
-           "--png also writes OUT.png beside the EXR (or OUT itself if it ends in .png).\n");
+           "--png also writes OUT.png beside the EXR (or OUT itself if it ends in .png).\n\n"
+           "  --axis A     look along index axis A (default z; y with --up z)\n"
+           "  --up A       the axis shown upwards (Blender and Houdini scenes: --up z or y)\n"
+           "  --size N     the picture's longer side in pixels (default: one pixel per voxel,\n"
+           "               scaled up to at least 512)\n");
 }
 
 int vw_cli_parse_axis(const char *text, int *axis, vw_error *err) {
@@ -36,7 +41,8 @@ void vw_cli_png_path(const char *exr, char *png, size_t n) {
 int vw_cmd_preview(int argc, char **argv) {
     vw_preview_opts o = vw_preview_opts_default();
     const char *pos[2];
-    int npos = 0, png = 0;
+    int npos = 0, png = 0, axis_given = 0;
+    o.size = -VW_CLI_PICTURE_MIN;
     vw_error err = {0};
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -45,7 +51,8 @@ int vw_cmd_preview(int argc, char **argv) {
             return VW_EXIT_OK;
         }
         int takes = strcmp(a, "--grid") == 0 || strcmp(a, "--axis") == 0 ||
-                    strcmp(a, "--slice") == 0 || strcmp(a, "--density-scale") == 0;
+                    strcmp(a, "--slice") == 0 || strcmp(a, "--density-scale") == 0 ||
+                    strcmp(a, "--up") == 0 || strcmp(a, "--size") == 0;
         if (takes && i + 1 >= argc) return vw_cli_fail(VW_EXIT_USAGE, "%s needs a value", a);
         long n;
         if (strcmp(a, "--png") == 0) {
@@ -54,6 +61,13 @@ int vw_cmd_preview(int argc, char **argv) {
             o.grid = argv[++i];
         } else if (strcmp(a, "--axis") == 0) {
             if (vw_cli_parse_axis(argv[++i], &o.axis, &err)) return vw_cli_report(&err);
+            axis_given = 1;
+        } else if (strcmp(a, "--up") == 0) {
+            if (vw_cli_parse_axis(argv[++i], &o.up, &err)) return vw_cli_report(&err);
+        } else if (strcmp(a, "--size") == 0) {
+            if (vw_cli_parse_int(a, argv[++i], 16, VW_PREVIEW_MAX_SIDE, &n, &err))
+                return vw_cli_report(&err);
+            o.size = (int)n;
         } else if (strcmp(a, "--slice") == 0) {
             if (vw_cli_parse_int(a, argv[++i], -2000000000L, 2000000000L, &n, &err))
                 return vw_cli_report(&err);
@@ -67,6 +81,10 @@ int vw_cmd_preview(int argc, char **argv) {
         }
     }
     if (vw_cli_check_positional("preview", "IN.vdb OUT.exr", npos, 2)) return VW_EXIT_USAGE;
+    if (o.up >= 0 && !axis_given) o.axis = o.up == 2 ? 1 : 2; /* z up: seen from the side */
+    if (o.up >= 0 && o.up == o.axis)
+        return vw_cli_fail(VW_EXIT_USAGE, "--up %c: must differ from --axis %c", "xyz"[o.up],
+                           "xyz"[o.axis]);
     const char *out = pos[1];
     size_t len = strlen(out);
     int out_is_png = len > 4 && strcmp(out + len - 4, ".png") == 0;

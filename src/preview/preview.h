@@ -56,6 +56,12 @@ extern "C" {
 
 enum { VW_PREVIEW_BORDER = 2, VW_PREVIEW_MAX_SIDE = 16384, VW_PREVIEW_PAIR_GAP = 2 };
 
+/* A line in world space drawn over a picture (a feature's geometry). */
+typedef struct vw_preview_line {
+    double from[3], to[3];
+    float rgb[3];
+} vw_preview_line;
+
 typedef struct vw_preview_opts {
     size_t struct_size;   /* sizeof(vw_preview_opts); fields past it take their defaults */
     const char *grid;     /* NULL: the first float grid (else the first vec3 grid) */
@@ -63,6 +69,18 @@ typedef struct vw_preview_opts {
     int slice;            /* index along axis, used when has_slice */
     int has_slice;        /* one slice of values instead of a render */
     double density_scale; /* extinction per unit density per world unit, default 1 */
+    /* Written pictures (vw_preview_file, vw_preview_pair; not vw_preview_render):
+     * size > 0: scaled (bilinear) so that the longer side is `size` pixels; size < 0: scaled
+     * up so that it is at least -size (never down); 0 (default): one pixel per voxel. */
+    int size;
+    /* the index axis shown upwards (not `axis`); -1 (default): (axis + 2) % 3 as above.
+     * The other one of u, v is then the image's right, chosen so the picture is not
+     * mirrored (up x right = towards the viewer). */
+    int up;
+    /* lines drawn over the left ([0]) and right ([1], pairs only) picture, 1 px wide after
+     * scaling, projected along the view axis through the first grid's transform */
+    const vw_preview_line *lines[2];
+    int line_count[2];
 } vw_preview_opts;
 
 vw_preview_opts vw_preview_opts_default(void);

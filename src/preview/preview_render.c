@@ -1,6 +1,7 @@
 /* preview_render.c - choosing the grid, framing, and the fog / level-set / slice renderers
  * (see preview.h for the conventions). */
 #include "preview/preview.h"
+#include "preview/preview_post.h"
 
 #include "engine/nano_reader.h"
 
@@ -15,9 +16,9 @@ enum { VW__FOG = 0, VW__LEVELSET = 1, VW__SLICE = 2 };
 
 /* View index space (the index space of the framing grid) -> index space of the grid read. */
 typedef struct vw__map {
-    int integer;    /* a pure integer translation: grid = view + off */
+    int integer; /* a pure integer translation: grid = view + off */
     int32_t off[3];
-    double m[3][4]; /* general affine map, sampled at the nearest voxel */
+    double m[3][4];  /* general affine map, sampled at the nearest voxel */
     int32_t grad[3]; /* level-set gradient offsets (view voxels) that reach the next voxel */
 } vw__map;
 
@@ -48,6 +49,7 @@ vw_preview_opts vw_preview_opts_default(void) {
     o.slice = 0;
     o.has_slice = 0;
     o.density_scale = 1.0;
+    o.up = -1;
     return o;
 }
 
@@ -66,8 +68,7 @@ int vw_image_alloc(vw_image *img, int width, int height, vw_error *err) {
 }
 
 void vw_image_free(vw_image *img) {
-    if (!img)
-        return;
+    if (!img) return;
     free(img->rgba);
     img->rgba = NULL;
     img->width = img->height = 0;
@@ -79,10 +80,8 @@ static int vw__opts(const vw_preview_opts *in, vw_preview_opts *o, vw_error *err
     *o = vw_preview_opts_default();
     if (in) {
         size_t n = in->struct_size;
-        if (n < sizeof(size_t))
-            return vw_fail(err, 2, "preview options: struct_size not set");
-        if (n > sizeof *o)
-            n = sizeof *o;
+        if (n < sizeof(size_t)) return vw_fail(err, 2, "preview options: struct_size not set");
+        if (n > sizeof *o) n = sizeof *o;
         memcpy(o, in, n);
         o->struct_size = sizeof *o;
     }
@@ -148,8 +147,8 @@ static const char *vw__gname(const vw_grid_info *g) {
     return g->name && g->name[0] ? g->name : "(unnamed)";
 }
 
-static int vw__source(const vw_file *f, const vw_grid_info *g, const vw_preview_opts *o,
-                      vw__src *s, vw_error *err) {
+static int vw__source(const vw_file *f, const vw_grid_info *g, const vw_preview_opts *o, vw__src *s,
+                      vw_error *err) {
     memset(s, 0, sizeof *s);
     s->info = g;
     s->empty = g->empty != 0;
@@ -159,8 +158,7 @@ static int vw__source(const vw_file *f, const vw_grid_info *g, const vw_preview_
         s->mode = VW__LEVELSET;
     else
         s->mode = VW__FOG;
-    if (s->empty)
-        return 0;
+    if (s->empty) return 0;
     if (!g->nano_data || vw_nano_grid_init(&s->nano, g->nano_data, g->nano_bytes) != 0)
         return vw_fail(err, 1, "%s: grid '%s': no readable NanoVDB copy", vw__path(f),
                        vw__gname(g));
@@ -192,8 +190,7 @@ static void vw__make_map(const vw_grid_info *view, const vw_grid_info *g, vw__ma
     int integer = 1;
     for (int r = 0; r < 3 && integer; ++r) {
         for (int c = 0; c < 3; ++c) {
-            if (fabs(map->m[r][c] - (r == c ? 1.0 : 0.0)) > 1e-9)
-                integer = 0;
+            if (fabs(map->m[r][c] - (r == c ? 1.0 : 0.0)) > 1e-9) integer = 0;
         }
         double t = map->m[r][3];
         if (!(fabs(t) < 1e9) || fabs(t - nearbyint(t)) > 1e-6)
@@ -254,8 +251,8 @@ static int vw__frame(const char *what, const vw_ibox *box, const vw_preview_opts
     int64_t h = (int64_t)box->max[fr->v_axis] - box->min[fr->v_axis] + 1 + 2 * VW_PREVIEW_BORDER;
     int64_t total_w = w * (1 + extra_width) + (extra_width ? VW_PREVIEW_PAIR_GAP : 0);
     if (total_w > VW_PREVIEW_MAX_SIDE || h > VW_PREVIEW_MAX_SIDE)
-        return vw_fail(err, 2, "%s: %lld x %lld pixels, too large to preview (max %d a side)",
-                       what, (long long)total_w, (long long)h, VW_PREVIEW_MAX_SIDE);
+        return vw_fail(err, 2, "%s: %lld x %lld pixels, too large to preview (max %d a side)", what,
+                       (long long)total_w, (long long)h, VW_PREVIEW_MAX_SIDE);
     fr->width = (int)w;
     fr->height = (int)h;
     fr->u0 = box->min[fr->u_axis] - VW_PREVIEW_BORDER;
@@ -320,20 +317,18 @@ static void vw__fog(const vw__job *j, vw_nano_reader *r, int32_t p[3], float *px
         p[ax] = w;
         vw__sample(s, r, p, v);
         double rho = vw__scalar(s, v);
-        if (!(rho > 0.0))
-            rho = 0.0; /* negative or NaN density absorbs nothing */
+        if (!(rho > 0.0)) rho = 0.0; /* negative or NaN density absorbs nothing */
         int32_t n = 1;
         const vw_nano_region *c =
-            s->map.integer ? vw_nano_slot(r, p[0] + s->map.off[0], p[1] + s->map.off[1],
-                                          p[2] + s->map.off[2])
-                           : NULL;
+            s->map.integer
+                ? vw_nano_slot(r, p[0] + s->map.off[0], p[1] + s->map.off[1], p[2] + s->map.off[2])
+                : NULL;
         if (c && !c->values) {
             /* a tile: constant down to its low face along the axis */
             int64_t left = (int64_t)(w + s->map.off[ax]) - c->lo[ax] + 1;
             int64_t cap = (int64_t)w - j->fr->w_lo + 1;
             n = (int32_t)(left < cap ? left : cap);
-            if (n < 1)
-                n = 1;
+            if (n < 1) n = 1;
         }
         double a = exp(-j->sigma * rho * ds * (double)n);
         L += T * (1.0 - a);
@@ -420,9 +415,15 @@ static void *vw__work(void *arg) {
             p[fr->axis] = fr->w_hi;
             float *px = line + (size_t)col * 4u;
             switch (j->src->mode) {
-            case VW__LEVELSET: vw__levelset(j, &reader, p, px); break;
-            case VW__SLICE: vw__slice(j, &reader, p, px); break;
-            default: vw__fog(j, &reader, p, px); break;
+            case VW__LEVELSET:
+                vw__levelset(j, &reader, p, px);
+                break;
+            case VW__SLICE:
+                vw__slice(j, &reader, p, px);
+                break;
+            default:
+                vw__fog(j, &reader, p, px);
+                break;
             }
         }
     }
@@ -431,12 +432,9 @@ static void *vw__work(void *arg) {
 
 static int vw__threads(int rows) {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
-    if (n < 1)
-        n = 1;
-    if (n > 16)
-        n = 16;
-    if (n > rows)
-        n = rows;
+    if (n < 1) n = 1;
+    if (n > 16) n = 16;
+    if (n > rows) n = rows;
     return (int)(n < 1 ? 1 : n);
 }
 
@@ -444,8 +442,7 @@ static int vw__threads(int rows) {
  * space the frame is in (its transform gives the step lengths). */
 static void vw__render(const vw__src *s, const vw_grid_info *view, const vw_preview_frame *fr,
                        const vw_preview_opts *o, vw_image *img, int x_off) {
-    if (s->empty)
-        return;
+    if (s->empty) return;
     vw__job base;
     memset(&base, 0, sizeof base);
     base.src = s;
@@ -487,41 +484,31 @@ int vw_preview_render(const vw_file *f, const vw_preview_opts *in, vw_image *img
     img->width = img->height = 0;
     img->rgba = NULL;
     int rc = vw__opts(in, &o, err);
-    if (rc)
-        return rc;
-    if (!f)
-        return vw_fail(err, 2, "preview: no input file");
+    if (rc) return rc;
+    if (!f) return vw_fail(err, 2, "preview: no input file");
     int gi = 0;
-    if ((rc = vw__pick(f, o.grid, NULL, &gi, err)))
-        return rc;
+    if ((rc = vw__pick(f, o.grid, NULL, &gi, err))) return rc;
     const vw_grid_info *g = vw_file_grid(f, gi);
-    if (g->empty)
-        return vw_fail(err, 2, "%s: grid '%s' is empty", vw__path(f), vw__gname(g));
+    if (g->empty) return vw_fail(err, 2, "%s: grid '%s' is empty", vw__path(f), vw__gname(g));
     vw__src s;
-    if ((rc = vw__source(f, g, &o, &s, err)))
-        return rc;
+    if ((rc = vw__source(f, g, &o, &s, err))) return rc;
     vw__make_map(g, g, &s.map);
     char what[VW_ERROR_MAX];
     snprintf(what, sizeof what, "%s: grid '%s'", vw__path(f), vw__gname(g));
     vw_preview_frame fr;
-    if ((rc = vw__frame(what, &g->active_bbox, &o, 0, &fr, err)))
-        return rc;
-    if ((rc = vw_image_alloc(img, fr.width, fr.height, err)))
-        return rc;
+    if ((rc = vw__frame(what, &g->active_bbox, &o, 0, &fr, err))) return rc;
+    if ((rc = vw_image_alloc(img, fr.width, fr.height, err))) return rc;
     vw__render(&s, g, &fr, &o, img, 0);
-    if (frame)
-        *frame = fr;
+    if (frame) *frame = fr;
     return 0;
 }
 
 static int vw__write(const vw_image *img, int slice, const char *exr_path, const char *png_path,
                      vw_error *err) {
     int rc = 0;
-    if (exr_path && (rc = vw_preview_write_exr(exr_path, img, err)))
-        return rc;
-    if (png_path &&
-        (rc = vw_preview_write_png(png_path, img, slice ? VW_TONE_NORMALIZE : VW_TONE_CLAMP_SRGB,
-                                   err)))
+    if (exr_path && (rc = vw_preview_write_exr(exr_path, img, err))) return rc;
+    if (png_path && (rc = vw_preview_write_png(
+                         png_path, img, slice ? VW_TONE_NORMALIZE : VW_TONE_CLAMP_SRGB, err)))
         return rc;
     return 0;
 }
@@ -532,12 +519,15 @@ int vw_preview_file(const vw_file *f, const vw_preview_opts *o, const char *exr_
         return vw_fail(err, 2, "preview: no output (need an EXR or a PNG path)");
     vw_preview_opts opts;
     int rc = vw__opts(o, &opts, err);
-    if (rc)
-        return rc;
+    if (rc) return rc;
+    if ((rc = vw_preview_post_check(&opts, err))) return rc;
     vw_image img;
-    if ((rc = vw_preview_render(f, &opts, &img, NULL, err)))
-        return rc;
-    rc = vw__write(&img, opts.has_slice, exr_path, png_path, err);
+    vw_preview_frame fr;
+    if ((rc = vw_preview_render(f, &opts, &img, &fr, err))) return rc;
+    int gi = 0;
+    vw__pick(f, opts.grid, NULL, &gi, err);
+    rc = vw_preview_post(&img, &fr, 1, vw_file_grid(f, gi)->world_to_index, &opts, err);
+    if (!rc) rc = vw__write(&img, opts.has_slice, exr_path, png_path, err);
     vw_image_free(&img);
     return rc;
 }
@@ -546,25 +536,21 @@ int vw_preview_pair(const vw_file *a, const vw_file *b, const vw_preview_opts *i
                     const char *exr_path, const char *png_path, vw_error *err) {
     vw_preview_opts o;
     int rc = vw__opts(in, &o, err);
-    if (rc)
-        return rc;
-    if (!a || !b)
-        return vw_fail(err, 2, "preview: need two input files");
+    if (rc) return rc;
+    if (!a || !b) return vw_fail(err, 2, "preview: need two input files");
     if (!exr_path && !png_path)
         return vw_fail(err, 2, "preview: no output (need an EXR or a PNG path)");
+    if ((rc = vw_preview_post_check(&o, err))) return rc;
     int ia = 0, ib = 0;
-    if ((rc = vw__pick(a, o.grid, NULL, &ia, err)))
-        return rc;
+    if ((rc = vw__pick(a, o.grid, NULL, &ia, err))) return rc;
     const vw_grid_info *ga = vw_file_grid(a, ia);
-    if ((rc = vw__pick(b, o.grid, ga->name, &ib, err)))
-        return rc;
+    if ((rc = vw__pick(b, o.grid, ga->name, &ib, err))) return rc;
     const vw_grid_info *gb = vw_file_grid(b, ib);
     if (ga->empty && gb->empty)
         return vw_fail(err, 2, "%s, %s: grids '%s' and '%s' are both empty", vw__path(a),
                        vw__path(b), vw__gname(ga), vw__gname(gb));
     vw__src sa, sb;
-    if ((rc = vw__source(a, ga, &o, &sa, err)) || (rc = vw__source(b, gb, &o, &sb, err)))
-        return rc;
+    if ((rc = vw__source(a, ga, &o, &sa, err)) || (rc = vw__source(b, gb, &o, &sb, err))) return rc;
     vw__make_map(ga, ga, &sa.map);
     vw__make_map(ga, gb, &sb.map);
     /* The framing: the union of both bboxes in a's index space. */
@@ -582,17 +568,16 @@ int vw_preview_pair(const vw_file *a, const vw_file *b, const vw_preview_opts *i
         }
     }
     char what[VW_ERROR_MAX];
-    snprintf(what, sizeof what, "%s, %s: grids '%s', '%s'", vw__path(a), vw__path(b),
-             vw__gname(ga), vw__gname(gb));
+    snprintf(what, sizeof what, "%s, %s: grids '%s', '%s'", vw__path(a), vw__path(b), vw__gname(ga),
+             vw__gname(gb));
     vw_preview_frame fr;
-    if ((rc = vw__frame(what, &box, &o, 1, &fr, err)))
-        return rc;
+    if ((rc = vw__frame(what, &box, &o, 1, &fr, err))) return rc;
     vw_image img;
-    if ((rc = vw_image_alloc(&img, 2 * fr.width + VW_PREVIEW_PAIR_GAP, fr.height, err)))
-        return rc;
+    if ((rc = vw_image_alloc(&img, 2 * fr.width + VW_PREVIEW_PAIR_GAP, fr.height, err))) return rc;
     vw__render(&sa, ga, &fr, &o, &img, 0);
     vw__render(&sb, ga, &fr, &o, &img, fr.width + VW_PREVIEW_PAIR_GAP);
-    rc = vw__write(&img, o.has_slice, exr_path, png_path, err);
+    rc = vw_preview_post(&img, &fr, 2, ga->world_to_index, &o, err);
+    if (!rc) rc = vw__write(&img, o.has_slice, exr_path, png_path, err);
     vw_image_free(&img);
     return rc;
 }

@@ -19,13 +19,14 @@
 
 #include "engine/nano_reader.h"
 #include "preview/preview.h"
+#include "preview/preview_post.h"
 #include "vw_volume.h"
 
-#define assert_close(a, b, tol)                                                                  \
-    do {                                                                                         \
-        double a_ = (a), b_ = (b);                                                               \
-        if (!(fabs(a_ - b_) <= (tol)))                                                           \
-            fail_msg("%s = %.9g, expected %.9g (tolerance %.3g)", #a, a_, b_, (double)(tol));    \
+#define assert_close(a, b, tol)                                                                    \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (tol)))                                                             \
+            fail_msg("%s = %.9g, expected %.9g (tolerance %.3g)", #a, a_, b_, (double)(tol));      \
     } while (0)
 
 /* The demo sphere: centre at the origin (a voxel centre), radius R = 20 voxels. */
@@ -39,8 +40,7 @@ static char dir[256], sphere_path[300], slab_path[300], far_path[300], empty_pat
 static vw_file *sphere, *slab, *far_apart, *empty;
 
 static void must(int rc, const char *what, const char *err) {
-    if (rc)
-        fail_msg("%s: %s", what, err);
+    if (rc) fail_msg("%s: %s", what, err);
 }
 
 /* Replaces the demo grid by leaves of constant density 1 at the given origins. */
@@ -69,8 +69,7 @@ static int setup(void **state) {
     (void)state;
     char err[512] = "";
     snprintf(dir, sizeof dir, "/tmp/vw_test_preview_XXXXXX");
-    if (!mkdtemp(dir))
-        return -1;
+    if (!mkdtemp(dir)) return -1;
     snprintf(sphere_path, sizeof sphere_path, "%s/sphere.vdb", dir);
     snprintf(slab_path, sizeof slab_path, "%s/slab.vdb", dir);
     snprintf(far_path, sizeof far_path, "%s/far.vdb", dir);
@@ -114,8 +113,7 @@ static int teardown(void **state) {
         struct dirent *e;
         char p[600];
         while ((e = readdir(d))) {
-            if (e->d_name[0] == '.')
-                continue;
+            if (e->d_name[0] == '.') continue;
             snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
             unlink(p);
         }
@@ -141,8 +139,7 @@ static int tmp_files_left(void) {
     struct dirent *e;
     while (d && (e = readdir(d)))
         n += strstr(e->d_name, ".tmp-") != NULL;
-    if (d)
-        closedir(d);
+    if (d) closedir(d);
     return n;
 }
 
@@ -329,8 +326,7 @@ static void decode_png(const char *path, uint32_t *w, uint32_t *h, unsigned char
             memcpy(z + zn, b + at + 8, len);
             zn += len;
         }
-        if (memcmp(b + at + 4, "IEND", 4) == 0)
-            seen_end = 1;
+        if (memcmp(b + at + 4, "IEND", 4) == 0) seen_end = 1;
         at += 12 + len;
     }
     assert_true(seen_end);
@@ -354,8 +350,7 @@ static void decode_png(const char *path, uint32_t *w, uint32_t *h, unsigned char
         memcpy(raw + rn, z + p, len);
         rn += len;
         p += len;
-        if (final)
-            break;
+        if (final) break;
     }
     assert_int_equal(rn, raw_n);
     uint32_t a = 1, s2 = 0;
@@ -464,7 +459,8 @@ static void test_pair(void **state) {
     vw_preview_opts o = vw_preview_opts_default();
     vw_error err = {0};
     must(vw_preview_pair(sphere, slab, &o, exr, png, &err), "pair", err.message);
-    const vw_ibox *a = &vw_file_grid(sphere, 0)->active_bbox, *b = &vw_file_grid(slab, 0)->active_bbox;
+    const vw_ibox *a = &vw_file_grid(sphere, 0)->active_bbox,
+                  *b = &vw_file_grid(slab, 0)->active_bbox;
     int umin = a->min[0] < b->min[0] ? a->min[0] : b->min[0];
     int umax = a->max[0] > b->max[0] ? a->max[0] : b->max[0];
     int vmin = a->min[1] < b->min[1] ? a->min[1] : b->min[1];
@@ -553,6 +549,76 @@ static void test_other_errors(void **state) {
     rmdir(d);
 }
 
+/* ---- after the render: turn, scale, lines (preview_post.c) ------------------------- */
+
+static vw_preview_frame post_frame(int w, int h) {
+    vw_preview_frame fr;
+    memset(&fr, 0, sizeof fr);
+    fr.axis = 2, fr.u_axis = 0, fr.v_axis = 1; /* looking along z: x right, y up */
+    fr.u0 = 0, fr.v0 = h - 1, fr.width = w, fr.height = h;
+    return fr;
+}
+
+static const double identity_w2i[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+
+static void test_post_turn(void **state) {
+    (void)state;
+    vw_error err = {0};
+    vw_image img;
+    must(vw_image_alloc(&img, 4, 2, &err), "alloc", err.message);
+    for (int p = 0; p < 8; ++p)
+        img.rgba[p * 4] = (float)p; /* pixel (c, r) holds r * 4 + c */
+    vw_preview_frame fr = post_frame(4, 2);
+    vw_preview_opts o = vw_preview_opts_default();
+    o.up = 0; /* x up: a quarter turn counter-clockwise, so what was right is up */
+    must(vw_preview_post(&img, &fr, 1, identity_w2i, &o, &err), "post", err.message);
+    assert_int_equal(img.width, 2);
+    assert_int_equal(img.height, 4);
+    /* the top row shows the old right column (c = 3), old top (r = 0) on the left */
+    assert_close(img.rgba[0], 3.0, 0);
+    assert_close(img.rgba[4], 7.0, 0);
+    /* the bottom row: the old left column */
+    assert_close(img.rgba[(3 * 2 + 0) * 4], 0.0, 0);
+    assert_close(img.rgba[(3 * 2 + 1) * 4], 4.0, 0);
+    o.up = 2; /* the view axis itself */
+    assert_int_equal(vw_preview_post(&img, &fr, 1, identity_w2i, &o, &err), 2);
+    assert_non_null(strstr(err.message, "must differ from the view axis"));
+    vw_image_free(&img);
+}
+
+static void test_post_scale_and_lines(void **state) {
+    (void)state;
+    vw_error err = {0};
+    vw_image img;
+    must(vw_image_alloc(&img, 10, 10, &err), "alloc", err.message);
+    vw_preview_frame fr = post_frame(10, 10);
+    vw_preview_line line = {{2, 5, 0}, {7, 5, 0}, {1, 0, 0}};
+    vw_preview_opts o = vw_preview_opts_default();
+    o.size = 40;
+    o.lines[0] = &line, o.line_count[0] = 1;
+    must(vw_preview_post(&img, &fr, 1, identity_w2i, &o, &err), "post", err.message);
+    assert_int_equal(img.width, 40);
+    assert_int_equal(img.height, 40);
+    /* y = 5 is row 9 - 5 = 4, centre 4.5 pixels down: 18 at scale 4; x 2..7 -> 10..30 */
+    const float *on = img.rgba + ((size_t)18 * 40 + 20) * 4,
+                *off = img.rgba + ((size_t)30 * 40 + 20) * 4,
+                *beyond = img.rgba + ((size_t)18 * 40 + 36) * 4;
+    assert_close(on[0], 1.0, 0);
+    assert_close(on[3], 1.0, 0);
+    assert_close(off[0], 0.0, 0);
+    assert_close(beyond[0], 0.0, 0);
+    vw_image_free(&img);
+    /* size < 0: at least that many pixels, never smaller */
+    must(vw_image_alloc(&img, 10, 5, &err), "alloc", err.message);
+    fr = post_frame(10, 5);
+    o = vw_preview_opts_default();
+    o.size = -512;
+    must(vw_preview_post(&img, &fr, 1, identity_w2i, &o, &err), "post", err.message);
+    assert_int_equal(img.width, 512);
+    assert_int_equal(img.height, 256);
+    vw_image_free(&img);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere_centre_beer_lambert),
@@ -562,6 +628,8 @@ int main(void) {
         cmocka_unit_test(test_pair),
         cmocka_unit_test(test_missing_grid),
         cmocka_unit_test(test_other_errors),
+        cmocka_unit_test(test_post_turn),
+        cmocka_unit_test(test_post_scale_and_lines),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

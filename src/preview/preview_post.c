@@ -1,0 +1,132 @@
+#include "preview/preview_post.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int vw_preview_post_check(const vw_preview_opts *o, vw_error *err) {
+    if (o->up < -1 || o->up > 2)
+        return vw_fail(err, 2, "preview: up axis must be 0 (x), 1 (y) or 2 (z), not %d", o->up);
+    if (o->up == o->axis)
+        return vw_fail(err, 2, "preview: the up axis (%c) must differ from the view axis",
+                       "xyz"[o->up]);
+    if (abs(o->size) > VW_PREVIEW_MAX_SIDE)
+        return vw_fail(err, 2, "preview: size %d is more than %d pixels", abs(o->size),
+                       VW_PREVIEW_MAX_SIDE);
+    return 0;
+}
+
+/* Pixel coordinates (continuous, pixel centres at +0.5) through the three steps. */
+typedef struct vw__xf {
+    const vw_preview_frame *fr;
+    const double (*w2i)[4];
+    int turn;     /* rotated a quarter turn counter-clockwise */
+    int width0;   /* width before the turn */
+    double scale; /* after the turn */
+} vw__xf;
+
+static void vw__to_pixel(const vw__xf *t, const double world[3], int half, double *x, double *y) {
+    double idx[3];
+    for (int r = 0; r < 3; ++r)
+        idx[r] = t->w2i[r][0] * world[0] + t->w2i[r][1] * world[1] + t->w2i[r][2] * world[2] +
+                 t->w2i[r][3];
+    double c = idx[t->fr->u_axis] - t->fr->u0 + 0.5 + half * (t->fr->width + VW_PREVIEW_PAIR_GAP);
+    double r = t->fr->v0 - idx[t->fr->v_axis] + 0.5;
+    if (t->turn) {
+        double c2 = r, r2 = t->width0 - c;
+        c = c2, r = r2;
+    }
+    *x = c * t->scale, *y = r * t->scale;
+}
+
+/* A quarter turn counter-clockwise: what was the image's right is up. */
+static int vw__turn(vw_image *img, vw_error *err) {
+    vw_image out;
+    int rc = vw_image_alloc(&out, img->height, img->width, err);
+    if (rc) return rc;
+    for (int r = 0; r < out.height; ++r)
+        for (int c = 0; c < out.width; ++c)
+            memcpy(out.rgba + ((size_t)r * out.width + c) * 4,
+                   img->rgba + ((size_t)c * img->width + (img->width - 1 - r)) * 4,
+                   4 * sizeof(float));
+    vw_image_free(img);
+    *img = out;
+    return 0;
+}
+
+static int vw__scale(vw_image *img, double s, vw_error *err) {
+    int w = (int)lround(img->width * s), h = (int)lround(img->height * s);
+    if (w < 1) w = 1;
+    if (h < 1) h = 1;
+    vw_image out;
+    int rc = vw_image_alloc(&out, w, h, err);
+    if (rc) return rc;
+    for (int y = 0; y < h; ++y) {
+        double fy = (y + 0.5) / s - 0.5;
+        if (fy < 0) fy = 0;
+        if (fy > img->height - 1) fy = img->height - 1;
+        int y0 = (int)fy, y1 = y0 + 1 < img->height ? y0 + 1 : y0;
+        double ty = fy - y0;
+        for (int x = 0; x < w; ++x) {
+            double fx = (x + 0.5) / s - 0.5;
+            if (fx < 0) fx = 0;
+            if (fx > img->width - 1) fx = img->width - 1;
+            int x0 = (int)fx, x1 = x0 + 1 < img->width ? x0 + 1 : x0;
+            double tx = fx - x0;
+            const float *p00 = img->rgba + ((size_t)y0 * img->width + x0) * 4,
+                        *p01 = img->rgba + ((size_t)y0 * img->width + x1) * 4,
+                        *p10 = img->rgba + ((size_t)y1 * img->width + x0) * 4,
+                        *p11 = img->rgba + ((size_t)y1 * img->width + x1) * 4;
+            float *q = out.rgba + ((size_t)y * w + x) * 4;
+            for (int k = 0; k < 4; ++k)
+                q[k] = (float)((1 - ty) * ((1 - tx) * p00[k] + tx * p01[k]) +
+                               ty * ((1 - tx) * p10[k] + tx * p11[k]));
+        }
+    }
+    vw_image_free(img);
+    *img = out;
+    return 0;
+}
+
+static void vw__plot(vw_image *img, int x, int y, int width, const float rgb[3]) {
+    for (int dy = 0; dy < width; ++dy)
+        for (int dx = 0; dx < width; ++dx) {
+            int px = x + dx - width / 2, py = y + dy - width / 2;
+            if (px < 0 || py < 0 || px >= img->width || py >= img->height) continue;
+            float *q = img->rgba + ((size_t)py * img->width + px) * 4;
+            q[0] = rgb[0], q[1] = rgb[1], q[2] = rgb[2], q[3] = 1.0f;
+        }
+}
+
+static void vw__line(vw_image *img, double x0, double y0, double x1, double y1, int width,
+                     const float rgb[3]) {
+    double len = fmax(fabs(x1 - x0), fabs(y1 - y0));
+    if (!isfinite(len) || len > 4.0 * VW_PREVIEW_MAX_SIDE) return;
+    int n = (int)ceil(len) + 1;
+    for (int i = 0; i <= n; ++i) {
+        double t = (double)i / n;
+        vw__plot(img, (int)floor(x0 + t * (x1 - x0)), (int)floor(y0 + t * (y1 - y0)), width, rgb);
+    }
+}
+
+int vw_preview_post(vw_image *img, const vw_preview_frame *fr, int halves, const double w2i[3][4],
+                    const vw_preview_opts *o, vw_error *err) {
+    int rc = vw_preview_post_check(o, err);
+    if (rc) return rc;
+    vw__xf t = {fr, w2i, o->up >= 0 && o->up == fr->u_axis, img->width, 1.0};
+    if (t.turn && (rc = vw__turn(img, err))) return rc;
+    int longest = img->width > img->height ? img->width : img->height;
+    if (o->size > 0) t.scale = (double)o->size / longest;
+    if (o->size < 0 && longest < -o->size) t.scale = (double)-o->size / longest;
+    if (t.scale != 1.0 && (rc = vw__scale(img, t.scale, err))) return rc;
+    int width = t.scale >= 4.0 ? 2 : 1;
+    for (int h = 0; h < halves && h < 2; ++h)
+        for (int i = 0; i < o->line_count[h]; ++i) {
+            const vw_preview_line *l = &o->lines[h][i];
+            double x0, y0, x1, y1;
+            vw__to_pixel(&t, l->from, h, &x0, &y0);
+            vw__to_pixel(&t, l->to, h, &x1, &y1);
+            vw__line(img, x0, y0, x1, y1, width, l->rgb);
+        }
+    return 0;
+}
