@@ -63,12 +63,18 @@ typedef struct vw__morph_bar {
     char label[96];
     long frame, frames;
     int quiet;
+    double start; /* the morph's start: frames done so far give the time left */
 } vw__morph_bar;
 
 static void vw__stage(void *user, const char *what) {
     vw__morph_bar *m = user;
     vw_progress_end(&m->bar);
-    snprintf(m->label, sizeof m->label, "frame %ld/%ld: %s", m->frame, m->frames, what);
+    double el = vw_cli_now() - m->start;
+    if (m->frame > 1)
+        snprintf(m->label, sizeof m->label, "frame %ld/%ld, %.0fs left: %s", m->frame, m->frames,
+                 el / (double)(m->frame - 1) * (double)(m->frames - m->frame + 1), what);
+    else
+        snprintf(m->label, sizeof m->label, "frame %ld/%ld: %s", m->frame, m->frames, what);
     vw_progress_init(&m->bar, m->label, m->quiet);
     vw_progress_update(&m->bar, 0, 1);
 }
@@ -213,7 +219,7 @@ int vw_cmd_morph(int argc, char **argv) {
         vw_cli_note(o.quiet, "no float or vec3 grid to morph; every frame is a copy of %s",
                     plan.base_b ? pos[2] : pos[1]);
 
-    vw__morph_bar bar = {.frames = frames, .quiet = o.quiet};
+    vw__morph_bar bar = {.frames = frames, .quiet = o.quiet, .start = vw_cli_now()};
     vw_progress_init(&bar.bar, "morph", 1);
     vw_morph_opts mo = {.warp = o.warp, .time_control = (vw_time_control)tc};
     mo.warp.grids = NULL;
@@ -221,6 +227,7 @@ int vw_cmd_morph(int argc, char **argv) {
     mo.warp.cancel = &vw_cli_interrupted;
     mo.warp.progress = vw_progress_update;
     mo.warp.progress_user = &bar.bar;
+    mo.warp.note_user = &o.quiet;
     mo.stage = vw__stage;
     mo.stage_user = &bar;
     char *out_name = malloc(PATH_MAX);

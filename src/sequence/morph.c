@@ -146,6 +146,10 @@ int vw_morph_plan_build(const vw_file *a, const vw_file *b, const char *const *g
         vw_morph_plan_free(plan);
         return vw_fail(err, 1, "out of memory");
     }
+    char missing[VW_ERROR_MAX / 2] = "";
+    const char *missing_here = NULL, *missing_there = NULL, *missing_keep = NULL,
+               *missing_first = NULL;
+    int missing_n = 0, missing_mixed = 0;
     /* A's grids in A's order, then those only in B */
     for (int pass = 0; pass < 2; ++pass) {
         const vw_file *f = pass ? b : a;
@@ -165,7 +169,9 @@ int vw_morph_plan_build(const vw_file *a, const vw_file *b, const char *const *g
             const vw_grid_info *gb = ib >= 0 ? vw_file_grid(b, ib) : NULL;
             const vw_grid_info *any = ga ? ga : gb;
             m->components = any->components;
-            m->level_set = any->grid_class == VW_CLASS_LEVEL_SET;
+            /* a level set whose background is no distance (Mantaflow's phi_*: 0) is blended
+             * as a plain grid: it cannot be rebuilt as a narrow band */
+            m->level_set = any->grid_class == VW_CLASS_LEVEL_SET && any->background[0] > 0.0f;
             if (ga && gb &&
                 (ga->components != gb->components || (ga->grid_class == VW_CLASS_LEVEL_SET) !=
                                                          (gb->grid_class == VW_CLASS_LEVEL_SET))) {
@@ -190,10 +196,16 @@ int vw_morph_plan_build(const vw_file *a, const vw_file *b, const char *const *g
             const char *here = ga ? pa : pb, *there = ga ? pb : pa;
             const char *keep = ga ? "a" : "b", *other = ga ? "b" : "a";
             if (m->missing == VW_MISSING_ERROR) {
-                vw_fail(err, 2,
-                        "grid \"%s\" is in %s but not in %s: choose --missing %s=%s|skip|fade",
-                        g->name, here, there, g->name, keep);
-                return vw__plan_fail(plan);
+                /* every such grid is named at once (a cache pair may differ by a dozen) */
+                if (missing_n++ == 0) {
+                    snprintf(missing, sizeof missing, "\"%s\"", g->name);
+                    missing_here = here, missing_there = there, missing_keep = keep;
+                    missing_first = g->name;
+                } else if (strlen(missing) + strlen(g->name) + 8 < sizeof missing) {
+                    strcat(missing, ", \""), strcat(missing, g->name), strcat(missing, "\"");
+                }
+                if (here != missing_here) missing_mixed = 1;
+                continue;
             }
             if ((ga && m->missing == VW_MISSING_B) || (gb && m->missing == VW_MISSING_A)) {
                 vw_fail(err, 2, "--missing %s=%s: grid \"%s\" is not in %s (only in %s)", g->name,
@@ -201,6 +213,18 @@ int vw_morph_plan_build(const vw_file *a, const vw_file *b, const char *const *g
                 return vw__plan_fail(plan);
             }
         }
+    }
+    if (missing_n == 1) {
+        vw_fail(err, 2, "grid %s is in %s but not in %s: choose --missing %s=%s|skip|fade", missing,
+                missing_here, missing_there, missing_first, missing_keep);
+        return vw__plan_fail(plan);
+    }
+    if (missing_n > 1) {
+        vw_fail(err, 2,
+                "%d grids are in only one input (%s): %s; choose --missing GRID=a|b|skip|fade "
+                "for each, or one policy for all (e.g. --missing skip)",
+                missing_n, missing_mixed ? "some in each" : missing_here, missing);
+        return vw__plan_fail(plan);
     }
     /* The output holds the grids of one input (vw_file_write writes the grids of one
      * file): A's unless a grid only in A is left out or one only in B is kept. */
@@ -565,7 +589,7 @@ static int vw__blend_one(const vw_morph_grid *m, const vw_file *base, int base_i
     if (!rc) {
         /* level sets: a blend of two distance fields, or the other side's field in this
          * side's tree (whose interior tiles it lacks), is rebuilt into a narrow band */
-        vw_finish_opts fo = {!m->level_set, m->level_set};
+        vw_finish_opts fo = {!m->level_set, m->level_set, 0};
         char msg[VW_ERROR_MAX];
         if (vw_out_grid_finish(g->out, &fo, msg, sizeof msg))
             rc = vw_fail(err, 1, "grid \"%s\": %s", m->name, msg);
