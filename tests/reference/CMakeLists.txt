@@ -4,6 +4,7 @@ add_executable(vw_ref
   ref_common.cpp
   ref_mapping.cpp
   ref_make.cpp
+  ref_mantaflow.cpp
   ref_warp.cpp
   ref_compare.cpp)
 set_target_properties(vw_ref PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)

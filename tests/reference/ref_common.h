@@ -75,6 +75,7 @@ inline double absDiff(const openvdb::math::Vec3<T>& a, const openvdb::math::Vec3
 
 // Subcommands.
 int cmdMake(int argc, char** argv);
+int cmdMakeMantaflow(int argc, char** argv);
 int cmdVoxelize(int argc, char** argv);
 int cmdTransform(int argc, char** argv);
 int cmdResample(int argc, char** argv);

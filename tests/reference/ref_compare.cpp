@@ -5,6 +5,7 @@
 
 #include <jansson.h>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <map>
@@ -145,6 +146,21 @@ void infoTyped(const GridT& g, json_t* o)
         for (auto it = g.tree().cbeginValueOn(); it; ++it)
             mass += double(*it) * double(it.getVoxelCount());
         json_object_set_new(o, "mass", json_real(mass));
+        // finite range of the active values, and how many are NaN / infinite
+        double lo = 1e300, hi = -1e300;
+        uint64_t nans = 0, infs = 0;
+        for (auto it = g.tree().cbeginValueOn(); it; ++it) {
+            const double v = double(*it);
+            if (std::isnan(v)) ++nans;
+            else if (std::isinf(v)) ++infs;
+            else lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+        if (lo <= hi) {
+            json_object_set_new(o, "min_value", json_real(lo));
+            json_object_set_new(o, "max_value", json_real(hi));
+        }
+        json_object_set_new(o, "nan_count", json_integer(json_int_t(nans)));
+        json_object_set_new(o, "inf_count", json_integer(json_int_t(infs)));
         if (g.getGridClass() == openvdb::GRID_LEVEL_SET) {
             std::string msg = openvdb::tools::checkLevelSet(g);
             while (!msg.empty() && msg.back() == '\n') msg.pop_back();

@@ -93,6 +93,7 @@ static const char* kUsage =
     "           [--levelset-rebuild] [--no-snap]\n"
     "  compare A.vdb B.vdb [--grid NAME] [--tol T] [--max-mismatch N]\n"
     "  info A.vdb\n"
+    "  make-mantaflow OUT.vdb [--res N] [--compression blosc|zip|none] [--full-float] [--expect rotz90]\n"
     "  sphere-error A.vdb --center x,y,z --radius R   (level set vs the exact sphere distance)\n"
     "  jacobian-folds SCENE.json --box x0,y0,z0,x1,y1,z1 --step h [--voxel V]\n"
     "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n";
@@ -108,6 +109,7 @@ int main(int argc, char** argv)
     const std::string cmd = argv[1];
     try {
         if (cmd == "make") return cmdMake(argc, argv);
+        if (cmd == "make-mantaflow") return cmdMakeMantaflow(argc, argv);
         if (cmd == "voxelize") return cmdVoxelize(argc, argv);
         if (cmd == "transform") return cmdTransform(argc, argv);
         if (cmd == "resample") return cmdResample(argc, argv);
