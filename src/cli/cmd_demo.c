@@ -84,7 +84,9 @@ int vw_cmd_demo(int argc, char **argv) {
     po.density_scale = 0.6;
     po.size = 2 * VW_CLI_PICTURE_MIN;
     vw_scene_lines lines;
-    if (vw_scene_lines_build(&scene, 0.06, &lines) == 0) vw_scene_lines_attach(&lines, &po);
+    vw_scene_box box;
+    vw_warp_box(a, &o.warp, &box);
+    if (vw_scene_lines_build(&scene, &box, 0.06, &lines) == 0) vw_scene_lines_attach(&lines, &po);
     rc = vw_preview_pair(a, b, &po, exr_path, png_path, &err);
     vw_scene_lines_free(&lines);
     vw_scene_free(&scene);

@@ -39,8 +39,8 @@ static void vw__notes(const vw_file *in, const vw_common_opts *o) {
 
 /* Input and output side by side, looking along z (the output is read back), the scene's
  * features drawn over them, at least VW_CLI_PICTURE_MIN pixels wide. */
-static int vw__preview(const vw_scene *scene, const vw_file *in, const char *out_path,
-                       const char *picture, vw_error *err) {
+static int vw__preview(const vw_scene *scene, const vw_file *in, const vw_warp_opts *warp_opts,
+                       const char *out_path, const char *picture, vw_error *err) {
     vw_file *out = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(out_path, &out, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
@@ -50,7 +50,9 @@ static int vw__preview(const vw_scene *scene, const vw_file *in, const char *out
     po.size = -VW_CLI_PICTURE_MIN;
     vw_scene_lines lines;
     const vw_grid_info *g = vw_file_grid_count(in) ? vw_file_grid(in, 0) : NULL;
-    if (vw_scene_lines_build(scene, g ? 3.0 * g->voxel_size[0] : 0.05, &lines) == 0)
+    vw_scene_box box;
+    vw_warp_box(in, warp_opts, &box);
+    if (vw_scene_lines_build(scene, &box, g ? 3.0 * g->voxel_size[0] : 0.05, &lines) == 0)
         vw_scene_lines_attach(&lines, &po);
     int rc = vw_preview_pair(in, out, &po, png ? NULL : picture, png ? picture : NULL, err);
     vw_scene_lines_free(&lines);
@@ -100,7 +102,8 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     t.write = vw_cli_now() - t2;
     t.total = vw_cli_now() - t0;
     if (!rc && o->stats_path) rc = vw_cli_write_stats(o->stats_path, &r.stats, &t, err);
-    if (!rc && o->preview_path) rc = vw__preview(scene, in, out_path, o->preview_path, err);
+    if (!rc && o->preview_path)
+        rc = vw__preview(scene, in, &o->warp, out_path, o->preview_path, err);
     vw_warp_result_free(&r);
     vw_file_close(in);
     /* a signal during the write: the handler removed the temporary, so the write failed */

@@ -4,6 +4,7 @@
 
 #include "warps/features.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,17 +70,32 @@ static int vw__geometry(vw_scene_lines *l, int side, vw_feature_kind kind, const
     return rc;
 }
 
-int vw_scene_lines_build(const vw_scene *s, double mark, vw_scene_lines *l) {
+/* bbox units to world: c + L (u - 1/2) for points, L v for vectors (contract) */
+static void vw__to_world(const vw_scene_box *box, vw_feature_geom *g) {
+    double L = 0.0, c[3];
+    for (int q = 0; q < 3; ++q)
+        L = fmax(L, box->hi[q] - box->lo[q]), c[q] = 0.5 * (box->lo[q] + box->hi[q]);
+    for (int q = 0; q < 3; ++q) {
+        g->origin[q] = c[q] + L * (g->origin[q] - 0.5);
+        g->u[q] *= L, g->v[q] *= L, g->w[q] *= L;
+    }
+}
+
+int vw_scene_lines_build(const vw_scene *s, const vw_scene_box *box, double mark,
+                         vw_scene_lines *l) {
     memset(l, 0, sizeof *l);
     int n = 0, rc = 0;
     for (int i = 0; i < s->count && !rc; ++i) {
         if (strcmp(s->warps[i].cls->name, "features") != 0) continue;
+        int bbox = s->warps[i].space == VW_SPACE_BBOX;
+        if (bbox && (!box || !(box->hi[0] >= box->lo[0]))) continue;
         const vw_features_params *p = s->warps[i].params;
         for (int f = 0; f < p->count && !rc; ++f, ++n) {
             const float *rgb = vw__palette[n % 6];
-            const vw_feature *ft = &p->features[f];
-            rc = vw__geometry(l, 0, ft->kind, &ft->source, mark, rgb) ||
-                 vw__geometry(l, 1, ft->kind, &ft->target, mark, rgb);
+            vw_feature ft = p->features[f];
+            if (bbox) vw__to_world(box, &ft.source), vw__to_world(box, &ft.target);
+            rc = vw__geometry(l, 0, ft.kind, &ft.source, mark, rgb) ||
+                 vw__geometry(l, 1, ft.kind, &ft.target, mark, rgb);
         }
     }
     if (rc) vw_scene_lines_free(l);

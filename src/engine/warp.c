@@ -595,6 +595,10 @@ static void vw__selected_box(const vw_file *in, const vw_warp_opts *opts, vw_sce
     }
 }
 
+void vw_warp_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box) {
+    vw__selected_box(in, opts, box);
+}
+
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);

@@ -75,6 +75,9 @@ typedef struct vw_warp_result {
 } vw_warp_result;
 
 vw_warp_opts vw_warp_opts_default(void);
+/* The world box of the active voxels of the grids these options warp: what "space":
+ * "bbox" scenes are relative to. */
+void vw_warp_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box);
 /* Is grid `name` warped under these options (--grid and --exclude-grid)? */
 int vw_warp_selects(const vw_warp_opts *o, const char *name);
 /* How a vec3 grid's values are treated: its declared (--vector-type) or stored vector_type,
