@@ -73,6 +73,7 @@ typedef struct vw_common_opts {
     int quiet;
     const char *stats_path;
     const char *preview_path; /* warp --preview: input and output side by side */
+    int preview_up;           /* --preview-up: the axis up in that picture (-1: z view) */
 } vw_common_opts;
 void vw_common_opts_init(vw_common_opts *o);
 /* The engine's notes (level sets kept as plain grids...) on stderr; user: an int* "quiet"

@@ -66,6 +66,7 @@ const char vw_common_opts_help[] =
     "  --frame F          read keyframed scene numbers at frame F (default 0)\n"
     "  --stats FILE.json  write run statistics\n"
     "  --preview P.exr    a picture of input and output side by side (P.png: a PNG)\n"
+    "  --preview-up A     that picture seen from the side with axis A up (z: Blender)\n"
     "  --quiet            no progress output or notes\n";
 
 void vw_cli_engine_note(void *quiet, const char *text) {
@@ -80,6 +81,7 @@ void vw_common_opts_init(vw_common_opts *o) {
     o->warp.vector_names = o->vector_name_ptrs;
     o->warp.vector_types = o->vector_types;
     o->warp.note = vw_cli_engine_note;
+    o->preview_up = -1;
 }
 
 /* --vector-type GRID=TYPE */
@@ -125,7 +127,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--vectors") == 0 || strcmp(a, "--max-voxels") == 0 ||
                 strcmp(a, "--max-memory") == 0 || strcmp(a, "--frame") == 0 ||
                 strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
-                strcmp(a, "--exclude-grid") == 0 || strcmp(a, "--vector-type") == 0;
+                strcmp(a, "--exclude-grid") == 0 || strcmp(a, "--vector-type") == 0 ||
+                strcmp(a, "--preview-up") == 0;
     if (!takes) return 0;
     if (!(v = vw__value(argc, argv, i, err))) return -1;
     if (strcmp(a, "--grid") == 0) {
@@ -167,6 +170,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
         if (vw_cli_parse_size(a, v, &o->warp.max_memory, err)) return -1;
     } else if (strcmp(a, "--frame") == 0) {
         if (vw_cli_parse_double(a, v, &o->warp.frame, err)) return -1;
+    } else if (strcmp(a, "--preview-up") == 0) {
+        if (vw_cli_parse_axis(v, &o->preview_up, err)) return -1;
     } else if (strcmp(a, "--preview") == 0) {
         o->preview_path = v;
     } else {

@@ -40,7 +40,7 @@ static void vw__notes(const vw_file *in, const vw_common_opts *o) {
 /* Input and output side by side, looking along z (the output is read back), the scene's
  * features drawn over them, at least VW_CLI_PICTURE_MIN pixels wide. */
 static int vw__preview(const vw_scene *scene, const vw_file *in, const vw_warp_opts *warp_opts,
-                       const char *out_path, const char *picture, vw_error *err) {
+                       int preview_up, const char *out_path, const char *picture, vw_error *err) {
     vw_file *out = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(out_path, &out, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
@@ -48,6 +48,7 @@ static int vw__preview(const vw_scene *scene, const vw_file *in, const vw_warp_o
     int png = n > 4 && strcmp(picture + n - 4, ".png") == 0;
     vw_preview_opts po = vw_preview_opts_default();
     po.size = -VW_CLI_PICTURE_MIN;
+    if (preview_up >= 0) po.up = preview_up, po.axis = preview_up == 2 ? 1 : 2;
     vw_scene_lines lines;
     const vw_grid_info *g = vw_file_grid_count(in) ? vw_file_grid(in, 0) : NULL;
     vw_scene_box box;
@@ -103,7 +104,7 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     t.total = vw_cli_now() - t0;
     if (!rc && o->stats_path) rc = vw_cli_write_stats(o->stats_path, &r.stats, &t, err);
     if (!rc && o->preview_path)
-        rc = vw__preview(scene, in, &o->warp, out_path, o->preview_path, err);
+        rc = vw__preview(scene, in, &o->warp, o->preview_up, out_path, o->preview_path, err);
     vw_warp_result_free(&r);
     vw_file_close(in);
     /* a signal during the write: the handler removed the temporary, so the write failed */

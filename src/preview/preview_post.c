@@ -20,8 +20,7 @@ int vw_preview_post_check(const vw_preview_opts *o, vw_error *err) {
 typedef struct vw__xf {
     const vw_preview_frame *fr;
     const double (*w2i)[4];
-    int turn;     /* rotated a quarter turn counter-clockwise */
-    int width0;   /* width before the turn */
+    int turn;     /* each half rotated a quarter turn counter-clockwise */
     double scale; /* after the turn */
 } vw__xf;
 
@@ -30,25 +29,29 @@ static void vw__to_pixel(const vw__xf *t, const double world[3], int half, doubl
     for (int r = 0; r < 3; ++r)
         idx[r] = t->w2i[r][0] * world[0] + t->w2i[r][1] * world[1] + t->w2i[r][2] * world[2] +
                  t->w2i[r][3];
-    double c = idx[t->fr->u_axis] - t->fr->u0 + 0.5 + half * (t->fr->width + VW_PREVIEW_PAIR_GAP);
-    double r = t->fr->v0 - idx[t->fr->v_axis] + 0.5;
-    if (t->turn) {
-        double c2 = r, r2 = t->width0 - c;
-        c = c2, r = r2;
+    double c = idx[t->fr->u_axis] - t->fr->u0 + 0.5, r = t->fr->v0 - idx[t->fr->v_axis] + 0.5;
+    int half_width = t->fr->width;
+    if (t->turn) { /* each half turns on its own (see vw__turn) */
+        double c2 = r, r2 = t->fr->width - c;
+        c = c2, r = r2, half_width = t->fr->height;
     }
+    c += half * (half_width + VW_PREVIEW_PAIR_GAP);
     *x = c * t->scale, *y = r * t->scale;
 }
 
-/* A quarter turn counter-clockwise: what was the image's right is up. */
-static int vw__turn(vw_image *img, vw_error *err) {
+/* A quarter turn counter-clockwise of each of the `halves` pictures of width w (what was
+ * their right is up), kept side by side in their order. */
+static int vw__turn(vw_image *img, int halves, int w, vw_error *err) {
     vw_image out;
-    int rc = vw_image_alloc(&out, img->height, img->width, err);
+    int h = img->height, gap = halves > 1 ? VW_PREVIEW_PAIR_GAP : 0;
+    int rc = vw_image_alloc(&out, halves * h + (halves - 1) * gap, w, err);
     if (rc) return rc;
-    for (int r = 0; r < out.height; ++r)
-        for (int c = 0; c < out.width; ++c)
-            memcpy(out.rgba + ((size_t)r * out.width + c) * 4,
-                   img->rgba + ((size_t)c * img->width + (img->width - 1 - r)) * 4,
-                   4 * sizeof(float));
+    for (int k = 0; k < halves; ++k)
+        for (int r = 0; r < w; ++r)
+            for (int c = 0; c < h; ++c)
+                memcpy(out.rgba + ((size_t)r * out.width + k * (h + gap) + c) * 4,
+                       img->rgba + ((size_t)c * img->width + k * (w + gap) + (w - 1 - r)) * 4,
+                       4 * sizeof(float));
     vw_image_free(img);
     *img = out;
     return 0;
@@ -113,8 +116,8 @@ int vw_preview_post(vw_image *img, const vw_preview_frame *fr, int halves, const
                     const vw_preview_opts *o, vw_error *err) {
     int rc = vw_preview_post_check(o, err);
     if (rc) return rc;
-    vw__xf t = {fr, w2i, o->up >= 0 && o->up == fr->u_axis, img->width, 1.0};
-    if (t.turn && (rc = vw__turn(img, err))) return rc;
+    vw__xf t = {fr, w2i, o->up >= 0 && o->up == fr->u_axis, 1.0};
+    if (t.turn && (rc = vw__turn(img, halves, fr->width, err))) return rc;
     int longest = img->width > img->height ? img->width : img->height;
     if (o->size > 0) t.scale = (double)o->size / longest;
     if (o->size < 0 && longest < -o->size) t.scale = (double)-o->size / longest;
