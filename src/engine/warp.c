@@ -418,6 +418,14 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
      * tolerance; the hierarchical interpolation the rest */
     vw_construct_ctx cctx = {sizeof cctx, first->voxel_size[0], opts->frame, opts->exact,
                              0.25 * opts->tolerance * first->voxel_size[0]};
+    int any = 0;
+    for (int q = 0; q < g->count; ++q)
+        any |= !g->info[q]->empty;
+    if (!any) { /* nothing to warp: empty grids out (a "bbox" scene has no box to fit) */
+        for (int q = 0; q < g->count; ++q)
+            g->out[q] = vw_out_grid_create(in, g->index[q]);
+        return 0;
+    }
     vw_stack stack;
     int rc = vw_stack_build_for(scene, &cctx, box, &stack, err);
     if (rc) return rc;

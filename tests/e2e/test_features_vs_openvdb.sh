@@ -4,10 +4,35 @@
 # stays within its tolerance of it.
 source "$(dirname "$0")/lib.sh"
 "$VW_REF" make smooth-fog fog.vdb --radius 1 --voxel 0.05
+# The example scenes are in "space": "bbox" units; the reference reads world coordinates, so
+# they are turned into world here by the contract's rule, on the fog's box (the cells of its
+# active voxels: voxels at index i span [i - 1/2, i + 1/2]): world = c + L (u - 1/2) for
+# points, L v for vectors and lengths (weight a).
+"$VW_REF" info fog.vdb > fog_info.json
+to_world() { python3 - "$1" fog_info.json <<'PY'
+import json, sys
+scene = json.load(open(sys.argv[1]))
+g = json.load(open(sys.argv[2]))["grids"][0]
+(lo, hi), h = g["index_bbox"], g["voxel_size"][0]
+wlo = [(i - 0.5) * h for i in lo]; whi = [(i + 0.5) * h for i in hi]
+L = max(b - a for a, b in zip(wlo, whi)); c = [(a + b) / 2 for a, b in zip(wlo, whi)]
+pt = lambda u: [c[k] + L * (u[k] - 0.5) for k in range(3)]
+vec = lambda u: [L * x for x in u]
+for w in scene["warps"]:
+    if w.pop("space", "world") != "bbox": continue
+    for holder in [w] + w.get("features", []):
+        if "weight" in holder and "a" in holder["weight"]: holder["weight"]["a"] *= L
+    for f in w.get("features", []):
+        for side in ("source", "target"):
+            f[side] = {k: pt(v) if k in ("origin", "from", "to") else vec(v) for k, v in f[side].items()}
+json.dump(scene, sys.stdout)
+PY
+}
 for scene in pull-points bend-segments twist-rectangles squash-boxes; do
   # the reference implements the perpendicular rule only
   sed 's/"global"/"perpendicular"/' "$VW_SRC/scenes/$scene.json" > $scene.json
-  "$VW_REF" resample $scene.json fog.vdb ref.vdb
+  to_world $scene.json > ${scene}_world.json
+  "$VW_REF" resample ${scene}_world.json fog.vdb ref.vdb
   "$VOXWARP" warp $scene.json fog.vdb exact.vdb --exact --quiet
   check "$scene: --exact = GridResampler" "$VW_REF" compare exact.vdb ref.vdb --tol 1e-5
   "$VOXWARP" warp $scene.json fog.vdb approx.vdb --quiet
