@@ -57,6 +57,15 @@ static int vw__turn(vw_image *img, int halves, int w, vw_error *err) {
     return 0;
 }
 
+/* The two source pixels (and the weight of the second) that output pixel i of a scaling by
+ * s falls between, along an axis of n pixels; clamped at the edges. */
+static void vw__taps(int i, double s, int n, int *i0, int *i1, double *t) {
+    double f = (i + 0.5) / s - 0.5;
+    if (f < 0) f = 0;
+    if (f > n - 1) f = n - 1;
+    *i0 = (int)f, *i1 = *i0 + 1 < n ? *i0 + 1 : *i0, *t = f - *i0;
+}
+
 static int vw__scale(vw_image *img, double s, vw_error *err) {
     int w = (int)lround(img->width * s), h = (int)lround(img->height * s);
     if (w < 1) w = 1;
@@ -65,17 +74,13 @@ static int vw__scale(vw_image *img, double s, vw_error *err) {
     int rc = vw_image_alloc(&out, w, h, err);
     if (rc) return rc;
     for (int y = 0; y < h; ++y) {
-        double fy = (y + 0.5) / s - 0.5;
-        if (fy < 0) fy = 0;
-        if (fy > img->height - 1) fy = img->height - 1;
-        int y0 = (int)fy, y1 = y0 + 1 < img->height ? y0 + 1 : y0;
-        double ty = fy - y0;
+        int y0, y1;
+        double ty;
+        vw__taps(y, s, img->height, &y0, &y1, &ty);
         for (int x = 0; x < w; ++x) {
-            double fx = (x + 0.5) / s - 0.5;
-            if (fx < 0) fx = 0;
-            if (fx > img->width - 1) fx = img->width - 1;
-            int x0 = (int)fx, x1 = x0 + 1 < img->width ? x0 + 1 : x0;
-            double tx = fx - x0;
+            int x0, x1;
+            double tx;
+            vw__taps(x, s, img->width, &x0, &x1, &tx);
             const float *p00 = img->rgba + ((size_t)y0 * img->width + x0) * 4,
                         *p01 = img->rgba + ((size_t)y0 * img->width + x1) * 4,
                         *p10 = img->rgba + ((size_t)y1 * img->width + x0) * 4,
