@@ -69,7 +69,17 @@ const char vw_common_opts_help[] =
     "  --preview-up A     that picture seen from the side with axis A up (z: Blender)\n"
     "  --quiet            no progress output or notes\n";
 
+/* Each distinct note once per run (a morph warps the same file twice per frame). */
 void vw_cli_engine_note(void *quiet, const char *text) {
+    enum { SEEN = 256 };
+    static uint64_t seen[SEEN];
+    static int count;
+    uint64_t h = 1469598103934665603ull; /* FNV-1a */
+    for (const char *c = text; *c; ++c)
+        h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    for (int i = 0; i < count; ++i)
+        if (seen[i] == h) return;
+    if (count < SEEN) seen[count++] = h;
     vw_cli_note(quiet && *(const int *)quiet, "%s", text);
 }
 

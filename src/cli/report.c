@@ -2,6 +2,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <unistd.h>
 
 int vw_cli_report(const vw_error *err) {
     fprintf(stderr, "voxwarp: %s\n", err->message);
@@ -23,6 +24,7 @@ void vw_cli_note(int quiet, const char *fmt, ...) {
     if (quiet) return;
     va_list ap;
     va_start(ap, fmt);
+    if (isatty(STDERR_FILENO)) fputs("\r\033[K", stderr); /* over a progress bar's line */
     fputs("voxwarp: note: ", stderr);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);

@@ -121,9 +121,20 @@ rc=0
 "$VOXWARP" morph morph.json cache.vdb cache.vdb 'm_####.vdb' --frames 2 2>morph_err.txt || rc=$?
 cat morph_err.txt
 check "morph of the resumable cache succeeds" test "$rc" -eq 0
+check "morph: the phi_inflow note is said once, not per frame and side" test "$(grep -c phi_inflow morph_err.txt)" -eq 1
 "$VW_REF" make fog-sphere sphere.vdb --voxel $voxel --radius 2.1 --center 2,2,2
 expect_error "morph: every missing grid is named" 2 '10 grids are in only one input (cache.vdb): "flame", "fuel", "react"' m.vdb \
   "$VOXWARP" morph morph.json cache.vdb sphere.vdb 'mm_####.vdb' --frames 2
+
+# progress on a terminal (script(1) gives the commands one): frames done and time left
+if command -v script >/dev/null; then
+  script -qc "'$VOXWARP' batch bend.json 'fluid_data_####.vdb' 'w3/f_####.vdb' --frames 1-3" /dev/null > tty_batch.txt 2>&1 || true
+  check "batch on a terminal: frames done, rate, time left" grep -aq 'batch: 2/3 frames, [0-9.]* frames/s, [0-9]*s left; frame 3' tty_batch.txt
+  script -qc "'$VOXWARP' morph morph.json cache.vdb cache.vdb 'tm_####.vdb' --frames 3" /dev/null > tty_morph.txt 2>&1 || true
+  check "morph on a terminal: frame k/N and time left" grep -aq 'frame 3/3, [0-9]*s left' tty_morph.txt
+else
+  echo "skip: no script(1) for the terminal progress checks"
+fi
 
 # 8. preview: at least 512 pixels, --size, --up z (Blender is Z-up: seen from the side)
 png_size() { python3 -c "
