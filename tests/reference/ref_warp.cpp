@@ -210,10 +210,34 @@ bool weighedActive(const AccT& acc, const Vec3d& x)
     }
 }
 
+// Issue 13: a quadratic sample of a fog (a float grid that is not a level set) is clamped to
+// the range of the stencil voxels that carry a weight, so it never overshoots (negative
+// densities). OpenVDB's QuadraticSampler does not clamp.
+template<typename Sampler, typename AccT, typename ValueT>
+void clampFog(const AccT& acc, const Vec3d& x, ValueT& v)
+{
+    if constexpr (std::is_same<Sampler, openvdb::tools::QuadraticSampler>::value &&
+                  std::is_floating_point<ValueT>::value) {
+        const Coord i0 = Coord::floor(x);
+        double lo = 1e300, hi = -1e300;
+        int a0[3];
+        for (int a = 0; a < 3; ++a) a0[a] = x[a] - double(i0[a]) > 0.0 ? -1 : 0;
+        for (int i = a0[0]; i <= -a0[0]; ++i)
+            for (int j = a0[1]; j <= -a0[1]; ++j)
+                for (int k = a0[2]; k <= -a0[2]; ++k) {
+                    const double w = double(acc.getValue(i0.offsetBy(i, j, k)));
+                    lo = std::min(lo, w), hi = std::max(hi, w);
+                }
+        v = ValueT(std::min(std::max(double(v), lo), hi));
+    } else {
+        (void)acc, (void)x, (void)v;
+    }
+}
+
 // Evaluates every voxel of `box`: invTransform, then Sampler::sample for the value; active
 // as weighedActive says.
 template<typename Sampler, typename GridT>
-void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBBox& box)
+void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBBox& box, bool clamp)
 {
     using TreeT = typename GridT::TreeType;
     using LeafT = typename TreeT::LeafNodeType;
@@ -225,6 +249,7 @@ void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBB
         for (int y = o0.y(); y <= o1.y(); y += LeafT::DIM)
             for (int z = o0.z(); z <= o1.z(); z += LeafT::DIM) origins.emplace_back(x, y, z);
     std::vector<LeafT*> leaves(origins.size(), nullptr);
+    const bool fog = clamp && in.getGridClass() != openvdb::GRID_LEVEL_SET;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size()), [&](const tbb::blocked_range<size_t>& r) {
         typename GridT::ConstAccessor acc = in.getConstAccessor();
         for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -236,6 +261,7 @@ void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBB
                 ValueT v;
                 const Vec3d x = map.invTransform(ijk.asVec3d());
                 Sampler::sample(acc, x, v);
+                if (fog) clampFog<Sampler>(acc, x, v);
                 if (weighedActive<Sampler>(acc, x)) {
                     leaf->setValueOn(n, v);
                     keep = true;
@@ -268,7 +294,7 @@ void viaResampler(const GridT& in, GridT& out, const IndexMap& map, int pad)
 
 struct ResampleOpts {
     std::string sampler = "linear", method = "box";
-    bool literal = false, rebuild = false, snap = true;
+    bool literal = false, rebuild = false, snap = true, clamp = true;
     int pad = 2;
     bool haveBox = false;
     CoordBBox box;
@@ -284,7 +310,8 @@ typename GridT::Ptr resampleGrid(const GridT& in, const Scene& scene, const Resa
     if (o.method == "resampler") {
         viaResampler<Sampler>(in, *out, map, o.pad);
     } else {
-        evaluateBox<Sampler>(in, *out, map, o.haveBox ? o.box : outputBox(active, map, o.pad, in.getName()));
+        evaluateBox<Sampler>(in, *out, map, o.haveBox ? o.box : outputBox(active, map, o.pad, in.getName()),
+                             o.clamp);
         if (in.getGridClass() == openvdb::GRID_LEVEL_SET) { // as GridResampler does
             openvdb::tools::pruneLevelSet(out->tree());
             openvdb::tools::signedFloodFill(out->tree());
@@ -365,12 +392,12 @@ int cmdTransform(int argc, char** argv)
 
 int cmdResample(int argc, char** argv)
 {
-    Args A(argc, argv, 2, {"literal", "levelset-rebuild", "no-snap"});
-    A.allow({"sampler", "grid", "method", "pad", "bbox", "literal", "levelset-rebuild", "no-snap"});
+    Args A(argc, argv, 2, {"literal", "levelset-rebuild", "no-snap", "no-clamp"});
+    A.allow({"sampler", "grid", "method", "pad", "bbox", "literal", "levelset-rebuild", "no-snap", "no-clamp"});
     if (A.pos.size() != 3)
         usage("usage: vw_ref resample SCENE.json IN.vdb OUT.vdb [--sampler point|linear|quadratic] "
               "[--grid NAME]... [--literal] [--method box|resampler] [--pad N] "
-              "[--bbox i0,j0,k0,i1,j1,k1] [--levelset-rebuild] [--no-snap]");
+              "[--bbox i0,j0,k0,i1,j1,k1] [--levelset-rebuild] [--no-snap] [--no-clamp]");
     ResampleOpts o;
     o.sampler = A.get("sampler", "linear");
     if (o.sampler != "point" && o.sampler != "linear" && o.sampler != "quadratic")
@@ -380,6 +407,7 @@ int cmdResample(int argc, char** argv)
     o.literal = A.has("literal");
     o.rebuild = A.has("levelset-rebuild");
     o.snap = !A.has("no-snap");
+    o.clamp = !A.has("no-clamp");
     o.pad = int(A.getInt("pad", 2));
     if (o.pad < 0) usage("--pad must be >= 0");
     if (A.has("bbox")) {

@@ -26,35 +26,37 @@ ok "$R" info vox.vdb; has '"active_tiles": 0'
 ok "$R" compare vox.vdb multi.vdb
 
 # Whole-voxel translation (0.5,-0.3,0.2) = (5,-3,2) voxels equals the sphere made at the
-# shifted centre, plus the one lower layer the BoxSampler adds at integer positions
-# (reproduced by the identity scene with --literal).
+# shifted centre: at integer positions only the stencil's floor(x) corner weighs, so no
+# voxel is added (contract). OpenVDB's own resamplers count all 8 corners and add the lower
+# layer (background-valued): the same values, more voxels.
 ok "$R" make fog-sphere shifted.vdb --center 0.5,-0.3,0.2
-ok "$R" resample "$SC/identity_affine.json" shifted.vdb shifted_layer.vdb --literal
-ok "$R" transform "$SC/translate.json" fog-sphere.vdb t.vdb
-ok "$R" compare t.vdb shifted_layer.vdb --tol 0
 ok "$R" resample "$SC/translate.json" fog-sphere.vdb r.vdb
-ok "$R" compare r.vdb t.vdb --tol 0
+ok "$R" compare r.vdb shifted.vdb --tol 0
+ok "$R" transform "$SC/translate.json" fog-sphere.vdb t.vdb
+bad 1 "$R" compare t.vdb shifted.vdb --tol 0
+ok "$R" compare t.vdb shifted.vdb --tol 0 --max-mismatch 100000
 ok "$R" resample "$SC/translate.json" fog-sphere.vdb rr.vdb --method resampler
-ok "$R" compare rr.vdb r.vdb --tol 0
+ok "$R" compare rr.vdb t.vdb --tol 0
 ok "$R" resample "$SC/point_translate.json" fog-sphere.vdb p.vdb
-ok "$R" compare p.vdb t.vdb --tol 0
+ok "$R" compare p.vdb r.vdb --tol 0
 ok "$R" resample "$SC/translate.json" fog-sphere.vdb rp.vdb --sampler point
 ok "$R" compare rp.vdb shifted.vdb --tol 0
 
-# Identity scenes return the input unchanged; --literal adds exactly the lower layer.
+# Identity scenes return the input unchanged, --literal too (see above).
 ok "$R" resample "$SC/identity_features.json" smooth-fog.vdb id.vdb
 ok "$R" compare id.vdb smooth-fog.vdb --tol 0
+# evaluated literally, an identity lands every voxel centre on an integer, where only the
+# stencil's floor(x) corner weighs (contract): no layer of voxels is added
 ok "$R" resample "$SC/identity_features.json" fog-sphere.vdb idl.vdb --literal
-ok "$R" compare idl.vdb fog-sphere.vdb --max-mismatch 2473
-bad 1 "$R" compare idl.vdb fog-sphere.vdb --max-mismatch 2472
+ok "$R" compare idl.vdb fog-sphere.vdb --tol 0
 
 # Affine stacks: GridTransformer (composite matrix) == resample (inverse map) for all
 # samplers; the 2-warp stack == its composite computed outside vw_ref.
 for s in linear point quadratic; do
   ok "$R" transform "$SC/affine_stack.json" smooth-fog.vdb ta.vdb --sampler $s
-  ok "$R" resample "$SC/affine_stack.json" smooth-fog.vdb ra.vdb --sampler $s
+  ok "$R" resample "$SC/affine_stack.json" smooth-fog.vdb ra.vdb --sampler $s --no-clamp
   ok "$R" compare ta.vdb ra.vdb --tol 2e-7
-  ok "$R" resample "$SC/affine_stack_composite.json" smooth-fog.vdb rc.vdb --sampler $s
+  ok "$R" resample "$SC/affine_stack_composite.json" smooth-fog.vdb rc.vdb --sampler $s --no-clamp
   ok "$R" compare rc.vdb ra.vdb --tol 2e-7
 done
 
