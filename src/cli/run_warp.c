@@ -76,6 +76,10 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     vw_file *in = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(in_path, &in, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
+    if (vw_warp_check_grids(in, &o->warp, err)) { /* before any note: one line */
+        vw_file_close(in);
+        return err->code;
+    }
     vw__notes(in, o);
     t.read = vw_cli_now() - t0;
 

@@ -603,6 +603,18 @@ static void vw__selected_box(const vw_file *in, const vw_warp_opts *opts, vw_sce
     }
 }
 
+int vw_warp_check_grids(const vw_file *in, const vw_warp_opts *opts, vw_error *err) {
+    int n = vw_file_grid_count(in);
+    for (int i = 0; i < opts->grid_count; ++i) {
+        int found = 0;
+        for (int k = 0; k < n && !found; ++k)
+            found = strcmp(vw_file_grid(in, k)->name, opts->grids[i]) == 0 ||
+                    fnmatch(opts->grids[i], vw_file_grid(in, k)->name, 0) == 0;
+        if (!found) return vw__no_grid(in, opts->grids[i], err);
+    }
+    return 0;
+}
+
 void vw_warp_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box) {
     vw__selected_box(in, opts, box);
 }
@@ -611,14 +623,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
     int n = vw_file_grid_count(in);
-    for (int i = 0; i < opts->grid_count; ++i) {
-        int found = 0;
-        for (int k = 0; k < n && !found; ++k)
-            found = strcmp(vw_file_grid(in, k)->name, opts->grids[i]) == 0;
-        for (int k = 0; k < n && !found; ++k)
-            found = fnmatch(opts->grids[i], vw_file_grid(in, k)->name, 0) == 0;
-        if (!found) return vw__no_grid(in, opts->grids[i], err);
-    }
+    if (vw_warp_check_grids(in, opts, err)) return err->code;
     if (vw_scene_is_identity(scene))
         return 0; /* moves nothing: every grid is written unchanged (contract) */
     vw_scene_box box;

@@ -78,6 +78,9 @@ vw_warp_opts vw_warp_opts_default(void);
 /* The world box of the active voxels of the grids these options warp: what "space":
  * "bbox" scenes are relative to. */
 void vw_warp_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box);
+/* 0, or 2 with "IN: no grid named X; the file has ..." if a --grid name or pattern matches
+ * no grid of the file (vw_warp_file checks this first too). */
+int vw_warp_check_grids(const vw_file *in, const vw_warp_opts *opts, vw_error *err);
 /* Is grid `name` warped under these options (--grid and --exclude-grid)? */
 int vw_warp_selects(const vw_warp_opts *o, const char *name);
 /* How a vec3 grid's values are treated: its declared (--vector-type) or stored vector_type,

@@ -85,8 +85,12 @@ check "half floats kept" bash -c "vdb_print -l -m bent.vdb | grep -q 'is_saved_a
 check "a zip-compressed cache warps too" "$VOXWARP" warp bend.json zip.vdb zip_out.vdb --quiet
 #    --exclude-grid and --grid patterns
 "$VOXWARP" warp bend.json cache.vdb excl.vdb --exclude-grid 'phi_*' --exclude-grid flags --quiet
-for g in phi_inflow phi_obstacle; do
+for g in phi_inflow phi_out; do
   check "--exclude-grid 'phi_*': $g copied through unchanged" "$VW_REF" compare excl.vdb cache.vdb --grid $g --tol 0
+done
+info excl.vdb  # (compare takes inf - inf for a difference: phi_obstacle by its numbers)
+for f in active_voxels inf_count min_value max_value mass index_bbox; do
+  check "--exclude-grid 'phi_*': phi_obstacle's $f unchanged" test "$(grid excl.vdb phi_obstacle $f)" = "$(grid cache.vdb phi_obstacle $f)"
 done
 check "--exclude-grid 'phi_*': density still warped" bash -c "! '$VW_REF' compare excl.vdb cache.vdb --grid density --tol 0 >/dev/null"
 "$VOXWARP" warp bend.json cache.vdb only_phi.vdb --grid 'phi_*' --quiet
@@ -118,7 +122,7 @@ cat > morph.json <<'JSON'
   {"kind": "point", "source": {"origin": [2, 2, 1]}, "target": {"origin": [2.3, 2, 1.2]}}]}]}
 JSON
 rc=0
-"$VOXWARP" morph morph.json cache.vdb cache.vdb 'm_####.vdb' --frames 2 2>morph_err.txt || rc=$?
+"$VOXWARP" morph morph.json cache.vdb cache.vdb 'm_####.vdb' --frames 3 2>morph_err.txt || rc=$?
 cat morph_err.txt
 check "morph of the resumable cache succeeds" test "$rc" -eq 0
 check "morph: the phi_inflow note is said once, not per frame and side" test "$(grep -c phi_inflow morph_err.txt)" -eq 1
