@@ -151,6 +151,25 @@ check "preview: at least 512 pixels" python3 -c "import sys; w,h=map(int,'$(png_
 check "preview --size 700: 700 pixels" python3 -c "import sys; w,h=map(int,'$(png_size big.png)'.split()); sys.exit(0 if max(w,h) == 700 else 1)"
 check "preview --up z: the plume (taller in z) is taller than wide" python3 -c "import sys; w,h=map(int,'$(png_size side.png)'.split()); sys.exit(0 if h > w else 1)"
 check "preview --up z from the top: the plume is not taller than wide" python3 -c "import sys; w,h=map(int,'$(png_size top.png)'.split()); sys.exit(0 if h <= w else 1)"
+# the demo: a 1024 px before/after with the features drawn (coloured lines over grey fog)
+"$VOXWARP" demo demo --quiet > /dev/null
+check "demo picture: 1024 pixels wide" test "$(png_size demo/demo.png | cut -d' ' -f1)" = 1024
+coloured() { python3 - "$1" <<'PY'
+import struct, sys, zlib
+d = open(sys.argv[1], 'rb').read(); i = 8; idat = b''
+while i < len(d):
+    n, = struct.unpack('>I', d[i:i+4]); t = d[i+4:i+8]
+    if t == b'IHDR': w, h = struct.unpack('>II', d[i+8:i+16]); ct = d[i+17]
+    if t == b'IDAT': idat += d[i+8:i+8+n]
+    i += 12 + n
+raw = zlib.decompress(idat); bpp = 4 if ct == 6 else 3; stride = w * bpp
+assert all(raw[y * (stride + 1)] == 0 for y in range(h)), "filter 0 rows only"
+n = sum(1 for y in range(h) for x in range(w)
+        if raw[y*(stride+1)+1+x*bpp] - raw[y*(stride+1)+1+x*bpp+2] > 100)
+print(n)
+PY
+}
+check "demo picture: the features are drawn (orange-ish pixels on grey fog)" python3 -c "import sys; sys.exit(0 if $(coloured demo/demo.png) > 200 else 1)"
 expect_error "--up z --axis z is refused" 2 'must differ from --axis' bad.png \
   "$VOXWARP" preview cache.vdb bad.png --up z --axis z
 finish
