@@ -48,10 +48,15 @@ static inline int vw__bit(const uint64_t *mask, uint32_t n) {
  * corner floor(x) + (a, b, e): layer 0 of an axis always weighs 1 - f > 0, layer 1 only
  * if the fractional part f is not 0. */
 static unsigned vw__linear_weighing(double u, double v, double w) {
-    unsigned m = 0;
-    for (unsigned c = 0; c < 8; ++c)
-        if ((!(c & 4) || u > 0.0) && (!(c & 2) || v > 0.0) && (!(c & 1) || w > 0.0)) m |= 1u << c;
-    return m;
+    /* corners with a = 0 are bits 0-3 (0x0F), b = 0 bits 0,1,4,5 (0x33), e = 0 the even ones */
+    return (u > 0.0 ? 0xFFu : 0x0Fu) & (v > 0.0 ? 0xFFu : 0x33u) & (w > 0.0 ? 0xFFu : 0x55u);
+}
+
+static inline void vw__lerp_leaf1(const float *p, double u, double v, double w, float *out) {
+    float e00 = p[0] + (float)((p[1] - p[0]) * w), e01 = p[8] + (float)((p[9] - p[8]) * w);
+    float e10 = p[64] + (float)((p[65] - p[64]) * w), e11 = p[72] + (float)((p[73] - p[72]) * w);
+    float f0 = e00 + (float)((e01 - e00) * v), f1 = e10 + (float)((e11 - e10) * v);
+    out[0] = f0 + (float)((f1 - f0) * u);
 }
 
 /* The one-leaf stencil of a scalar grid, unrolled: the same operations in the same order
@@ -61,14 +66,18 @@ static int vw__linear_leaf1(const vw_nano_region *c, uint32_t n, unsigned weighi
                             double v, double w, float *out) {
     const float *p = c->values + n;
     const uint64_t *mask = c->mask;
+    if (weighing == 0xFFu) { /* the common case: every corner weighs */
+        int any = vw__bit(mask, n) | vw__bit(mask, n + 1) | vw__bit(mask, n + 8) |
+                  vw__bit(mask, n + 9) | vw__bit(mask, n + 64) | vw__bit(mask, n + 65) |
+                  vw__bit(mask, n + 72) | vw__bit(mask, n + 73);
+        vw__lerp_leaf1(p, u, v, w, out);
+        return any;
+    }
     int active = 0;
     for (unsigned q = 0; q < 8 && !active; ++q)
         if (weighing >> q & 1u)
             active = vw__bit(mask, n + ((q >> 2) << 6) + (((q >> 1) & 1u) << 3) + (q & 1u));
-    float e00 = p[0] + (float)((p[1] - p[0]) * w), e01 = p[8] + (float)((p[9] - p[8]) * w);
-    float e10 = p[64] + (float)((p[65] - p[64]) * w), e11 = p[72] + (float)((p[73] - p[72]) * w);
-    float f0 = e00 + (float)((e01 - e00) * v), f1 = e10 + (float)((e11 - e10) * v);
-    out[0] = f0 + (float)((f1 - f0) * u);
+    vw__lerp_leaf1(p, u, v, w, out);
     return active;
 }
 
