@@ -60,14 +60,18 @@ for s in linear point quadratic; do
   ok "$R" compare rc.vdb ra.vdb --tol 2e-7
 done
 
-# Single features that are affine maps == the equivalent affine warp (rounding at exact
-# integer positions may flip a few zero-valued boundary voxels: small mismatch allowed).
+# Single features that are affine maps == the equivalent affine warp, both by the
+# contract's activity rule (rounding at exact integer positions may flip a few zero-valued
+# boundary voxels: small mismatch allowed); GridTransformer gives the same values, with the
+# layers OpenVDB's BoxSampler adds where the rotation lands on integer positions.
 ok "$R" resample "$SC/segment_rotate.json" smooth-fog.vdb f.vdb
-ok "$R" transform "$SC/segment_rotate_affine.json" smooth-fog.vdb a.vdb
+ok "$R" resample "$SC/segment_rotate_affine.json" smooth-fog.vdb a.vdb
 ok "$R" compare f.vdb a.vdb --tol 0
+ok "$R" transform "$SC/segment_rotate_affine.json" smooth-fog.vdb t.vdb
+ok "$R" compare f.vdb t.vdb --tol 0 --max-mismatch 100000; has 'only_a=0 '
 for g in box rectangle; do
   ok "$R" resample "$SC/$g.json" smooth-fog.vdb f.vdb
-  ok "$R" transform "$SC/${g}_affine.json" smooth-fog.vdb a.vdb
+  ok "$R" resample "$SC/${g}_affine.json" smooth-fog.vdb a.vdb
   ok "$R" compare f.vdb a.vdb --tol 1e-6 --max-mismatch 100
 done
 
