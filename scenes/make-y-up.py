@@ -56,9 +56,9 @@ def warp(w):
 
 
 here = os.path.dirname(os.path.abspath(__file__))
-for name in sorted(os.listdir(here)):
-    if not name.endswith(".json"):
-        continue
+SCENES = ["bend-segments.json", "pull-points.json", "rotate-affine.json", "squash-boxes.json",
+          "twist-rectangles.json"]  # the Z-up feature and affine examples
+for name in SCENES:
     s = json.load(open(os.path.join(here, name)))
     s["comment"] = ("Y-up copy of ../%s, made by make-y-up.py (up is y here, the front +z; "
                     "the comment says it for Z-up): " % name) + s["comment"]
