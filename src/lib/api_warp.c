@@ -170,7 +170,7 @@ voxwarp_result_t voxwarp_warp(voxwarp_scene_t scene, voxwarp_volume_t in,
         return vw_api_failf(VOXWARP_ERR_OUT_OF_MEMORY, "out of memory");
     }
     vw_pipeline_hooks hooks = {vw__note, &o, NULL, 0};
-    vw_pipeline_notes(in->file, &hooks);
+    vw_pipeline_notes(in->file, &wo, &hooks);
     vw_error err = {0};
     double t0 = vw_pipeline_now();
     int rc = vw_warp_file(in->file, sc, &wo, &v->result, &err);

@@ -22,3 +22,29 @@ int vw_check_output_path(const char *path, vw_error *err) {
     free(dir);
     return rc;
 }
+
+int vw_cli_make_folder_of(const char *path, vw_error *err) {
+    char *dir = strdup(path);
+    if (!dir) return vw_fail(err, 1, "out of memory");
+    char *slash = strrchr(dir, '/');
+    int rc = 0;
+    if (slash && slash != dir) {
+        *slash = '\0';
+        /* mkdir -p: every prefix ending before a '/', then the folder itself */
+        for (char *p = dir + 1; !rc; ++p) {
+            if (*p != '/' && *p != '\0') continue;
+            char c = *p;
+            *p = '\0';
+            struct stat st;
+            if (stat(dir, &st) != 0 && mkdir(dir, 0777) != 0 && errno != EEXIST)
+                rc = vw_fail(err, 1, "%s: cannot create the output folder %s (%s)", path, dir,
+                             strerror(errno));
+            else if (stat(dir, &st) == 0 && !S_ISDIR(st.st_mode))
+                rc = vw_fail(err, 1, "%s: %s is a file, not a folder", path, dir);
+            *p = c;
+            if (c == '\0') break;
+        }
+    }
+    free(dir);
+    return rc;
+}

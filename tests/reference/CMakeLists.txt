@@ -4,6 +4,7 @@ add_executable(vw_ref
   ref_common.cpp
   ref_mapping.cpp
   ref_make.cpp
+  ref_mantaflow.cpp
   ref_warp.cpp
   ref_compare.cpp
   ref_forward.cpp)
