@@ -76,6 +76,12 @@ class MemoryStreamBuf : public std::streambuf {
     }
 };
 
+/* ---- vw_read.cpp ---- */
+
+/* The input-side view of a grid: its vw_grid_info and, for float and vec3 grids, the
+ * NanoVDB copy (whose tree it may drop when the grid is its only owner). */
+std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid);
+
 /* ---- vw_validate.cpp ---- */
 
 /* Walks a .vdb file image the way OpenVDB 10 reads it and checks the length fields that

@@ -212,8 +212,10 @@ void attach_nanovdb(InputGrid &in) {
     }
 }
 
-std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid) {
-    auto in = std::make_unique<InputGrid>();
+} // namespace
+
+std::unique_ptr<vw::InputGrid> vw::make_input_grid(const openvdb::GridBase::Ptr &grid) {
+    auto in = std::make_unique<vw::InputGrid>();
     in->grid = grid;
     in->name = grid->getName();
     in->type_name = grid->type();
@@ -229,6 +231,8 @@ std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid) {
     attach_nanovdb(*in);
     return in;
 }
+
+namespace {
 
 int fail(char *err, size_t errlen, const std::string &path, const std::string &why) {
     vw::set_error(err, errlen, path + ": " + why);
@@ -262,7 +266,7 @@ extern "C" int vw_file_open(const char *path, vw_file **out, char *err, size_t e
         for (const auto &g : *r.grids) {
             const std::string name = g->getName();
             try {
-                f->grids.push_back(make_input_grid(g));
+                f->grids.push_back(vw::make_input_grid(g));
             } catch (...) {
                 return fail(err, errlen, p,
                             "grid \"" + name + "\": " + vw::describe_current_exception());

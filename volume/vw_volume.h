@@ -129,6 +129,20 @@ int vw_file_write(const char *path, const vw_file *in, vw_out_grid *const *outs,
                   char *err, size_t errlen);
 int vw_out_grid_index(const vw_out_grid *g);
 
+/* Gives an output grid another transform (world = M [i j k 1]), before any leaf or tile
+ * is added: --voxel-size and --like. A level set's background becomes its half width
+ * (voxels) times the new voxel size (cube root of |det|). Non-zero on a singular M. */
+int vw_out_grid_set_transform(vw_out_grid *g, const double index_to_world[3][4], char *err,
+                              size_t errlen);
+
+/* A finished output grid as the input side sees grids (vw_grid_info with a NanoVDB copy),
+ * so that grids just warped can be read again without a file (morph's blend). The view
+ * shares nothing with g: g may be freed first. */
+typedef struct vw_grid_view vw_grid_view;
+vw_grid_view *vw_grid_view_new(const vw_out_grid *g, char *err, size_t errlen);
+const vw_grid_info *vw_grid_view_info(const vw_grid_view *v);
+void vw_grid_view_free(vw_grid_view *v);
+
 /* Removes every temporary file that a vw_file_write in progress has made (for signal
  * handlers: async-signal-safe, uses only unlink). */
 void vw_volume_remove_temporaries(void);

@@ -3,6 +3,7 @@
 #define VW_CLI_H
 
 #include "core/error.h"
+#include "engine/out_transform.h"
 #include "engine/warp.h"
 
 #include <signal.h>
@@ -64,6 +65,8 @@ typedef struct vw_common_opts {
     int quiet;
     const char *stats_path;
     const char *preview_path; /* warp --preview: input and output side by side */
+    vw_out_transform_spec out_spec; /* --voxel-size, --like (warp.out_transform uses it) */
+    const char *like_path;
 } vw_common_opts;
 void vw_common_opts_init(vw_common_opts *o);
 int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_error *err);

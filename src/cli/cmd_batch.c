@@ -2,6 +2,7 @@
  * number (keyframed numbers move), shared out over a render farm. docs/batch-and-farm.md. */
 #include "cli/cli.h"
 #include "cli/run.h"
+#include "cli/shares.h"
 #include "sequence/frame_pattern.h"
 #include "sequence/frame_range.h"
 
@@ -9,8 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 enum { VW_NAME_MAX = PATH_MAX, VW_REASONS_SHOWN = 10 };
 
@@ -33,10 +32,6 @@ static void vw__batch_help(FILE *f) {
         vw_common_opts_help);
 }
 
-static const char *vw__getenv(const char *name) {
-    return getenv(name);
-}
-
 typedef struct vw__failure {
     long frame;
     char reason[VW_ERROR_MAX];
@@ -52,17 +47,6 @@ static void vw__batch_progress(vw_progress *bar, size_t done, size_t total, long
         fprintf(stderr, "\r\033[Kbatch: %zu/%zu frames, %.2f frames/s, %.0fs left; frame %ld ",
                 done, total, rate, left, frame);
     fflush(stderr);
-}
-
-/* Is `path` there and readable as a volume? (Outputs are written atomically: a file that
- * exists is one voxwarp finished, so this guards only against files made otherwise.) */
-static int vw__complete(const char *path, char *why, size_t n) {
-    struct stat st;
-    if (stat(path, &st) != 0) return 0;
-    vw_file *f = NULL;
-    if (vw_file_open(path, &f, why, n)) return -1;
-    vw_file_close(f);
-    return 1;
 }
 
 int vw_cmd_batch(int argc, char **argv) {
@@ -117,31 +101,10 @@ int vw_cmd_batch(int argc, char **argv) {
                            "batch: --stats %s has no frame token (e.g. stats_####.json)",
                            o.stats_path);
 
-    vw_shard shard = {1, 1};
-    char why[160] = "";
-    int sharded = 0;
-    if (shard_text) {
-        if (vw_shard_parse(shard_text, &shard, &err)) return vw_cli_report(&err);
-        snprintf(why, sizeof why, "--shard %s", shard_text);
-        sharded = 1;
-    } else {
-        int r = vw_shard_from_slurm(vw__getenv, &shard, why, sizeof why, &err);
-        if (r < 0) return vw_cli_report(&err);
-        sharded = r;
-    }
-    size_t mine = vw_shard_size(&shard, &range);
-    if (sharded) {
-        if (mine == 0)
-            vw_cli_note(o.quiet, "shard %ld/%ld (%s) takes none of the %zu frames", shard.index,
-                        shard.count, why, range.count);
-        else
-            vw_cli_note(o.quiet, "shard %ld/%ld (%s): %zu of %zu frames, %ld to %ld every %ld",
-                        shard.index, shard.count, why, mine, range.count,
-                        vw_frame_range_at(&range, (size_t)(shard.index - 1)),
-                        vw_frame_range_at(&range, (size_t)(shard.index - 1) +
-                                                      (mine - 1) * (size_t)shard.count),
-                        range.step * shard.count);
-    }
+    vw_shard shard;
+    size_t mine;
+    if (vw_cli_shard_setup(shard_text, &range, o.quiet, &shard, &mine, &err))
+        return vw_cli_report(&err);
     if (mine == 0) return VW_EXIT_OK;
 
     /* A scene that does not read at all is bad usage, said once, not once per frame. */
@@ -177,7 +140,7 @@ int vw_cmd_batch(int argc, char **argv) {
                   vw_frame_pattern_format(&stats_pat, frame, stats_name, VW_NAME_MAX, &ferr));
         if (!rc && resume) {
             char reason[VW_ERROR_MAX];
-            int c = vw__complete(out_name, reason, sizeof reason);
+            int c = vw_cli_output_complete(out_name, reason, sizeof reason);
             if (c > 0) {
                 ++skipped;
                 continue;

@@ -10,10 +10,11 @@
 
 static void vw__preview_help(void) {
     printf("usage: voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--slice INDEX]\n"
-           "                       [--png] [--density-scale S]\n\n"
+           "                       [--png] [--density-scale S] [--quiet]\n\n"
            "Renders a grid orthographically along an axis: fog as emission-absorption, level\n"
            "sets shaded, vec3 grids by magnitude; --slice writes one slice of raw values.\n"
-           "--png also writes OUT.png beside the EXR (or OUT itself if it ends in .png).\n");
+           "--png also writes OUT.png beside the EXR (or OUT itself if it ends in .png).\n"
+           "--quiet is taken as by every command (preview prints nothing but errors).\n");
 }
 
 int vw_cli_parse_axis(const char *text, int *axis, vw_error *err) {
@@ -50,6 +51,8 @@ int vw_cmd_preview(int argc, char **argv) {
         long n;
         if (strcmp(a, "--png") == 0) {
             png = 1;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            /* nothing to silence: preview writes no progress and no notes */
         } else if (strcmp(a, "--grid") == 0) {
             o.grid = argv[++i];
         } else if (strcmp(a, "--axis") == 0) {

@@ -54,6 +54,8 @@ const char vw_common_opts_help[] =
     "  --max-voxels N     refuse a warp whose output would exceed N active voxels\n"
     "  --max-memory SIZE  refuse a warp that would need more memory (e.g. 8G)\n"
     "  --frame F          read keyframed scene numbers at frame F (default 0)\n"
+    "  --voxel-size S     the output's voxel size (world units); default: the input's\n"
+    "  --like REF.vdb     the output takes REF's transform (its first float or vec3 grid's)\n"
     "  --stats FILE.json  write run statistics\n"
     "  --preview P.exr    a picture of input and output side by side (P.png: a PNG)\n"
     "  --quiet            no progress output or notes\n";
@@ -62,6 +64,7 @@ void vw_common_opts_init(vw_common_opts *o) {
     memset(o, 0, sizeof *o);
     o->warp = vw_warp_opts_default();
     o->warp.grids = o->grids;
+    o->warp.out_transform_user = &o->out_spec;
 }
 
 static const char *vw__value(int argc, char **argv, int *i, vw_error *err) {
@@ -85,11 +88,16 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--sampler") == 0 || strcmp(a, "--threads") == 0 ||
                 strcmp(a, "--vectors") == 0 || strcmp(a, "--max-voxels") == 0 ||
                 strcmp(a, "--max-memory") == 0 || strcmp(a, "--frame") == 0 ||
-                strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0;
+                strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
+                strcmp(a, "--voxel-size") == 0 || strcmp(a, "--like") == 0;
     if (!takes)
         return 0;
     if (!(v = vw__value(argc, argv, i, err)))
         return -1;
+    if ((strcmp(a, "--like") == 0 && o->out_spec.voxel_size > 0.0) ||
+        (strcmp(a, "--voxel-size") == 0 && o->out_spec.has_like))
+        return vw_fail(err, 2, "--voxel-size and --like both choose the output's transform; give one"),
+               -1;
     if (strcmp(a, "--grid") == 0) {
         if (o->warp.grid_count >= 64)
             return vw_fail(err, 2, "--grid: at most 64 grids"), -1;
@@ -126,6 +134,21 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
     } else if (strcmp(a, "--frame") == 0) {
         if (vw_cli_parse_double(a, v, &o->warp.frame, err))
             return -1;
+    } else if (strcmp(a, "--voxel-size") == 0) {
+        double d;
+        if (vw_cli_parse_double(a, v, &d, err) || !(d > 0.0))
+            return vw_fail(err, 2, "--voxel-size: expected a length > 0 (world units), got \"%s\"",
+                           v),
+                   -1;
+        o->out_spec.voxel_size = d;
+        o->warp.out_transform = vw_out_transform_apply;
+    } else if (strcmp(a, "--like") == 0) {
+        char msg[VW_ERROR_MAX];
+        int r = vw_out_transform_read_like(v, o->out_spec.like, msg, sizeof msg);
+        if (r) return vw_fail(err, r, "%s", msg), -1;
+        o->out_spec.has_like = 1;
+        o->like_path = v;
+        o->warp.out_transform = vw_out_transform_apply;
     } else if (strcmp(a, "--preview") == 0) {
         o->preview_path = v;
     } else {

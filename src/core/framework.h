@@ -76,6 +76,17 @@ typedef struct vw_warp_class {
     void (*destroy_params)(void *params);
     /* Returns 1 if the warp moves nothing (identity); may be NULL. */
     int (*is_identity)(const void *params);
+    /* Optional, read only when version >= 2 (NULL: the class cannot be interpolated): new
+     * params of this class for time t on the way from warp params_a (t = 0) to params_b
+     * (t = 1), freed with destroy_params. t = 0 and t = 1 give the ends exactly. Either end
+     * may be NULL (not both), which a morph uses (docs/morph.md):
+     *   params_a NULL: the path from the identity to params_b (A's side of a morph);
+     *   params_b NULL: the path from the reverse of params_a (the warp that takes its
+     *   output back: swapped features, the inverse matrix) to the identity, meeting the
+     *   first path: B's side of a morph.
+     * Errors (ends that do not match) name what differs, code 2. */
+    int (*interpolate)(const void *params_a, const void *params_b, double t, void **params_out,
+                       vw_error *err);
 } vw_warp_class;
 
 const vw_warp_class *vw_warp_class_find(const char *name);

@@ -5,6 +5,7 @@
 #include "engine/output_list.h"
 #include "engine/voxel_values.h"
 #include "engine/memory_limit.h"
+#include "engine/out_transform.h"
 #include "engine/region.h"
 
 #include <math.h>
@@ -48,7 +49,9 @@ typedef struct vw__group {
      * 1/c are exact distances again over a band at least as wide as before, so it needs
      * no rebuild. 0 otherwise. */
     double band_scale;
-    int64_t lo[3];      /* first block's origin */
+    int new_transform;         /* the output has a transform of its own (out_transform) */
+    double out_to_world[3][4]; /* the output's index -> world */
+    int64_t lo[3];             /* first block's origin */
     int64_t nblocks[3]; /* blocks per axis */
 } vw__group;
 
@@ -96,11 +99,15 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             all_culled = bytes == 0x0101010101010101ull;
         }
     if (all_culled) return;
-    double L[3][3], Linv[3][3];
+    /* world Jacobian L_in J L_out⁻¹ (voxel_values.h); Lout = L_in unless out_transform */
+    double L[3][3], Lout[3][3], Linv[3][3];
     for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b)
+        for (int b = 0; b < 3; ++b) {
             L[a][b] = g->info[0]->index_to_world[a][b];
-    vw_mat3_invert(L, Linv);
+            Lout[a][b] = g->new_transform ? g->out_to_world[a][b] : L[a][b];
+        }
+    vw_mat3_invert(Lout, Linv);
+    double volume_ratio = g->new_transform ? fabs(vw_mat3_det(L) / vw_mat3_det(Lout)) : 1.0;
     for (int q = 0; q < g->count; ++q)
         memset(masks[q], 0, sizeof masks[q]);
     for (int x = 0; x < 8; ++x)
@@ -126,7 +133,7 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                         if (g->transform_vectors[q])
                             vw_transform_vector(g->transform_vectors[q], J, L, Linv, v);
                         else
-                            v[0] = (float)(v[0] * fabs(vw_mat3_det(J)));
+                            v[0] = (float)(v[0] * fabs(vw_mat3_det(J)) * volume_ratio);
                     }
                     if (active && g->level_set_scale[q] != 1.0)
                         active =
@@ -311,7 +318,11 @@ static void vw__set_blocks(vw__group *g, const vw_ibox64 *r) {
 }
 
 static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err) {
-    double det = g->mapping.affine ? fabs(vw_affine_det(&g->mapping.composite)) : 1.0;
+    /* output voxels per input voxel: the mapping's volume change (affine), else at least
+     * the ratio of the voxel volumes */
+    vw_affine voxels_in = vw_affine_compose(&g->mapping.world_to_in_index,
+                                            &g->mapping.out_index_to_world);
+    double det = fabs(vw_affine_det(g->mapping.affine ? &g->mapping.composite : &voxels_in));
     double voxels = 0.0, bytes = 0.0;
     for (int q = 0; q < g->count; ++q) {
         double v = (double)g->info[q]->active_voxels / (det > 1e-12 ? det : 1e-12);
@@ -323,23 +334,40 @@ static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err
                        "output would hold about %.0f active voxels, more than --max-voxels %llu",
                        voxels, (unsigned long long)o->max_voxels);
     if (o->max_memory && bytes > (double)o->max_memory)
-        return vw_fail(err, 1, "warp would need about %.0f MiB, more than --max-memory %.0f MiB",
+        return vw_fail(err, 1,
+                       "warp would need about %.0f MiB, more than --max-memory %.0f MiB (a larger "
+                       "--voxel-size makes a smaller output)",
                        bytes / 1048576.0, (double)o->max_memory / 1048576.0);
     uint64_t machine = o->max_memory ? 0 : vw_memory_limit();
     if (machine && bytes > (double)machine)
         return vw_fail(err, 1,
                        "warp would need about %.0f MiB, more than this machine's memory %.0f MiB "
-                       "(--max-memory sets another limit)",
+                       "(a larger --voxel-size makes a smaller output; --max-memory sets another "
+                       "limit)",
                        bytes / 1048576.0, (double)machine / 1048576.0);
+    return 0;
+}
+
+/* The group's output grids, on the output's transform. */
+static int vw__create_outs(vw__group *g, const vw_file *in, vw_error *err) {
+    for (int q = 0; q < g->count; ++q) {
+        char msg[VW_ERROR_MAX];
+        if (!(g->out[q] = vw_out_grid_create(in, g->index[q])))
+            return vw_fail(err, 1, "out of memory");
+        if (g->new_transform && vw_out_grid_set_transform(g->out[q], g->out_to_world, msg, sizeof msg))
+            return vw_fail(err, 1, "grid \"%s\": %s", g->info[q]->name, msg);
+    }
     return 0;
 }
 
 static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene,
                           const vw_warp_opts *opts, vw_warp_stats *stats, vw_error *err) {
     const vw_grid_info *first = g->info[0];
-    vw_affine i2w = vw__affine_of(first->index_to_world),
+    vw_affine i2w = vw__affine_of(g->new_transform ? g->out_to_world : first->index_to_world),
               w2i = vw__affine_of(first->world_to_index);
-    vw_construct_ctx cctx = {sizeof cctx, first->voxel_size[0], opts->frame};
+    double voxel =
+        g->new_transform ? vw_transform_voxel_size(g->out_to_world) : first->voxel_size[0];
+    vw_construct_ctx cctx = {sizeof cctx, voxel, opts->frame};
     vw_stack stack;
     int rc = vw_stack_build(scene, &cctx, &stack, err);
     if (rc) return rc;
@@ -347,7 +375,8 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         vw_stack_free(&stack);
         return vw_fail(err, 1, "out of memory");
     }
-    g->band_scale = vw_band_scale(&g->mapping);
+    /* a new voxel size changes the band's width in voxels: rebuild it */
+    g->band_scale = g->new_transform ? 0.0 : vw_band_scale(&g->mapping);
     for (int q = 0; q < g->count; ++q)
         g->level_set_scale[q] = g->band_scale > 0.0 &&
                                         g->info[q]->grid_class == VW_CLASS_LEVEL_SET &&
@@ -391,8 +420,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
                          VW_MAX_SEARCH_BLOCKS * VW_BLOCK * VW_BLOCK * VW_BLOCK);
             break;
         }
-        for (int q = 0; q < g->count; ++q)
-            g->out[q] = vw_out_grid_create(in, g->index[q]);
+        if ((rc = vw__create_outs(g, in, err))) break;
         int64_t lo[3], hi[3];
         vw_warp_stats round_stats = {0};
         rc = vw__run_group(g, opts, &round_stats, lo, hi, err);
@@ -420,9 +448,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         for (int q = 0; q < g->count; ++q)
             vw_out_grid_free(g->out[q]), g->out[q] = NULL;
     }
-    if (all_empty)
-        for (int q = 0; q < g->count; ++q)
-            g->out[q] = vw_out_grid_create(in, g->index[q]);
+    if (all_empty && !rc) rc = vw__create_outs(g, in, err);
     vw_mapping_free(&g->mapping);
     vw_stack_free(&stack);
     return rc;
@@ -440,6 +466,21 @@ static int vw__finish(vw_out_grid *out, const vw_grid_info *info, int keeps_band
     return 0;
 }
 
+/* Does opts give grid i an output transform of its own? */
+static int vw__new_transform(const vw_file *in, int i, const vw_warp_opts *opts, double m[3][4]) {
+    return opts->out_transform && opts->out_transform(opts->out_transform_user, in, i, m) &&
+           memcmp(m, vw_file_grid(in, i)->index_to_world, sizeof(double[3][4])) != 0;
+}
+
+static int vw__any_new_transform(const vw_file *in, const vw_warp_opts *opts) {
+    double m[3][4];
+    for (int i = 0; i < vw_file_grid_count(in); ++i)
+        if (vw_file_grid(in, i)->kind != VW_GRID_OTHER && vw__selected(opts, vw_file_grid(in, i)->name) &&
+            vw__new_transform(in, i, opts, m))
+            return 1;
+    return 0;
+}
+
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
                  vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
@@ -451,7 +492,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         if (!found)
             return vw_fail(err, 2, "%s: no grid named \"%s\"", vw_file_path(in), opts->grids[i]);
     }
-    if (vw_scene_is_identity(scene))
+    if (vw_scene_is_identity(scene) && !vw__any_new_transform(in, opts))
         return 0; /* moves nothing: every grid is written unchanged (contract) */
     result->outs = calloc((size_t)(n ? n : 1), sizeof *result->outs);
     uint8_t *done = calloc((size_t)(n ? n : 1), 1);
@@ -497,6 +538,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                                   o->grid_class != VW_CLASS_LEVEL_SET;
             done[k] = 1;
         }
+        g->new_transform = vw__new_transform(in, g->index[0], opts, g->out_to_world);
         if (!rc) rc = vw__warp_group(g, in, scene, opts, &result->stats, err);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;

@@ -40,6 +40,11 @@ typedef struct vw_warp_opts {
     volatile sig_atomic_t *cancel;
     void (*progress)(void *user, uint64_t done, uint64_t total);
     void *progress_user;
+    /* The output's transform (--voxel-size, --like; engine/out_transform.h): asked once per
+     * group of grids sharing a transform, for its first grid; returns 1 with out
+     * (index -> world) set, 0 to keep the input's. NULL: every grid keeps its own. */
+    int (*out_transform)(void *user, const vw_file *in, int grid, double out[3][4]);
+    void *out_transform_user;
 } vw_warp_opts;
 
 typedef struct vw_warp_stats {

@@ -1,13 +1,15 @@
 /* morph.h - volume metamorphosis (Lerios, Garfinkle, Levoy 1995): warp A and B onto
- * in-between features, then blend the two warped volumes voxel by voxel. docs/morph.md
- * describes the user's side; the pieces here are:
+ * in-between positions, then blend the two warped volumes voxel by voxel. docs/morph.md
+ * describes the user's side; the pieces here, one file each:
  *
- *   vw_morph_lerp_geom      one feature's geometry at time t (position linear, rotation
- *                           slerped, the rest of the frame linear)
- *   vw_morph_sides          the two feature warps of frame t for a time control
- *   vw_blend_*              the blend schedules (linear, smoothstep, opacity)
- *   vw_morph_plan_build     which grids are blended, kept or left out (once per run)
- *   vw_morph_frame          one frame: warp both, blend, write atomically
+ *   morph_sides.c     the warps that take A and B to frame t: every warp of the scene
+ *                     interpolated by its class (vw_warp_class.interpolate), or the
+ *                     features-only time controls of the paper's §8.1
+ *   morph_schedule.c  the blend schedules (linear, smoothstep, opacity), --missing words
+ *   morph_plan.c      which grids are blended (by name, --pair, or the only one of a kind),
+ *                     kept or left out (once per run)
+ *   morph_blend.c     one grid of a frame: two warped grids blended into a new one
+ *   morph_frame.c     one frame: warp both in memory, blend, write atomically
  */
 #ifndef VW_MORPH_H
 #define VW_MORPH_H
@@ -17,21 +19,11 @@
 #include "warps/features.h"
 #include "vw_volume.h"
 
-/* ---- features at time t ------------------------------------------------------------ */
-
-/* g(t) between a (t = 0) and b (t = 1); exactly a at t <= 0, exactly b at t >= 1, exactly a
- * when a and b are equal. Position: the geometry's centre, linearly. Orientation: the
- * frame B (contract's table) is split as B = R U (R a rotation, U upper triangular:
- * lengths and shears); R is slerped, U interpolated linearly, so axes turn instead of
- * shrinking through zero. Segments turn b1 by the slerped minimal rotation, length linear.
- * Returns -1 for boxes of opposite handedness (the in-between would pass through a flat
- * box), 0 otherwise. */
-int vw_morph_lerp_geom(vw_feature_kind kind, const vw_feature_geom *a, const vw_feature_geom *b,
-                       double t, vw_feature_geom *out);
+/* ---- the warps of frame t ---------------------------------------------------------- */
 
 /* The paper's (Milliron et al. 2002) §8.1 ways to animate a warp, applied to a morph. */
 typedef enum vw_time_control {
-    VW_TIME_ANIMATE_TARGETS = 0, /* both volumes warp onto the features interpolated at t */
+    VW_TIME_ANIMATE_TARGETS = 0, /* both volumes warp onto the warps interpolated at t */
     VW_TIME_INTERPOLATE_D = 1,   /* A by (1-t) I + t D_AB, B by t I + (1-t) D_BA */
     VW_TIME_STRENGTH = 2,        /* strengths s_i t and s_i (1-t), composition method */
     VW_TIME_PER_FEATURE = 3      /* animate-targets, feature i on its own clock (its
@@ -42,21 +34,30 @@ typedef enum vw_time_control {
 int vw_time_control_parse(const char *name);
 const char *vw_time_control_name(vw_time_control tc);
 
-/* The warp of one side of a frame: feature params (owning their array) and scale method. */
-typedef struct vw_morph_side {
+/* The warp of one side under a features-only time control: feature params (owning their
+ * array) and the scale method. */
+typedef struct vw_morph_feature_side {
     vw_features_params params;
     vw_scale_method method;
+} vw_morph_feature_side;
+
+/* The warps of one side of a frame (a scene the engine runs), owning their params. */
+typedef struct vw_morph_side {
+    vw_scene scene;
+    vw_morph_feature_side *features; /* the features-only time controls' one warp, or NULL */
 } vw_morph_side;
 
-/* Builds the warps that take A (side a) and B (side b) to frame t from the scene's features
- * (source geometry in A, target geometry in B). Errors name the feature ("feature 3: ...",
- * code 2). */
-int vw_morph_sides(const vw_features_params *scene, vw_time_control tc, double t, vw_morph_side *a,
+/* Builds the warps that take A (side a) and B (side b) to frame t from a scene whose warps
+ * take A onto B. animate-targets: warp k of side a is the class's interpolate(NULL, P_k, t),
+ * side b is interpolate(P_k, NULL, t) for a one-warp scene, and for a stack the reverses
+ * P_n..P_1 (interpolate(P_k, NULL, 0)) followed by side a's warps. The other controls take
+ * exactly one features warp. Errors name the warp ("warps[1] (twist): ...", code 2). */
+int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph_side *a,
                    vw_morph_side *b, vw_error *err);
 void vw_morph_side_free(vw_morph_side *s);
-/* A one-warp scene for the engine (vw_warp_file) that warps by `side`; valid while side is. */
-vw_scene vw_morph_side_scene(vw_morph_side *side, vw_scene_warp *storage);
-extern const vw_warp_class vw_morph_warp_class;
+/* Can the scene be morphed with this time control? (The check of vw_morph_sides, without
+ * building anything: for a usage error before the first frame.) */
+int vw_morph_scene_check(const vw_scene *scene, vw_time_control tc, vw_error *err);
 
 /* ---- blend schedules --------------------------------------------------------------- */
 
@@ -94,7 +95,7 @@ typedef enum vw_missing_policy {
 
 int vw_missing_parse(const char *name); /* "a" | "b" | "skip" | "fade"; -1 if unknown */
 
-/* A per-grid setting from the command line. */
+/* A per-grid setting from the command line (GRID: a grid of A or of B). */
 typedef struct vw_morph_rule {
     const char *grid; /* NULL: every grid */
     int has_blend, has_missing;
@@ -102,8 +103,14 @@ typedef struct vw_morph_rule {
     vw_missing_policy missing;
 } vw_morph_rule;
 
+/* --pair A_GRID=B_GRID */
+typedef struct vw_morph_pair {
+    const char *a, *b;
+} vw_morph_pair;
+
 typedef struct vw_morph_grid {
-    const char *name;
+    const char *name;          /* A's name if in A, else B's (messages; rules match both) */
+    const char *name_a, *name_b;
     int ia, ib;                /* index in A and B, -1 if absent */
     vw_missing_policy missing; /* for grids in one input only */
     vw_blend blend;            /* opacity depth resolved (> 0) */
@@ -114,46 +121,86 @@ typedef struct vw_morph_grid {
 typedef struct vw_morph_plan {
     vw_morph_grid *grids;
     int count;
-    int base_b; /* the output holds B's grids (and B's transform) rather than A's */
+    int base_b; /* the output holds B's grids (and their names) rather than A's */
     /* Could the output hold A's (B's) grids? At t = 0 (t = 1) a frame is written from that
      * input when it can, so that frame 1 is A and frame N is B, file and all. */
     int a_ok, b_ok;
     const char **warp_a, **warp_b; /* names of the grids each side warps */
     int warp_a_count, warp_b_count;
+    /* Grids paired without --pair (the only grid of a kind in each file): for a note. */
+    char notes[4][320];
+    int note_count;
 } vw_morph_plan;
 
-/* Matches the selected float / vec3 grids of a and b by name (grids: NULL for all) and
- * checks kinds, classes, schedules and missing-grid rules. The output keeps the grids of
- * one input (A unless the rules need B's); every error names the grid. */
+/* Matches the selected float / vec3 grids of a and b: --pair first, then by name, then
+ * the only unmatched grid of a kind (fog, level set, vec3) in each file when each file
+ * has exactly one grid of that kind (a note says so). Checks kinds, classes, schedules
+ * and missing-grid rules. The output keeps the grids of one input (A unless the rules
+ * need B's); every error names the grid. */
 int vw_morph_plan_build(const vw_file *a, const vw_file *b, const char *const *grids,
-                        int grid_count, const vw_morph_rule *rules, int rule_count,
-                        vw_morph_plan *plan, vw_error *err);
+                        int grid_count, const vw_morph_pair *pairs, int pair_count,
+                        const vw_morph_rule *rules, int rule_count, vw_morph_plan *plan,
+                        vw_error *err);
 void vw_morph_plan_free(vw_morph_plan *plan);
+
+/* ---- the output's transform -------------------------------------------------------- */
+
+typedef enum vw_morph_space {
+    VW_MORPH_SPACE_DEFAULT = 0, /* the inputs' voxel sizes interpolated (docs/morph.md) */
+    VW_MORPH_SPACE_VOXEL = 1,   /* --voxel-size S */
+    VW_MORPH_SPACE_LIKE = 2     /* --like REF.vdb */
+} vw_morph_space;
+
+typedef struct vw_morph_transform {
+    vw_morph_space space;
+    double voxel_size;
+    double like[3][4];
+} vw_morph_transform;
+
+/* The output transform of plan grid m at t. Default: one input's transform where the grid
+ * is in one input only or both have the same one; else the base input's transform with
+ * voxel size (1 - t) dx_A + t dx_B (exactly A's at t = 0 and B's at t = 1). */
+void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_file *b,
+                             int base_b, double t, const vw_morph_transform *mt,
+                             double out[3][4]);
 
 /* ---- one frame --------------------------------------------------------------------- */
 
 typedef struct vw_morph_opts {
     vw_warp_opts warp; /* sampler, tolerance, threads, cancel, progress ... (grids unused) */
     vw_time_control time_control;
+    vw_morph_transform transform;
     /* Called before each stage ("warping A", "warping B", "blending"); may be NULL. */
     void (*stage)(void *user, const char *what);
     void *stage_user;
 } vw_morph_opts;
 
 typedef struct vw_morph_stats {
-    int warped_a, warped_b; /* 1 if that side needed a warp (not identity, not weight 0) */
-    uint64_t voxels_active_out;
+    int warped_a, warped_b;  /* 1 if that side needed a warp (not identity, not weight 0) */
+    vw_warp_stats warp;      /* both warps together; voxels_active_out: the frame's */
+    double warp_seconds, blend_seconds, write_seconds;
 } vw_morph_stats;
 
 /* Writes the morph at time t of a and b (files opened once for the whole run) to out_path
- * atomically. The warped volumes are written as temporary files next to out_path
- * (".NAME.vwtmp-morph-a.PID") and removed before returning, also on failure. */
-int vw_morph_frame(const vw_features_params *features, const vw_morph_plan *plan, const vw_file *a,
+ * atomically. The warped grids stay in memory (read back through NanoVDB views). */
+int vw_morph_frame(const vw_scene *scene, const vw_morph_plan *plan, const vw_file *a,
                    const vw_file *b, double t, const char *out_path, const vw_morph_opts *opts,
                    vw_morph_stats *stats, vw_error *err);
 
-/* Removes the temporary files of a vw_morph_frame in progress: async-signal-safe (unlink
- * only), for signal handlers. */
-void vw_morph_remove_temporaries(void);
+/* ---- inside the frame (morph_blend.c) ----------------------------------------------- */
+
+/* One side's grid as the blend reads it, already warped onto the frame (or not). */
+typedef struct vw_morph_source {
+    const vw_grid_info *info; /* NULL: the grid is not in this input */
+    double weight;            /* its share of the blend (0 or 1 for kept grids) */
+} vw_morph_source;
+
+/* Blends one grid into a new output grid of `base` (grid index base_index) on the
+ * transform out_to_world: each side read in its own index space (directly where it is
+ * the output's, else through the sampler). */
+int vw_morph_blend_grid(const vw_morph_grid *m, const vw_file *base, int base_index,
+                        const double out_to_world[3][4], const vw_morph_source *a,
+                        const vw_morph_source *b, double t, const vw_morph_opts *o,
+                        vw_out_grid **out, vw_error *err);
 
 #endif

@@ -70,12 +70,59 @@ static int vw__affine_is_identity(const void *params) {
     return vw_affine_is_identity(&p->forward, 0.0);
 }
 
+static vw__affine_params *vw__affine_new(const vw_affine *forward) {
+    vw__affine_params *p = calloc(1, sizeof *p);
+    if (!p) return NULL;
+    p->forward = *forward;
+    if (vw_affine_invert(&p->forward, &p->inverse)) {
+        free(p);
+        return NULL;
+    }
+    return p;
+}
+
+/* The forward maps at time t: M(t) = (t·Δ) ∘ M_a with Δ = M_b ∘ M_a⁻¹ and t·Δ the
+ * composition method of §3.3 (scaled_transform.h: Δ = translate · rotate · scale · shear,
+ * each part scaled by t), so a turn turns and a stretch stretches instead of passing
+ * through a flattened matrix. Ends: M_a NULL is the identity (M(t) = t·M_b, A's side of a
+ * morph); M_b NULL means from M_a⁻¹ to the identity, M(t) = (t·M_a) ∘ M_a⁻¹ (B's side:
+ * B is taken back onto A and then as far as A's side takes A, so both meet). */
+static int vw__affine_interpolate(const void *params_a, const void *params_b, double t,
+                                  void **params_out, vw_error *err) {
+    const vw__affine_params *a = params_a, *b = params_b;
+    *params_out = NULL;
+    if (!a && !b) return vw_fail(err, 2, "affine: nothing to interpolate");
+    vw_affine from = a ? (b ? a->forward : a->inverse) : vw_affine_identity();
+    vw_affine to = b ? b->forward : vw_affine_identity();
+    vw_affine from_inv = a ? (b ? a->inverse : a->forward) : vw_affine_identity();
+    vw_affine delta = vw_affine_compose(&to, &from_inv), at;
+    double det = vw_affine_det(&delta);
+    if (!(det > 0.0))
+        return vw_fail(err, 2,
+                       "affine: the matrix between the two ends mirrors space (determinant "
+                       "%g), so no turn and stretch leads from one to the other",
+                       det);
+    if (t <= 0.0) {
+        at = from;
+    } else if (t >= 1.0) {
+        at = to;
+    } else {
+        vw_affine step = vw_affine_scaled(&delta, t, VW_SCALE_COMPOSITION);
+        at = vw_affine_compose(&step, &from);
+    }
+    vw__affine_params *p = vw__affine_new(&at);
+    if (!p) return vw_fail(err, 1, "affine: the interpolated matrix is singular at t = %g", t);
+    *params_out = p;
+    return 0;
+}
+
 const vw_warp_class vw_warp_affine = {
     .name = "affine",
-    .version = 1,
+    .version = 2,
     .parse = vw__affine_parse,
     .construct = vw__affine_construct,
     .destroy_fields = NULL,
     .destroy_params = free,
     .is_identity = vw__affine_is_identity,
+    .interpolate = vw__affine_interpolate,
 };

@@ -367,10 +367,11 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
 
 const vw_warp_class vw_warp_features = {
     .name = "features",
-    .version = 1,
+    .version = 2,
     .parse = vw__parse,
     .construct = vw__construct,
     .destroy_fields = vw_features_destroy_fields,
     .destroy_params = vw__destroy_params,
     .is_identity = vw__is_identity,
+    .interpolate = vw_features_interpolate,
 };

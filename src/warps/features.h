@@ -58,4 +58,18 @@ int vw_features_construct(const vw_features_params *params, const vw_construct_c
                           vw_fieldset *out, vw_error *err);
 void vw_features_destroy_fields(vw_fieldset *fields);
 
+/* g(t) between a (t = 0) and b (t = 1); exactly a at t <= 0, exactly b at t >= 1, exactly a
+ * when a and b are equal. Position: the geometry's centre, linearly. Orientation: the
+ * frame B (contract's table) is split as B = R U (R a rotation, U upper triangular:
+ * lengths and shears); R is slerped, U interpolated linearly, so axes turn instead of
+ * shrinking through zero. Segments turn b1 by the slerped minimal rotation, length linear.
+ * Returns -1 for boxes of opposite handedness (the in-between would pass through a flat
+ * box), 0 otherwise. (warps/feature_interpolate.c) */
+int vw_feature_lerp_geom(vw_feature_kind kind, const vw_feature_geom *a, const vw_feature_geom *b,
+                         double t, vw_feature_geom *out);
+/* The class's interpolate (framework.h): features' geometry by vw_feature_lerp_geom, weights
+ * and strengths linearly; both ends need the same features (count, kinds, axes). */
+int vw_features_interpolate(const void *params_a, const void *params_b, double t,
+                            void **params_out, vw_error *err);
+
 #endif

@@ -13,6 +13,7 @@
 #include "sequence/morph.h"
 #include "warps/warps.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -297,7 +298,7 @@ static void test_rotation_interpolation(void **state) {
     vw_feature_geom a = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 3}};
     vw_feature_geom b = {{5, 0, 0}, {0, 2, 0}, {-1, 0, 0}, {0, 0, 3}};
     vw_feature_geom m;
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &b, 0.5, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &b, 0.5, &m), 0);
     assert_near(len3(m.u), 2.0, 1e-12);
     assert_near(len3(m.v), 1.0, 1e-12);
     assert_near(len3(m.w), 3.0, 1e-12);
@@ -320,13 +321,13 @@ static void test_rotation_interpolation(void **state) {
     assert_near(axis[2], 1.0, 1e-12);
     /* quarter steps turn evenly */
     for (int s = 1; s < 4; ++s) {
-        assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &b, s / 4.0, &m), 0);
+        assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &b, s / 4.0, &m), 0);
         assert_near(angle_xy(m.u), s * M_PI / 8, 1e-12);
         assert_near(len3(m.u), 2.0, 1e-12);
     }
     /* a segment: direction by the minimal rotation, length linearly, midpoint linearly */
     vw_feature_geom sa = {{0, 0, 0}, {1, 0, 0}, {0}, {0}}, sb = {{0, 0, 0}, {0, 3, 0}, {0}, {0}};
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_SEGMENT, &sa, &sb, 0.5, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_SEGMENT, &sa, &sb, 0.5, &m), 0);
     assert_near(len3(m.u), 2.0, 1e-12);
     assert_near(angle_xy(m.u), M_PI / 4, 1e-12);
     assert_near(m.origin[0] + 0.5 * m.u[0], 0.25, 1e-12);
@@ -334,21 +335,28 @@ static void test_rotation_interpolation(void **state) {
     /* a rectangle turned about x: its normal turns, its sides keep their lengths */
     vw_feature_geom ra = {{0, 0, 0}, {1, 0, 0}, {0, 2, 0}, {0}},
                     rb = {{0, 0, 0}, {1, 0, 0}, {0, 0, 2}, {0}};
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_RECTANGLE, &ra, &rb, 0.5, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_RECTANGLE, &ra, &rb, 0.5, &m), 0);
     assert_near(len3(m.v), 2.0, 1e-12);
     assert_near(m.v[1], sqrt(2.0), 1e-12);
     assert_near(m.v[2], sqrt(2.0), 1e-12);
     assert_near(len3(m.w), 0.0, 0.0);
     /* ends are exact, equal geometry is returned bit for bit */
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &b, 0.0, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &b, 0.0, &m), 0);
     assert_memory_equal(&m, &a, sizeof m);
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &b, 1.0, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &b, 1.0, &m), 0);
     assert_memory_equal(&m, &b, sizeof m);
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &a, 0.37, &m), 0);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &a, 0.37, &m), 0);
     assert_memory_equal(&m, &a, sizeof m);
     /* a box and its mirror image cannot be turned into one another */
     vw_feature_geom mirror = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, -3}};
-    assert_int_equal(vw_morph_lerp_geom(VW_FEATURE_BOX, &a, &mirror, 0.5, &m), -1);
+    assert_int_equal(vw_feature_lerp_geom(VW_FEATURE_BOX, &a, &mirror, 0.5, &m), -1);
+}
+
+/* The features warp of a side built by animate-targets (the class's interpolate). */
+static const vw_features_params *side_features(const vw_morph_side *s, int k) {
+    assert_true(k < s->scene.count);
+    assert_ptr_equal(s->scene.warps[k].cls, &vw_warp_features);
+    return s->scene.warps[k].params;
 }
 
 static void test_time_controls(void **state) {
@@ -357,42 +365,58 @@ static void test_time_controls(void **state) {
         {VW_FEATURE_POINT, {{0, 0, 0}, {0}, {0}, {0}}, {{4, 0, 0}, {0}, {0}, {0}}, {0, 2, 0}, 1.0},
         {VW_FEATURE_POINT, {{0, 1, 0}, {0}, {0}, {0}}, {{0, 5, 0}, {0}, {0}, {0}}, {0, 2, 0}, 0.5},
     };
-    vw_features_params scene = {VW_AXES_PERPENDICULAR, f, 2};
+    vw_features_params fp = {VW_AXES_PERPENDICULAR, f, 2};
+    vw_scene_warp sw = {&vw_warp_features, &fp};
+    vw_scene scene = {&sw, 1};
     vw_morph_side a, b;
     vw_error err = {0};
     /* animate-targets: both sides land on the in-between features, strengths kept */
     assert_int_equal(vw_morph_sides(&scene, VW_TIME_ANIMATE_TARGETS, 0.25, &a, &b, &err), 0);
-    assert_near(a.params.features[0].target.origin[0], 1.0, 1e-12);
-    assert_near(b.params.features[0].target.origin[0], 1.0, 1e-12);
-    assert_near(b.params.features[0].source.origin[0], 4.0, 1e-12);
-    assert_near(a.params.features[1].strength, 0.5, 0);
-    assert_int_equal(a.method, VW_SCALE_DISPLACEMENT);
+    assert_near(side_features(&a, 0)->features[0].target.origin[0], 1.0, 1e-12);
+    assert_near(side_features(&a, 0)->features[0].source.origin[0], 0.0, 0);
+    assert_near(side_features(&b, 0)->features[0].target.origin[0], 1.0, 1e-12);
+    assert_near(side_features(&b, 0)->features[0].source.origin[0], 4.0, 1e-12);
+    assert_near(side_features(&a, 0)->features[1].strength, 0.5, 0);
+    vw_morph_side_free(&a), vw_morph_side_free(&b);
+    /* a stack of two: B is undone warp by warp (reverses, last first), then taken as far
+     * as A's side */
+    vw_scene_warp two[2] = {sw, sw};
+    vw_scene stack = {two, 2};
+    assert_int_equal(vw_morph_sides(&stack, VW_TIME_ANIMATE_TARGETS, 0.25, &a, &b, &err), 0);
+    assert_int_equal(a.scene.count, 2);
+    assert_int_equal(b.scene.count, 4);
+    assert_near(side_features(&b, 0)->features[0].source.origin[0], 4.0, 0);
+    assert_near(side_features(&b, 0)->features[0].target.origin[0], 0.0, 0);
+    assert_near(side_features(&b, 3)->features[0].target.origin[0], 1.0, 1e-12);
     vw_morph_side_free(&a), vw_morph_side_free(&b);
     /* per-feature: feature 1 waits until t = 0.5 (its strength), then catches up */
     assert_int_equal(vw_morph_sides(&scene, VW_TIME_PER_FEATURE, 0.25, &a, &b, &err), 0);
-    assert_near(a.params.features[0].target.origin[0], 1.0, 1e-12);
-    assert_near(a.params.features[1].target.origin[1], 1.0, 1e-12);
-    assert_near(a.params.features[1].strength, 1.0, 0);
+    assert_near(a.features->params.features[0].target.origin[0], 1.0, 1e-12);
+    assert_near(a.features->params.features[1].target.origin[1], 1.0, 1e-12);
+    assert_near(a.features->params.features[1].strength, 1.0, 0);
+    assert_int_equal(a.features->method, VW_SCALE_DISPLACEMENT);
     vw_morph_side_free(&a), vw_morph_side_free(&b);
     assert_int_equal(vw_morph_sides(&scene, VW_TIME_PER_FEATURE, 0.75, &a, &b, &err), 0);
-    assert_near(a.params.features[1].target.origin[1], 3.0, 1e-12);
+    assert_near(a.features->params.features[1].target.origin[1], 3.0, 1e-12);
     vw_morph_side_free(&a), vw_morph_side_free(&b);
     /* interpolate-d and strength: full warps, strengths t and 1 - t */
     assert_int_equal(vw_morph_sides(&scene, VW_TIME_STRENGTH, 0.25, &a, &b, &err), 0);
-    assert_near(a.params.features[0].target.origin[0], 4.0, 0);
-    assert_near(b.params.features[0].target.origin[0], 0.0, 0);
-    assert_near(a.params.features[0].strength, 0.25, 1e-15);
-    assert_near(b.params.features[1].strength, 0.5 * 0.75, 1e-15);
-    assert_int_equal(a.method, VW_SCALE_COMPOSITION);
+    assert_near(a.features->params.features[0].target.origin[0], 4.0, 0);
+    assert_near(b.features->params.features[0].target.origin[0], 0.0, 0);
+    assert_near(a.features->params.features[0].strength, 0.25, 1e-15);
+    assert_near(b.features->params.features[1].strength, 0.5 * 0.75, 1e-15);
+    assert_int_equal(a.features->method, VW_SCALE_COMPOSITION);
     vw_morph_side_free(&a), vw_morph_side_free(&b);
     assert_int_equal(vw_morph_sides(&scene, VW_TIME_INTERPOLATE_D, 0.0, &a, &b, &err), 0);
-    assert_int_equal(a.method, VW_SCALE_DISPLACEMENT);
-    vw_scene_warp w;
-    vw_scene s = vw_morph_side_scene(&a, &w);
-    assert_true(vw_scene_is_identity(&s)); /* strength 0 moves nothing */
-    s = vw_morph_side_scene(&b, &w);
-    assert_false(vw_scene_is_identity(&s));
+    assert_int_equal(a.features->method, VW_SCALE_DISPLACEMENT);
+    assert_true(vw_scene_is_identity(&a.scene)); /* strength 0 moves nothing */
+    assert_false(vw_scene_is_identity(&b.scene));
     vw_morph_side_free(&a), vw_morph_side_free(&b);
+    /* the features-only controls refuse other warps, naming the control */
+    vw_scene_warp aff = {vw_warp_class_find("affine"), NULL};
+    vw_scene other = {&aff, 1};
+    assert_int_equal(vw_morph_scene_check(&other, VW_TIME_PER_FEATURE, &err), 2);
+    assert_non_null(strstr(err.message, "per-feature"));
     /* a delay outside [0, 1) */
     f[1].strength = 1.5;
     assert_int_not_equal(vw_morph_sides(&scene, VW_TIME_PER_FEATURE, 0.5, &a, &b, &err), 0);
@@ -539,14 +563,17 @@ static vw_morph_opts morph_opts(void) {
 static void plan_for(const vw_file *a, const vw_file *b, const vw_morph_rule *rules, int n,
                      vw_morph_plan *plan) {
     vw_error err = {0};
-    if (vw_morph_plan_build(a, b, NULL, 0, rules, n, plan, &err)) fail_msg("plan: %s", err.message);
+    if (vw_morph_plan_build(a, b, NULL, 0, NULL, 0, rules, n, plan, &err))
+        fail_msg("plan: %s", err.message);
 }
 
 static void run_frame(const vw_features_params *fp, const vw_morph_plan *plan, const vw_file *a,
                       const vw_file *b, double t, const char *out, const vw_morph_opts *o) {
     vw_error err = {0};
     vw_morph_stats st;
-    if (vw_morph_frame(fp, plan, a, b, t, out, o, &st, &err))
+    vw_scene_warp w = {&vw_warp_features, (void *)fp};
+    vw_scene scene = {&w, 1};
+    if (vw_morph_frame(&scene, plan, a, b, t, out, o, &st, &err))
         fail_msg("morph at t = %g: %s", t, err.message);
 }
 
@@ -585,10 +612,15 @@ static void test_morph_moves_density_to_the_inbetween(void **state) {
                       P[1] + ts[i] * (Q[1] - P[1]), P[2] + ts[i] * (Q[2] - P[2]));
         vw_file_close(m);
     }
-    /* no temporaries are left next to the output */
-    char tmp[256];
-    snprintf(tmp, sizeof tmp, "%s/.mid.vdb.vwtmp-morph-a.%ld", tmpdir, (long)getpid());
-    assert_int_not_equal(access(tmp, F_OK), 0);
+    /* nothing but the inputs and the frame is left in the folder (the warped volumes stay
+     * in memory) */
+    DIR *d = opendir(tmpdir);
+    assert_non_null(d);
+    int files = 0;
+    for (struct dirent *e; (e = readdir(d));)
+        if (e->d_name[0] != '.' || (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))) ++files;
+    closedir(d);
+    assert_int_equal(files, 3);
     vw_morph_plan_free(&plan);
     vw_file_close(a), vw_file_close(b);
     unlink(pa), unlink(pb), unlink(out);
@@ -690,12 +722,12 @@ static void test_plan_errors(void **state) {
     vw_morph_plan plan;
     vw_error err = {0};
     const char *nope[] = {"nope"};
-    assert_int_equal(vw_morph_plan_build(a, b, nope, 1, NULL, 0, &plan, &err), 2);
+    assert_int_equal(vw_morph_plan_build(a, b, nope, 1, NULL, 0, NULL, 0, &plan, &err), 2);
     assert_non_null(strstr(err.message, "\"nope\""));
     vw_morph_rule rule = {"nope", 1, 0, {VW_BLEND_LINEAR, 0}, VW_MISSING_ERROR};
-    assert_int_equal(vw_morph_plan_build(a, b, NULL, 0, &rule, 1, &plan, &err), 2);
+    assert_int_equal(vw_morph_plan_build(a, b, NULL, 0, NULL, 0, &rule, 1, &plan, &err), 2);
     assert_non_null(strstr(err.message, "--blend nope"));
-    assert_int_equal(vw_morph_plan_build(a, b, NULL, 0, NULL, 0, &plan, &err), 0);
+    assert_int_equal(vw_morph_plan_build(a, b, NULL, 0, NULL, 0, NULL, 0, &plan, &err), 0);
     assert_int_equal(plan.count, 1);
     assert_string_equal(plan.grids[0].name, "density");
     assert_int_equal(plan.base_b, 0);
