@@ -32,7 +32,7 @@ mA=$(centre A.vdb | awk '{print $4}')
 check "t = 1/4: the ball is a quarter of the way" near "$(centre m_0002.vdb)" -0.5 0.125 0 "$mA"
 check "t = 1/2: the ball is half-way, (P+Q)/2" near "$(centre m_0003.vdb)" 0 0.25 0 "$mA"
 check "t = 3/4: three quarters" near "$(centre m_0004.vdb)" 0.5 0.375 0 "$mA"
-check "no temporaries are left" test "$(ls -a | grep -c vwtmp)" -eq 0
+check "nothing but the frames is written" test "$(ls -a | grep -c vwtmp)" -eq 0
 
 # A with itself and identity features: every frame is A
 cat > id.json <<'EOF'
@@ -105,7 +105,8 @@ check "skip: frame 3 is B" "$VW_REF" compare skip_3.vdb fog.vdb --tol 0
 cat > affine.json <<'EOF'
 {"voxwarp": 1, "warps": [{"type": "affine", "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}
 EOF
-expect_error "a morph needs a features warp" 2 "a morph needs a features warp" "u_1.vdb" "$VOXWARP" morph affine.json A.vdb B.vdb 'u_#.vdb' --frames 3
+expect_error "a features-only time control refuses an affine warp" 2 "time-control per-feature needs exactly one features warp" "u_1.vdb" \
+  "$VOXWARP" morph affine.json A.vdb B.vdb 'u_#.vdb' --frames 3 --time-control per-feature
 expect_error "--frames is required" 2 "--frames N is required" "" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb'
 expect_error "OUT needs a token" 2 "has no frame token" "" "$VOXWARP" morph pq.json A.vdb B.vdb u.vdb --frames 3
 expect_error "unknown schedule" 2 'unknown schedule "cubic"' "" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb' --frames 3 --blend density=cubic
@@ -113,6 +114,20 @@ expect_error "unknown time control" 2 "--time-control: expected" "" "$VOXWARP" m
 expect_error "opacity is for fog" 2 'grid "surface" is a level set' "u_1.vdb" "$VOXWARP" morph pq.json LA.vdb LB.vdb 'u_#.vdb' --frames 3 --blend opacity
 expect_error "no such grid for --blend" 2 '--blend nope=...: no float or vec3 grid named "nope"' "u_1.vdb" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb' --frames 3 --blend nope=linear
 expect_error "a missing input" 1 "nothere.vdb" "u_1.vdb" "$VOXWARP" morph pq.json A.vdb nothere.vdb 'u_#.vdb' --frames 3
+# any warp class with an interpolate: an affine morph turns. B is A turned by 90 degrees
+# about z, grown 1.5x and moved (by OpenVDB's GridTransformer); half-way, both sides land
+# on A turned by 45 degrees, grown 1.25x and moved half as far (the composition method),
+# which GridTransformer makes from A directly.
+"$VW_REF" make smooth-fog S.vdb --radius 0.8 --voxel 0.05
+affine_scene turn.json "[[0,-1.5,0,1.0],[1.5,0,0,0.5],[0,0,1.5,0]]"
+affine_scene half.json "[[0.88388348,-0.88388348,0,0.5],[0.88388348,0.88388348,0,0.25],[0,0,1.25,0]]"
+"$VW_REF" transform turn.json S.vdb SB.vdb
+"$VW_REF" transform half.json S.vdb half_ref.vdb
+"$VOXWARP" morph turn.json S.vdb SB.vdb 'af_#.vdb' --frames 3 --quiet
+check "affine morph: frame 1 is A" "$VW_REF" compare af_1.vdb S.vdb --tol 0
+check "affine morph: frame 3 is B" "$VW_REF" compare af_3.vdb SB.vdb --tol 0
+check "affine morph: half-way is A turned 45 degrees, grown 1.25x (OpenVDB)" \
+  "$VW_REF" compare af_2.vdb half_ref.vdb --tol 0.02 --max-mismatch 400
 check "N = 1 writes A to a plain name" "$VOXWARP" morph pq.json A.vdb B.vdb one.vdb --frames 1 --quiet
 check "N = 1: the frame is A" "$VW_REF" compare one.vdb A.vdb --tol 0
 finish

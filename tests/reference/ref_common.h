@@ -83,5 +83,6 @@ int cmdInfo(int argc, char** argv);
 int cmdSphereError(int argc, char** argv);
 int cmdJacobianFolds(int argc, char** argv);
 int cmdMap(int argc, char** argv);
+int cmdResampleTo(int argc, char** argv);
 
 } // namespace vwref

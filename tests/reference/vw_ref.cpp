@@ -95,7 +95,8 @@ static const char* kUsage =
     "  info A.vdb\n"
     "  sphere-error A.vdb --center x,y,z --radius R   (level set vs the exact sphere distance)\n"
     "  jacobian-folds SCENE.json --box x0,y0,z0,x1,y1,z1 --step h [--voxel V]\n"
-    "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n";
+    "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n"
+    "  resample-to IN.vdb OUT.vdb (--voxel-size S | --like REF.vdb)   (tools::resampleToMatch)\n";
 
 int main(int argc, char** argv)
 {
@@ -116,6 +117,7 @@ int main(int argc, char** argv)
         if (cmd == "sphere-error") return cmdSphereError(argc, argv);
         if (cmd == "jacobian-folds") return cmdJacobianFolds(argc, argv);
         if (cmd == "map") return cmdMap(argc, argv);
+        if (cmd == "resample-to") return cmdResampleTo(argc, argv);
         usage("unknown command '" + cmd + "' (try --help)");
     } catch (const RefError& e) {
         std::fprintf(stderr, "vw_ref: %s\n", e.what());
