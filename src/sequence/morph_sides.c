@@ -132,7 +132,17 @@ int vw_morph_scene_check(const vw_scene *scene, vw_time_control tc, vw_error *er
     }
     for (int k = 0; k < scene->count; ++k) {
         const vw_warp_class *c = scene->warps[k].cls;
-        if (c->version < 2 || !c->interpolate)
+        if (scene->warps[k].invert)
+            return vw_fail(err, 2,
+                           "warps[%d] (%s): a morph does not take \"invert\" (its two sides "
+                           "interpolate the warp itself); swap A and B instead",
+                           k, c->name);
+        if (scene->warps[k].space != VW_SPACE_WORLD)
+            return vw_fail(err, 2,
+                           "warps[%d] (%s): a morph takes world coordinates (\"space\": "
+                           "\"bbox\" would mean A's box on one side and B's on the other)",
+                           k, c->name);
+        if (!vw_warp_class_method(c, interpolate, 2))
             return vw_fail(err, 2,
                            "warps[%d] (%s): a morph interpolates every warp between A and B, and "
                            "a %s warp cannot be interpolated",
@@ -151,9 +161,9 @@ static int vw__push(vw_morph_side *s, const vw_scene_warp *w, int k, const void 
                     const void *pb, double t, vw_error *err) {
     void *params = NULL;
     vw_error e = {0};
-    if (w->cls->interpolate(pa, pb, t, &params, &e))
+    if (vw_warp_class_method(w->cls, interpolate, 2)(pa, pb, t, &params, &e))
         return vw_fail(err, e.code ? e.code : 2, "warps[%d] (%s): %s", k, w->cls->name, e.message);
-    s->scene.warps[s->scene.count++] = (vw_scene_warp){w->cls, params};
+    s->scene.warps[s->scene.count++] = (vw_scene_warp){.cls = w->cls, .params = params};
     return 0;
 }
 
@@ -171,8 +181,8 @@ int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph
             rc = err->code ? err->code : vw_fail(err, 1, "out of memory");
         if (!rc) rc = vw__feature_sides(scene->warps[0].params, tc, t, a->features, b->features, err);
         if (!rc) {
-            a->scene.warps[0] = (vw_scene_warp){&vw__feature_side_class, a->features};
-            b->scene.warps[0] = (vw_scene_warp){&vw__feature_side_class, b->features};
+            a->scene.warps[0] = (vw_scene_warp){.cls = &vw__feature_side_class, .params = a->features};
+            b->scene.warps[0] = (vw_scene_warp){.cls = &vw__feature_side_class, .params = b->features};
             a->scene.count = b->scene.count = 1;
         }
     } else {

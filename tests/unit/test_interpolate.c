@@ -14,7 +14,7 @@ static const char *const turn_scene =
 
 /* The inverse map (output -> input) of a one-warp scene of params p of class c. */
 static vw_affine inverse_of(const vw_warp_class *c, void *p) {
-    vw_scene_warp w = {c, p};
+    vw_scene_warp w = {.cls = c, .params = p};
     vw_scene s = {&w, 1};
     vw_construct_ctx ctx = {sizeof ctx, 0.1, 0.0};
     vw_stack st;
@@ -128,7 +128,7 @@ static void test_morph_needs_interpolate(void **state) {
     /* a version-1 class, and a version-2 class without the method */
     vw_warp_class old = {.name = "oldwarp", .version = 1, .construct = no_construct};
     vw_warp_class none = {.name = "rigid", .version = 2, .construct = no_construct};
-    vw_scene_warp w[2] = {{&vw_warp_affine, NULL}, {&old, NULL}};
+    vw_scene_warp w[2] = {{.cls = &vw_warp_affine}, {.cls = &old}};
     vw_scene s = {w, 2};
     vw_error err = {0};
     assert_int_equal(vw_morph_scene_check(&s, VW_TIME_ANIMATE_TARGETS, &err), 2);

@@ -366,7 +366,7 @@ static void test_time_controls(void **state) {
         {VW_FEATURE_POINT, {{0, 1, 0}, {0}, {0}, {0}}, {{0, 5, 0}, {0}, {0}, {0}}, {0, 2, 0}, 0.5},
     };
     vw_features_params fp = {VW_AXES_PERPENDICULAR, f, 2};
-    vw_scene_warp sw = {&vw_warp_features, &fp};
+    vw_scene_warp sw = {.cls = &vw_warp_features, .params = &fp};
     vw_scene scene = {&sw, 1};
     vw_morph_side a, b;
     vw_error err = {0};
@@ -413,7 +413,7 @@ static void test_time_controls(void **state) {
     assert_false(vw_scene_is_identity(&b.scene));
     vw_morph_side_free(&a), vw_morph_side_free(&b);
     /* the features-only controls refuse other warps, naming the control */
-    vw_scene_warp aff = {vw_warp_class_find("affine"), NULL};
+    vw_scene_warp aff = {.cls = vw_warp_class_find("affine")};
     vw_scene other = {&aff, 1};
     assert_int_equal(vw_morph_scene_check(&other, VW_TIME_PER_FEATURE, &err), 2);
     assert_non_null(strstr(err.message, "per-feature"));
@@ -571,7 +571,7 @@ static void run_frame(const vw_features_params *fp, const vw_morph_plan *plan, c
                       const vw_file *b, double t, const char *out, const vw_morph_opts *o) {
     vw_error err = {0};
     vw_morph_stats st;
-    vw_scene_warp w = {&vw_warp_features, (void *)fp};
+    vw_scene_warp w = {.cls = &vw_warp_features, .params = (void *)fp};
     vw_scene scene = {&w, 1};
     if (vw_morph_frame(&scene, plan, a, b, t, out, o, &st, &err))
         fail_msg("morph at t = %g: %s", t, err.message);
