@@ -128,6 +128,40 @@ check "affine morph: frame 1 is A" "$VW_REF" compare af_1.vdb S.vdb --tol 0
 check "affine morph: frame 3 is B" "$VW_REF" compare af_3.vdb SB.vdb --tol 0
 check "affine morph: half-way is A turned 45 degrees, grown 1.25x (OpenVDB)" \
   "$VW_REF" compare af_2.vdb half_ref.vdb --tol 0.02 --max-mismatch 400
+# pairing grids whose names differ: --pair A_GRID=B_GRID
+"$VW_REF" make multi mB.vdb --center 1,0.5,0
+expect_error "an unpaired grid suggests --pair" 2 'grid "temperature" is in mB.vdb but not in A.vdb: choose --pair' "pr_1.vdb" \
+  "$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --missing vel=skip
+expect_error "--pair names a grid that is not there" 2 '--pair density=nope: no float or vec3 grid named "nope" in mB.vdb' "pr_1.vdb" \
+  "$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --pair density=nope
+"$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --pair density=temperature \
+  --missing density=skip --missing vel=skip --quiet
+info pr_3.vdb
+info mB.vdb
+check "--pair: the last frame's density holds B's temperature" python3 -c "
+import json, sys
+f = {g['name']: g for g in json.load(open('pr_3.vdb.json'))['grids']}
+b = {g['name']: g for g in json.load(open('mB.vdb.json'))['grids']}
+sys.exit(0 if abs(f['density']['mass'] - b['temperature']['mass']) <= 1e-3 * b['temperature']['mass'] else 1)"
+
+# --shard, --resume, --stats
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --shard 1/2 --quiet
+check "--shard 1/2 takes frames 1 and 3" test "$(ls sh_*.vdb | tr '\n' ' ')" = "sh_1.vdb sh_3.vdb "
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --shard 2/2 --stats 'st_#.json' --quiet
+check "--shard 2/2 takes frame 2" test -s sh_2.vdb
+check "--stats writes the frame's statistics" python3 -c "
+import json, sys
+s = json.load(open('st_2.json'))
+sys.exit(0 if s['voxels_active_out'] > 0 and s['mapping_evaluations'] > 0 and s['seconds']['total'] > 0 else 1)"
+check "--stats only for the frames run" test ! -e st_1.json
+rm sh_2.vdb
+cp -p sh_1.vdb sh_1.keep
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --resume 2>resume.txt
+check "--resume morphs only the missing frame" grep -q "1 frames written, 2 already there" resume.txt
+check "--resume leaves finished frames alone" cmp -s sh_1.vdb sh_1.keep
+check "--resume: the frame made again is t = 1/2 (frame 3 of 5 above)" "$VW_REF" compare sh_2.vdb m_0003.vdb --tol 0
+check "preview takes --quiet" "$VOXWARP" preview sh_2.vdb sh_2.exr --quiet
+
 check "N = 1 writes A to a plain name" "$VOXWARP" morph pq.json A.vdb B.vdb one.vdb --frames 1 --quiet
 check "N = 1: the frame is A" "$VW_REF" compare one.vdb A.vdb --tol 0
 finish
