@@ -128,7 +128,8 @@ static int vw__morph_option(vw__morph_args *m, int argc, char **argv, int *i, vw
         return 1;
     }
     int p = vw_missing_parse(value);
-    if (p < 0) return vw_fail(err, 2, "--missing: expected GRID=a|b|skip|fade, got \"%s\"", value), -1;
+    if (p < 0)
+        return vw_fail(err, 2, "--missing: expected GRID=a|b|skip|fade, got \"%s\"", value), -1;
     r->missing = (vw_missing_policy)p;
     r->has_missing = 1;
     return 1;
@@ -248,8 +249,8 @@ int vw_cmd_morph(int argc, char **argv) {
         return vw_cli_fail(VW_EXIT_FAILURE, "%s", msg);
     }
     vw_morph_plan plan;
-    rc = vw_morph_plan_build(fa, fb, o.warp.grid_count ? o.grids : NULL, o.warp.grid_count,
-                             m.pairs, m.pair_count, m.rules, m.rule_count, &plan, &err);
+    rc = vw_morph_plan_build(fa, fb, o.warp.grid_count ? o.grids : NULL, o.warp.grid_count, m.pairs,
+                             m.pair_count, m.rules, m.rule_count, &plan, &err);
     if (rc) {
         vw_file_close(fa), vw_file_close(fb);
         return vw_cli_report(&err);

@@ -10,8 +10,8 @@ static const char *vw__getenv(const char *name) {
     return getenv(name);
 }
 
-int vw_cli_shard_setup(const char *shard_text, const vw_frame_range *range,
-                       int quiet, vw_shard *shard, size_t *mine, vw_error *err) {
+int vw_cli_shard_setup(const char *shard_text, const vw_frame_range *range, int quiet,
+                       vw_shard *shard, size_t *mine, vw_error *err) {
     *shard = (vw_shard){1, 1};
     char why[160] = "";
     int sharded = 0;

@@ -11,8 +11,8 @@
 /* This run's share of `range`: from --shard K/N (shard_text, may be NULL) or a Slurm job
  * array; a note says which share was taken. *mine: how many frames it holds. Returns -1
  * (err set, code 2) on a malformed share. */
-int vw_cli_shard_setup(const char *shard_text, const vw_frame_range *range,
-                       int quiet, vw_shard *shard, size_t *mine, vw_error *err);
+int vw_cli_shard_setup(const char *shard_text, const vw_frame_range *range, int quiet,
+                       vw_shard *shard, size_t *mine, vw_error *err);
 
 /* Is `path` there and readable as a volume? 1 yes, 0 absent, -1 there but unreadable (why
  * says what is wrong). Outputs are written atomically: a file that exists is one voxwarp

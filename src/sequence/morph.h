@@ -109,7 +109,7 @@ typedef struct vw_morph_pair {
 } vw_morph_pair;
 
 typedef struct vw_morph_grid {
-    const char *name;          /* A's name if in A, else B's (messages; rules match both) */
+    const char *name; /* A's name if in A, else B's (messages; rules match both) */
     const char *name_a, *name_b;
     int ia, ib;                /* index in A and B, -1 if absent */
     vw_missing_policy missing; /* for grids in one input only */
@@ -160,9 +160,8 @@ typedef struct vw_morph_transform {
 /* The output transform of plan grid m at t. Default: one input's transform where the grid
  * is in one input only or both have the same one; else the base input's transform with
  * voxel size (1 - t) dx_A + t dx_B (exactly A's at t = 0 and B's at t = 1). */
-void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_file *b,
-                             int base_b, double t, const vw_morph_transform *mt,
-                             double out[3][4]);
+void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_file *b, int base_b,
+                             double t, const vw_morph_transform *mt, double out[3][4]);
 
 /* ---- one frame --------------------------------------------------------------------- */
 
@@ -176,8 +175,8 @@ typedef struct vw_morph_opts {
 } vw_morph_opts;
 
 typedef struct vw_morph_stats {
-    int warped_a, warped_b;  /* 1 if that side needed a warp (not identity, not weight 0) */
-    vw_warp_stats warp;      /* both warps together; voxels_active_out: the frame's */
+    int warped_a, warped_b; /* 1 if that side needed a warp (not identity, not weight 0) */
+    vw_warp_stats warp;     /* both warps together; voxels_active_out: the frame's */
     double warp_seconds, blend_seconds, write_seconds;
 } vw_morph_stats;
 

@@ -14,9 +14,8 @@ static double vw__now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_file *b,
-                             int base_b, double t, const vw_morph_transform *mt,
-                             double out[3][4]) {
+void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_file *b, int base_b,
+                             double t, const vw_morph_transform *mt, double out[3][4]) {
     const vw_grid_info *ga = m->ia >= 0 ? vw_file_grid(a, m->ia) : NULL;
     const vw_grid_info *gb = m->ib >= 0 ? vw_file_grid(b, m->ib) : NULL;
     const vw_grid_info *base = base_b ? (gb ? gb : ga) : (ga ? ga : gb);
@@ -24,8 +23,8 @@ void vw_morph_grid_transform(const vw_morph_grid *m, const vw_file *a, const vw_
         memcpy(out, mt->like, sizeof mt->like);
     } else if (mt->space == VW_MORPH_SPACE_VOXEL) {
         vw_transform_with_voxel_size(base->index_to_world, mt->voxel_size, out);
-    } else if (!ga || !gb || memcmp(ga->index_to_world, gb->index_to_world,
-                                    sizeof ga->index_to_world) == 0) {
+    } else if (!ga || !gb ||
+               memcmp(ga->index_to_world, gb->index_to_world, sizeof ga->index_to_world) == 0) {
         memcpy(out, base->index_to_world, sizeof base->index_to_world);
     } else {
         /* voxels across the in-between stay between A's and B's counts when its size goes

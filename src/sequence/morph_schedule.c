@@ -55,4 +55,3 @@ int vw_missing_parse(const char *name) {
     if (strcmp(name, "fade") == 0) return VW_MISSING_FADE;
     return -1;
 }
-

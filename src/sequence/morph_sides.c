@@ -157,8 +157,8 @@ static int vw__alloc(vw_morph_side *s, int n, vw_error *err) {
 }
 
 /* Appends class c's interpolate(pa, pb, t) to side s; the error names warps[k]. */
-static int vw__push(vw_morph_side *s, const vw_scene_warp *w, int k, const void *pa,
-                    const void *pb, double t, vw_error *err) {
+static int vw__push(vw_morph_side *s, const vw_scene_warp *w, int k, const void *pa, const void *pb,
+                    double t, vw_error *err) {
     void *params = NULL;
     vw_error e = {0};
     if (vw_warp_class_method(w->cls, interpolate, 2)(pa, pb, t, &params, &e))
@@ -179,10 +179,13 @@ int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph
         b->features = calloc(1, sizeof *b->features);
         if (!a->features || !b->features || vw__alloc(a, 1, err) || vw__alloc(b, 1, err))
             rc = err->code ? err->code : vw_fail(err, 1, "out of memory");
-        if (!rc) rc = vw__feature_sides(scene->warps[0].params, tc, t, a->features, b->features, err);
+        if (!rc)
+            rc = vw__feature_sides(scene->warps[0].params, tc, t, a->features, b->features, err);
         if (!rc) {
-            a->scene.warps[0] = (vw_scene_warp){.cls = &vw__feature_side_class, .params = a->features};
-            b->scene.warps[0] = (vw_scene_warp){.cls = &vw__feature_side_class, .params = b->features};
+            a->scene.warps[0] =
+                (vw_scene_warp){.cls = &vw__feature_side_class, .params = a->features};
+            b->scene.warps[0] =
+                (vw_scene_warp){.cls = &vw__feature_side_class, .params = b->features};
             a->scene.count = b->scene.count = 1;
         }
     } else {
@@ -192,7 +195,8 @@ int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph
         rc = vw__alloc(a, n, err) || vw__alloc(b, n == 1 ? 1 : 2 * n, err);
         for (int k = 0; k < n && !rc; ++k)
             rc = vw__push(a, &scene->warps[k], k, NULL, scene->warps[k].params, t, err);
-        if (!rc && n == 1) rc = vw__push(b, &scene->warps[0], 0, scene->warps[0].params, NULL, t, err);
+        if (!rc && n == 1)
+            rc = vw__push(b, &scene->warps[0], 0, scene->warps[0].params, NULL, t, err);
         for (int k = n - 1; k >= 0 && n > 1 && !rc; --k)
             rc = vw__push(b, &scene->warps[k], k, scene->warps[k].params, NULL, 0.0, err);
         for (int k = 0; k < n && n > 1 && !rc; ++k)

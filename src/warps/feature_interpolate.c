@@ -138,8 +138,8 @@ static int vw__feature_at(int i, const vw_feature *fa, const vw_feature *fb, dou
     return 0;
 }
 
-int vw_features_interpolate(const void *params_a, const void *params_b, double t,
-                            void **params_out, vw_error *err) {
+int vw_features_interpolate(const void *params_a, const void *params_b, double t, void **params_out,
+                            vw_error *err) {
     const vw_features_params *a = params_a, *b = params_b, *shape = a ? a : b;
     *params_out = NULL;
     if (!shape) return vw_fail(err, 2, "features: nothing to interpolate");

@@ -16,7 +16,7 @@ static const char *const turn_scene =
 static vw_affine inverse_of(const vw_warp_class *c, void *p) {
     vw_scene_warp w = {.cls = c, .params = p};
     vw_scene s = {&w, 1};
-    vw_construct_ctx ctx = {sizeof ctx, 0.1, 0.0};
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.1};
     vw_stack st;
     vw_error err = {0};
     if (vw_stack_build(&s, &ctx, &st, &err)) fail_msg("stack: %s", err.message);
@@ -64,7 +64,8 @@ static void test_affine_path(void **state) {
         void *a = NULL, *b = NULL;
         assert_int_equal(c->interpolate(NULL, P, t, &a, &err), 0);
         assert_int_equal(c->interpolate(P, NULL, t, &b, &err), 0);
-        vw_affine ai = inverse_of(c, a), bi = inverse_of(c, b), want = vw_affine_compose(&p_fwd, &ai);
+        vw_affine ai = inverse_of(c, a), bi = inverse_of(c, b),
+                  want = vw_affine_compose(&p_fwd, &ai);
         expect_affine(&bi, (const double(*)[4])want.m, 1e-12);
         c->destroy_params(a), c->destroy_params(b);
     }
@@ -83,7 +84,8 @@ static void test_features_path(void **state) {
     (void)state;
     const char *json =
         "{\"voxwarp\": 1, \"warps\": [{\"type\": \"features\", \"features\": ["
-        "{\"kind\": \"point\", \"source\": {\"origin\": [0, 0, 0]}, \"target\": {\"origin\": [4, 0, 0]}},"
+        "{\"kind\": \"point\", \"source\": {\"origin\": [0, 0, 0]}, \"target\": {\"origin\": [4, "
+        "0, 0]}},"
         "{\"kind\": \"segment\", \"source\": {\"from\": [0, 0, 0], \"to\": [1, 0, 0]},"
         " \"target\": {\"from\": [0, 0, 0], \"to\": [0, 3, 0]}}]}]}";
     vw_scene scene;
