@@ -52,7 +52,7 @@ typedef struct vw__group {
     int new_transform;         /* the output has a transform of its own (out_transform) */
     double out_to_world[3][4]; /* the output's index -> world */
     int64_t lo[3];             /* first block's origin */
-    int64_t nblocks[3]; /* blocks per axis */
+    int64_t nblocks[3];        /* blocks per axis */
 } vw__group;
 
 typedef struct vw__shared {
@@ -333,8 +333,8 @@ static void vw__set_blocks(vw__group *g, const vw_ibox64 *r) {
 static int vw__estimate(const vw__group *g, const vw_warp_opts *o, vw_error *err) {
     /* output voxels per input voxel: the mapping's volume change (affine), else at least
      * the ratio of the voxel volumes */
-    vw_affine voxels_in = vw_affine_compose(&g->mapping.world_to_in_index,
-                                            &g->mapping.out_index_to_world);
+    vw_affine voxels_in =
+        vw_affine_compose(&g->mapping.world_to_in_index, &g->mapping.out_index_to_world);
     double det = fabs(vw_affine_det(g->mapping.affine ? &g->mapping.composite : &voxels_in));
     double voxels = 0.0, bytes = 0.0;
     for (int q = 0; q < g->count; ++q) {
@@ -367,7 +367,8 @@ static int vw__create_outs(vw__group *g, const vw_file *in, vw_error *err) {
         char msg[VW_ERROR_MAX];
         if (!(g->out[q] = vw_out_grid_create(in, g->index[q])))
             return vw_fail(err, 1, "out of memory");
-        if (g->new_transform && vw_out_grid_set_transform(g->out[q], g->out_to_world, msg, sizeof msg))
+        if (g->new_transform &&
+            vw_out_grid_set_transform(g->out[q], g->out_to_world, msg, sizeof msg))
             return vw_fail(err, 1, "grid \"%s\": %s", g->info[q]->name, msg);
     }
     return 0;
@@ -494,8 +495,8 @@ static int vw__new_transform(const vw_file *in, int i, const vw_warp_opts *opts,
 static int vw__any_new_transform(const vw_file *in, const vw_warp_opts *opts) {
     double m[3][4];
     for (int i = 0; i < vw_file_grid_count(in); ++i)
-        if (vw_file_grid(in, i)->kind != VW_GRID_OTHER && vw__selected(opts, vw_file_grid(in, i)->name) &&
-            vw__new_transform(in, i, opts, m))
+        if (vw_file_grid(in, i)->kind != VW_GRID_OTHER &&
+            vw__selected(opts, vw_file_grid(in, i)->name) && vw__new_transform(in, i, opts, m))
             return 1;
     return 0;
 }
