@@ -384,8 +384,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
      * tolerance; the hierarchical interpolation the rest (all in output voxels) */
     double voxel =
         g->new_transform ? vw_transform_voxel_size(g->out_to_world) : first->voxel_size[0];
-    vw_construct_ctx cctx = {sizeof cctx, voxel, opts->frame, opts->exact,
-                             0.25 * opts->tolerance * voxel};
+    vw_construct_ctx cctx = {.struct_size = sizeof cctx,
+                             .voxel_size = voxel,
+                             .time = opts->frame,
+                             .exact = opts->exact,
+                             .tolerance = 0.25 * opts->tolerance * voxel};
     vw_stack stack;
     int rc = vw_stack_build_for(scene, &cctx, box, &stack, err);
     if (rc) return rc;
@@ -449,6 +452,11 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         stats->blocks += round_stats.blocks;
         stats->blocks_culled += round_stats.blocks_culled;
         stats->threads = round_stats.threads;
+        stats->inverse_solves += round_stats.inverse_solves;
+        stats->unresolved_voxels += round_stats.unresolved_voxels;
+        stats->folded_voxels += round_stats.folded_voxels;
+        if (round_stats.max_residual_voxels > stats->max_residual_voxels)
+            stats->max_residual_voxels = round_stats.max_residual_voxels;
         /* Nothing active may touch the border layer of the processed blocks: if it does,
          * the region was too small (a strongly non-linear warp); grow it and redo. */
         int grow = 0;

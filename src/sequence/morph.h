@@ -48,10 +48,11 @@ typedef struct vw_morph_side {
 } vw_morph_side;
 
 /* Builds the warps that take A (side a) and B (side b) to frame t from a scene whose warps
- * take A onto B. animate-targets: warp k of side a is the class's interpolate(NULL, P_k, t),
- * side b is interpolate(P_k, NULL, t) for a one-warp scene, and for a stack the reverses
- * P_n..P_1 (interpolate(P_k, NULL, 0)) followed by side a's warps. The other controls take
- * exactly one features warp. Errors name the warp ("warps[1] (twist): ...", code 2). */
+ * take A onto B. animate-targets: warp k of side a is the class's interpolate(NULL, P_k, t);
+ * side b is interpolate(P_k, NULL, t) for a one-warp scene whose class has a reverse, else
+ * (and for a stack) the reverses P_n..P_1 (interpolate(P_k, NULL, 0), or P_k with "invert"
+ * for a class without one) followed by side a's warps. The other controls take exactly one
+ * features warp. Errors name the warp ("warps[1] (twist): ...", code 2). */
 int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph_side *a,
                    vw_morph_side *b, vw_error *err);
 void vw_morph_side_free(vw_morph_side *s);

@@ -156,15 +156,25 @@ static int vw__alloc(vw_morph_side *s, int n, vw_error *err) {
     return s->scene.warps ? 0 : vw_fail(err, 1, "out of memory");
 }
 
-/* Appends class c's interpolate(pa, pb, t) to side s; the error names warps[k]. */
-static int vw__push(vw_morph_side *s, const vw_scene_warp *w, int k, const void *pa, const void *pb,
-                    double t, vw_error *err) {
+/* Appends class c's interpolate(pa, pb, t) to side s (inverted if `invert`); the error
+ * names warps[k]. */
+static int vw__push(vw_morph_side *s, const vw_scene_warp *w, int k, const void *pa,
+                    const void *pb, double t, int invert, vw_error *err) {
     void *params = NULL;
     vw_error e = {0};
     if (vw_warp_class_method(w->cls, interpolate, 2)(pa, pb, t, &params, &e))
         return vw_fail(err, e.code ? e.code : 2, "warps[%d] (%s): %s", k, w->cls->name, e.message);
-    s->scene.warps[s->scene.count++] = (vw_scene_warp){.cls = w->cls, .params = params};
+    s->scene.warps[s->scene.count++] =
+        (vw_scene_warp){.cls = w->cls, .params = params, .invert = invert};
     return 0;
+}
+
+/* Appends the reverse of warp k, P⁻¹: the class's own (interpolate(P, NULL, 0), e.g.
+ * swapped features) or, for a class without one (an FFD), P itself with "invert". */
+static int vw__push_reverse(vw_morph_side *s, const vw_scene_warp *w, int k, vw_error *err) {
+    vw_error ignored = {0};
+    if (vw__push(s, w, k, w->params, NULL, 0.0, 0, &ignored) == 0) return 0;
+    return vw__push(s, w, k, NULL, w->params, 1.0, 1, err);
 }
 
 int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph_side *a,
@@ -190,17 +200,19 @@ int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph
         }
     } else {
         /* A: every warp from the identity to itself; B: a single warp from its reverse to
-         * the identity (the class makes both meet), a stack undone warp by warp (reverses
-         * P_n .. P_1) and then taken as far as A's side */
-        rc = vw__alloc(a, n, err) || vw__alloc(b, n == 1 ? 1 : 2 * n, err);
+         * the identity where the class has one (it makes both meet), else (and for a
+         * stack) undone warp by warp (reverses P_n .. P_1) and taken as far as A's side */
+        rc = vw__alloc(a, n, err) || vw__alloc(b, 2 * n, err);
         for (int k = 0; k < n && !rc; ++k)
-            rc = vw__push(a, &scene->warps[k], k, NULL, scene->warps[k].params, t, err);
-        if (!rc && n == 1)
-            rc = vw__push(b, &scene->warps[0], 0, scene->warps[0].params, NULL, t, err);
-        for (int k = n - 1; k >= 0 && n > 1 && !rc; --k)
-            rc = vw__push(b, &scene->warps[k], k, scene->warps[k].params, NULL, 0.0, err);
-        for (int k = 0; k < n && n > 1 && !rc; ++k)
-            rc = vw__push(b, &scene->warps[k], k, NULL, scene->warps[k].params, t, err);
+            rc = vw__push(a, &scene->warps[k], k, NULL, scene->warps[k].params, t, 0, err);
+        vw_error ignored = {0};
+        int single = !rc && n == 1 &&
+                     vw__push(b, &scene->warps[0], 0, scene->warps[0].params, NULL, t, 0,
+                              &ignored) == 0;
+        for (int k = n - 1; k >= 0 && !single && !rc; --k)
+            rc = vw__push_reverse(b, &scene->warps[k], k, err);
+        for (int k = 0; k < n && !single && !rc; ++k)
+            rc = vw__push(b, &scene->warps[k], k, NULL, scene->warps[k].params, t, 0, err);
     }
     if (rc) {
         vw_morph_side_free(a);
