@@ -209,6 +209,8 @@ int vw_morph_sides(const vw_scene *scene, vw_time_control tc, double t, vw_morph
         int single = !rc && n == 1 &&
                      vw__push(b, &scene->warps[0], 0, scene->warps[0].params, NULL, t, 0,
                               &ignored) == 0;
+        /* at t = 1 the undone-and-redone stack is B itself: no warps (exactly B) */
+        if (!single && t >= 1.0) single = 1;
         for (int k = n - 1; k >= 0 && !single && !rc; --k)
             rc = vw__push_reverse(b, &scene->warps[k], k, err);
         for (int k = 0; k < n && !single && !rc; ++k)

@@ -171,6 +171,38 @@ check "--resume leaves finished frames alone" cmp -s sh_1.vdb sh_1.keep
 check "--resume: the frame made again is t = 1/2 (frame 3 of 5 above)" "$VW_REF" compare sh_2.vdb m_0003.vdb --tol 0
 check "preview takes --quiet" "$VOXWARP" preview sh_2.vdb sh_2.exr --quiet
 
+# an FFD morphs too: its control points go from the rest lattice to the scene's; B (A
+# warped by the FFD) has no reverse FFD, so B's side undoes it with "invert" (Newton)
+python3 - <<'PY'
+import json
+pts = []
+for i in range(2):
+    for j in range(2):
+        for k in range(2):
+            p = [-1.2 + 2.4 * i, -1.2 + 2.4 * j, -1.2 + 2.4 * k]
+            if i == 1: p[0] += 0.6; p[1] += 0.3 * j
+            pts.append(p)
+json.dump({"voxwarp": 1, "warps": [{"type": "ffd", "basis": "bernstein", "lattice": {
+    "origin": [-1.2, -1.2, -1.2], "u": [2.4, 0, 0], "v": [0, 2.4, 0], "w": [0, 0, 2.4],
+    "count": [2, 2, 2]}, "points": pts}]}, open('ffd.json', 'w'))
+PY
+"$VOXWARP" warp ffd.json S.vdb SF.vdb --quiet
+"$VOXWARP" morph ffd.json S.vdb SF.vdb 'ffd_#.vdb' --frames 3 --quiet
+check "ffd morph: frame 1 is A" "$VW_REF" compare ffd_1.vdb S.vdb --tol 0
+check "ffd morph: frame 3 is B" "$VW_REF" compare ffd_3.vdb SF.vdb --tol 0
+info ffd_2.vdb
+info SF.vdb
+info S.vdb
+check "ffd morph: the half-way frame's mass lies between A's and B's" python3 -c "
+import json, sys
+a, m, b = (json.load(open(f + '.json'))['grids'][0]['mass'] for f in ('S.vdb', 'ffd_2.vdb', 'SF.vdb'))
+sys.exit(0 if min(a, b) < m < max(a, b) else 1)"
+cat > twist.json <<'EOF2'
+{"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.5}]}
+EOF2
+expect_error "a warp that cannot be interpolated is named" 2 'warps\[0\] (twist): a morph interpolates every warp' "tw_1.vdb" \
+  "$VOXWARP" morph twist.json S.vdb SF.vdb 'tw_#.vdb' --frames 3
+
 check "N = 1 writes A to a plain name" "$VOXWARP" morph pq.json A.vdb B.vdb one.vdb --frames 1 --quiet
 check "N = 1: the frame is A" "$VW_REF" compare one.vdb A.vdb --tol 0
 finish
