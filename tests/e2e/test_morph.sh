@@ -173,6 +173,7 @@ check "preview takes --quiet" "$VOXWARP" preview sh_2.vdb sh_2.exr --quiet
 
 # an FFD morphs too: its control points go from the rest lattice to the scene's; B (A
 # warped by the FFD) has no reverse FFD, so B's side undoes it with "invert" (Newton)
+# (a class without interpolate is refused by name: tests/unit/test_interpolate.c)
 python3 - <<'PY'
 import json
 pts = []
@@ -200,8 +201,14 @@ sys.exit(0 if min(a, b) < m < max(a, b) else 1)"
 cat > twist.json <<'EOF2'
 {"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.5}]}
 EOF2
-expect_error "a warp that cannot be interpolated is named" 2 'warps\[0\] (twist): a morph interpolates every warp' "tw_1.vdb" \
-  "$VOXWARP" morph twist.json S.vdb SF.vdb 'tw_#.vdb' --frames 3
+# a twist interpolates its rate; B's side is undone with "invert" (no reverse of its own)
+"$VOXWARP" warp twist.json S.vdb ST.vdb --quiet
+"$VOXWARP" morph twist.json S.vdb ST.vdb 'tw_#.vdb' --frames 3 --quiet
+check "twist morph: frame 1 is A" "$VW_REF" compare tw_1.vdb S.vdb --tol 0
+check "twist morph: frame 3 is B" "$VW_REF" compare tw_3.vdb ST.vdb --tol 0
+printf '{"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.25}]}\n' > half_twist.json
+"$VOXWARP" warp half_twist.json S.vdb SH.vdb --quiet
+check "twist morph: half-way is the twist at half the rate" "$VW_REF" compare tw_2.vdb SH.vdb --tol 0.02 --max-mismatch 6000
 
 check "N = 1 writes A to a plain name" "$VOXWARP" morph pq.json A.vdb B.vdb one.vdb --frames 1 --quiet
 check "N = 1: the frame is A" "$VW_REF" compare one.vdb A.vdb --tol 0

@@ -78,6 +78,44 @@ static void test_ffd_affine_lattice(void **state) {
     check_affine_lattice("bspline", 6, 0.5);
 }
 
+/* The B-spline FFD's whole-set evaluate (its 4x4x4 neighbourhood) equals Eq. 3 over its
+ * terms found through the core's support index, and its Jacobian equals differences. */
+static void test_bspline_terms(void **state) {
+    (void)state;
+    static char json[1 << 16];
+    affine_lattice_scene(json, sizeof json, "bspline", shear, 5);
+    /* perturb: a smooth non-affine lattice (the scene's points, then moved by sin) */
+    vw_scene scene;
+    vw_stack stack;
+    tu_build(json, 0.01, &scene, &stack);
+    vw_fieldset *f = &stack.levels[0].fields;
+    uint64_t seed = 21;
+    for (int n = 0; n < f->count - 1; ++n)
+        f->terms[n].transform.m[1][3] += 0.1 * sin(3.0 * n);
+    double worst = 0.0, worst_j = 0.0;
+    for (int n = 0; n < 300; ++n) {
+        double x[3] = {tu_rand(&seed, -2, 2), tu_rand(&seed, -2, 2), tu_rand(&seed, -2, 2)}, a[3],
+               b[3], J[3][3], h = 1e-6;
+        vw_fieldset_evaluate(f, x, a);
+        vw_fieldset_evaluate_terms(f, x, b);
+        worst = fmax(worst, dist(a, b));
+        f->methods->jacobian(f, x, J);
+        for (int c = 0; c < 3; ++c) {
+            double p[3] = {x[0], x[1], x[2]}, m[3] = {x[0], x[1], x[2]}, fp[3], fm[3];
+            p[c] += h, m[c] -= h;
+            vw_fieldset_evaluate(f, p, fp);
+            vw_fieldset_evaluate(f, m, fm);
+            for (int r = 0; r < 3; ++r)
+                worst_j = fmax(worst_j, fabs(J[r][c] - (fp[r] - fm[r]) / (2 * h)));
+        }
+    }
+    printf("bspline: whole-set vs terms %.3g, Jacobian vs differences %.3g\n", worst, worst_j);
+    assert_true(worst < 1e-12);
+    assert_true(worst_j < 1e-6);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 /* Contract: F(x) = Σ B B B P' inside the lattice, x outside. Every solved x maps to y. */
 static double bernstein(int n, int i, double s) {
     double c = 1.0;
@@ -325,16 +363,52 @@ static void test_folding_rate(void **state) {
     vw_scene_free(&scene);
 }
 
+/* Morph: a class's interpolate (version >= 2) gives the warp between a and b. A twist at
+ * t = 0.25 between rates 0 and 0.8 is the twist of rate 0.2; an ffd halfway between a
+ * rest lattice and a moved one moves its points halfway. */
+static void test_interpolate(void **state) {
+    (void)state;
+    vw_scene a, b;
+    vw_error err = {0};
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":"
+                                    "[0,0,0],\"axis\":[0,0,1],\"rate\":0}]}",
+                                    "a", 0, &a, &err),
+                     0);
+    assert_int_equal(vw_scene_parse("{\"voxwarp\":1,\"warps\":[{\"type\":\"twist\",\"origin\":"
+                                    "[0,0,0],\"axis\":[0,0,1],\"rate\":0.8}]}",
+                                    "b", 0, &b, &err),
+                     0);
+    const vw_warp_class *cls = a.warps[0].cls;
+    int (*interp)(const void *, const void *, double, void **, vw_error *) =
+        vw_warp_class_method(cls, interpolate, 2);
+    assert_non_null(interp);
+    void *mid = NULL;
+    assert_int_equal(interp(a.warps[0].params, b.warps[0].params, 0.25, &mid, &err), 0);
+    vw_scene s = {&(vw_scene_warp){.cls = cls, .params = mid}, 1};
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.01};
+    vw_stack stack;
+    assert_int_equal(vw_stack_build(&s, &ctx, &stack, &err), 0);
+    double x[3] = {0.5, 0.2, 1.0}, F[3];
+    vw_fieldset_evaluate(&stack.levels[0].fields, x, F); /* the forward map: rate 0.2 */
+    double t = 0.2, want[3] = {cos(t) * 0.5 - sin(t) * 0.2, sin(t) * 0.5 + cos(t) * 0.2, 1.0};
+    assert_true(dist(F, want) < 1e-12);
+    vw_stack_free(&stack);
+    cls->destroy_params(mid);
+    vw_scene_free(&a), vw_scene_free(&b);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ffd_affine_lattice),
         cmocka_unit_test(test_ffd_inverse_satisfies_forward),
+        cmocka_unit_test(test_bspline_terms),
         cmocka_unit_test(test_barr),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
         cmocka_unit_test(test_bvh),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_folding_rate),
+        cmocka_unit_test(test_interpolate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
