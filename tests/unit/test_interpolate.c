@@ -120,6 +120,48 @@ static void test_features_path(void **state) {
     vw_scene_free(&scene);
 }
 
+/* Classes with no reverse of their own kind (Barr's, the FFD): a NULL start is the
+ * identity, a NULL end is refused (the morph then undoes them with "invert"). */
+static void test_ends_without_reverse(void **state) {
+    (void)state;
+    const char *const scenes[] = {
+        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"twist\", \"origin\": [0, 0, 0], "
+        "\"axis\": [0, 0, 1], \"rate\": 0.5}]}",
+        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"ffd\", \"basis\": \"bernstein\", "
+        "\"lattice\": {\"origin\": [0, 0, 0], \"u\": [1, 0, 0], \"v\": [0, 1, 0], "
+        "\"w\": [0, 0, 1], \"count\": [2, 2, 2]}, \"points\": [[0, 0, 0], [0, 0, 1], "
+        "[0, 1, 0], [0, 1, 1], [1.5, 0, 0], [1.5, 0, 1], [1.5, 1, 0], [1.5, 1, 1]]}]}"};
+    for (int i = 0; i < 2; ++i) {
+        vw_scene scene;
+        vw_error err = {0};
+        if (vw_scene_parse(scenes[i], "r.json", 0.0, &scene, &err)) fail_msg("%s", err.message);
+        const vw_warp_class *c = scene.warps[0].cls;
+        void *P = scene.warps[0].params, *h = NULL;
+        assert_int_equal(c->interpolate(NULL, P, 0.0, &h, &err), 0);
+        assert_true(c->is_identity(h)); /* the start is the identity */
+        c->destroy_params(h);
+        assert_int_equal(c->interpolate(NULL, P, 0.5, &h, &err), 0);
+        assert_false(c->is_identity(h));
+        c->destroy_params(h);
+        h = NULL;
+        assert_int_equal(c->interpolate(P, NULL, 0.5, &h, &err), 2);
+        assert_null(h);
+        assert_non_null(strstr(err.message, "invert"));
+        /* a morph of it: B's side is the warp inverted, then A's side */
+        vw_morph_side a, b;
+        assert_int_equal(vw_morph_sides(&scene, VW_TIME_ANIMATE_TARGETS, 0.5, &a, &b, &err), 0);
+        assert_int_equal(b.scene.count, 2);
+        assert_true(b.scene.warps[0].invert);
+        assert_false(b.scene.warps[1].invert);
+        vw_morph_side_free(&a), vw_morph_side_free(&b);
+        /* at t = 1, B's side moves nothing: the last frame is B itself */
+        assert_int_equal(vw_morph_sides(&scene, VW_TIME_ANIMATE_TARGETS, 1.0, &a, &b, &err), 0);
+        assert_true(vw_scene_is_identity(&b.scene));
+        vw_morph_side_free(&a), vw_morph_side_free(&b);
+        vw_scene_free(&scene);
+    }
+}
+
 static int no_construct(const void *p, const vw_construct_ctx *c, vw_fieldset *f, vw_error *e) {
     (void)p, (void)c, (void)f;
     return vw_fail(e, 1, "never built");
@@ -147,6 +189,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_affine_path),
         cmocka_unit_test(test_features_path),
+        cmocka_unit_test(test_ends_without_reverse),
         cmocka_unit_test(test_morph_needs_interpolate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
