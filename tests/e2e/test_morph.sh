@@ -201,7 +201,7 @@ sys.exit(0 if min(a, b) < m < max(a, b) else 1)"
 cat > twist.json <<'EOF2'
 {"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.5}]}
 EOF2
-# a twist interpolates its rate; B's side is undone with "invert" (no reverse of its own)
+# a twist interpolates its rate; its reverse is the twist by -R (B's side, one warp)
 "$VOXWARP" warp twist.json S.vdb ST.vdb --quiet
 "$VOXWARP" morph twist.json S.vdb ST.vdb 'tw_#.vdb' --frames 3 --quiet
 check "twist morph: frame 1 is A" "$VW_REF" compare tw_1.vdb S.vdb --tol 0

@@ -125,7 +125,7 @@ static void test_features_path(void **state) {
 static void test_ends_without_reverse(void **state) {
     (void)state;
     const char *const scenes[] = {
-        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"twist\", \"origin\": [0, 0, 0], "
+        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"taper\", \"origin\": [0, 0, 0], "
         "\"axis\": [0, 0, 1], \"rate\": 0.5}]}",
         "{\"voxwarp\": 1, \"warps\": [{\"type\": \"ffd\", \"basis\": \"bernstein\", "
         "\"lattice\": {\"origin\": [0, 0, 0], \"u\": [1, 0, 0], \"v\": [0, 1, 0], "
