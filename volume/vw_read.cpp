@@ -212,8 +212,10 @@ void attach_nanovdb(InputGrid &in) {
     }
 }
 
-std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid) {
-    auto in = std::make_unique<InputGrid>();
+} // namespace
+
+std::unique_ptr<vw::InputGrid> vw::make_input_grid(const openvdb::GridBase::Ptr &grid) {
+    auto in = std::make_unique<vw::InputGrid>();
     in->grid = grid;
     in->name = grid->getName();
     in->type_name = grid->type();
@@ -231,6 +233,8 @@ std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid) {
     attach_nanovdb(*in);
     return in;
 }
+
+namespace {
 
 int fail(char *err, size_t errlen, const std::string &path, const std::string &why) {
     vw::set_error(err, errlen, path + ": " + why);
@@ -256,7 +260,7 @@ int open_image(const char *data, size_t size, const std::string &p, vw_file **ou
     for (const auto &g : *r.grids) {
         const std::string name = g->getName();
         try {
-            f->grids.push_back(make_input_grid(g));
+            f->grids.push_back(vw::make_input_grid(g));
         } catch (...) {
             return fail(err, errlen, p,
                         "grid \"" + name + "\": " + vw::describe_current_exception());

@@ -3,6 +3,7 @@
 #define VW_CLI_H
 
 #include "core/error.h"
+#include "engine/out_transform.h"
 #include "engine/warp.h"
 #include "lib/pipeline.h"
 
@@ -74,6 +75,8 @@ typedef struct vw_common_opts {
     const char *stats_path;
     const char *preview_path; /* warp --preview: input and output side by side */
     int preview_up;           /* --preview-up: the axis up in that picture (-1: z view) */
+    vw_out_transform_spec out_spec; /* --voxel-size, --like (warp.out_transform uses it) */
+    const char *like_path;
 } vw_common_opts;
 void vw_common_opts_init(vw_common_opts *o);
 /* The engine's notes (level sets kept as plain grids...) on stderr; user: an int* "quiet"

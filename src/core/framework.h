@@ -145,7 +145,14 @@ typedef struct vw_warp_class {
     /* Returns 1 if the warp moves nothing (identity); may be NULL. */
     int (*is_identity)(const void *params);
     /* version >= 2. The warp between a (t = 0) and b (t = 1) of the same class, as new
-     * params (morph). NULL: the class cannot be interpolated. */
+     * params (morph), freed with destroy_params; t = 0 and t = 1 give the ends exactly.
+     * NULL: the class cannot be interpolated. Either end may be NULL (not both), which a
+     * morph uses (docs/morph.md):
+     *   params_a NULL: the path from the identity to params_b (A's side of a morph);
+     *   params_b NULL: the path from the reverse of params_a (the warp that takes its
+     *   output back: swapped features, the inverse matrix) to the identity, meeting the
+     *   first path: B's side of a morph.
+     * Errors (ends that do not match) name what differs, code 2. */
     int (*interpolate)(const void *params_a, const void *params_b, double t, void **params_out,
                        vw_error *err);
 } vw_warp_class;

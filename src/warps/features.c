@@ -375,4 +375,5 @@ const vw_warp_class vw_warp_features = {
     .destroy_fields = vw_features_destroy_fields,
     .destroy_params = vw__destroy_params,
     .is_identity = vw__is_identity,
+    .interpolate = vw_features_interpolate,
 };

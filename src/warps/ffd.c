@@ -212,9 +212,15 @@ static int vw__is_identity(const void *params) {
     return 1;
 }
 
-/* Morph: the control points (and frames) interpolated linearly on the same lattice. */
+/* Morph: the control points (and frames) interpolated linearly on the same lattice. A NULL
+ * start is the rest lattice (the identity); an FFD has no reverse FFD, so a NULL end is
+ * refused and the morph undoes the warp with "invert" (framework.h). */
 static int vw__interpolate(const void *pa, const void *pb, double t, void **out, vw_error *err) {
     const vw_ffd_params *a = pa, *b = pb;
+    *out = NULL;
+    if (!b)
+        return vw_fail(err, 2, "an ffd has no reverse ffd (undone with \"invert\" instead)");
+    if (!a) a = b; /* the same lattice; its points replaced by the rest points below */
     if (a->basis != b->basis || !vw_ffd_lattice_compatible(&a->lattice, &b->lattice))
         return vw_fail(err, 2,
                        "ffd warps interpolate only between the same rest lattice (origin, u, v, "
@@ -226,15 +232,24 @@ static int vw__interpolate(const void *pa, const void *pb, double t, void **out,
     }
     p->basis = a->basis;
     int n = a->lattice.count[0] * a->lattice.count[1] * a->lattice.count[2];
-    for (int i = 0; i < n; ++i)
+    const int from_rest = pa == NULL;
+    for (int i = 0; i < n; ++i) {
+        double rest[3];
+        const int *c3 = a->lattice.count;
+        vw_ffd_rest_point(&a->lattice, i / (c3[1] * c3[2]), (i / c3[2]) % c3[1], i % c3[2], rest);
         for (int q = 0; q < 3; ++q) {
-            p->lattice.points[i][q] =
-                (1.0 - t) * a->lattice.points[i][q] + t * b->lattice.points[i][q];
+            double from = from_rest ? rest[q] : a->lattice.points[i][q];
+            p->lattice.points[i][q] = t >= 1.0 ? b->lattice.points[i][q]
+                                               : (1.0 - t) * from + t * b->lattice.points[i][q];
             if (p->lattice.frames)
-                for (int c = 0; c < 3; ++c)
-                    p->lattice.frames[i][q][c] =
-                        (1.0 - t) * a->lattice.frames[i][q][c] + t * b->lattice.frames[i][q][c];
+                for (int c = 0; c < 3; ++c) {
+                    double f0 = from_rest ? (double)(q == c) : a->lattice.frames[i][q][c];
+                    p->lattice.frames[i][q][c] = t >= 1.0 ? b->lattice.frames[i][q][c]
+                                                          : (1.0 - t) * f0 +
+                                                                t * b->lattice.frames[i][q][c];
+                }
         }
+    }
     *out = p;
     return 0;
 }
