@@ -13,14 +13,15 @@ info() { "$VW_REF" info "$1" > "$1.json"; }
 field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1] + '.json'))['grids'][0][sys.argv[2]])" "$1" "$2"; }
 
 # a plain resampling equals OpenVDB's (values to float precision; the activity differs on
-# about 2% of the voxels, where output centres land on input voxels exactly — 0.08 is 1.6
-# input voxels — and OpenVDB's BoxSampler adds a layer that the contract's rule does not)
+# about 3% of the voxels, where output centres land on input voxels exactly — 0.08 is 1.6
+# input voxels — and OpenVDB's BoxSampler adds a layer that the contract's rule does not:
+# 288 voxels only in OpenVDB's output, none only in voxwarp's, with the zero-weight rule)
 "$VOXWARP" warp id.json fog.vdb fog_08.vdb --voxel-size 0.08 --quiet
 "$VW_REF" resample-to fog.vdb fog_08_ref.vdb --voxel-size 0.08
-check "--voxel-size: = resampleToMatch (OpenVDB)" "$VW_REF" compare fog_08.vdb fog_08_ref.vdb --tol 1e-6 --max-mismatch 200
+check "--voxel-size: = resampleToMatch (OpenVDB)" "$VW_REF" compare fog_08.vdb fog_08_ref.vdb --tol 1e-6 --max-mismatch 400
 "$VOXWARP" warp id.json fog.vdb fog_like.vdb --like ref.vdb --quiet
 "$VW_REF" resample-to fog.vdb fog_like_ref.vdb --like ref.vdb
-check "--like: = resampleToMatch onto REF (OpenVDB)" "$VW_REF" compare fog_like.vdb fog_like_ref.vdb --tol 1e-6 --max-mismatch 200
+check "--like: = resampleToMatch onto REF (OpenVDB)" "$VW_REF" compare fog_like.vdb fog_like_ref.vdb --tol 1e-6 --max-mismatch 400
 info fog_like.vdb
 check "--like: the output's voxel size is REF's" python3 -c "import sys; sys.exit(0 if abs($(field fog_like.vdb voxel_size | tr -d '[]' | cut -d, -f1) - 0.0731) < 1e-12 else 1)"
 
