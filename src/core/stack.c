@@ -1,5 +1,7 @@
 #include "core/stack.h"
 
+#include "core/box3.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -111,25 +113,6 @@ int vw_stack_level_near_sharp(const vw_stack *s, int level, const double centre[
 
 /* ---- forward images of boxes (the output region) ----------------------------------- */
 
-typedef struct vw__box {
-    double lo[3], hi[3];
-} vw__box;
-
-static void vw__grow(vw__box *b, const double p[3]) {
-    for (int q = 0; q < 3; ++q)
-        b->lo[q] = fmin(b->lo[q], p[q]), b->hi[q] = fmax(b->hi[q], p[q]);
-}
-
-static void vw__grow_affine(vw__box *out, const vw__box *in, const vw_affine *a) {
-    for (int c = 0; c < 8; ++c) {
-        double p[3] = {(c & 1) ? in->hi[0] : in->lo[0], (c & 2) ? in->hi[1] : in->lo[1],
-                       (c & 4) ? in->hi[2] : in->lo[2]},
-               q[3];
-        vw_affine_apply(a, p, q);
-        vw__grow(out, q);
-    }
-}
-
 static int vw__plain_terms(const vw_fieldset *f) {
     if (f->methods && f->methods->evaluate) return 0;
     for (int i = 0; i < f->count; ++i)
@@ -142,7 +125,7 @@ enum { VW_IMAGE_SAMPLES = 9 };
 /* Bbox of the forward map sampled on a lattice over the box: the map itself (use_inverse
  * 0) or the solution of map(x) = p (use_inverse 1), padded by a tenth of the box. */
 static void vw__sampled_image(const vw_stack *s, const vw_fieldset *f, int use_inverse,
-                              double scale, const vw__box *in, vw__box *out) {
+                              double scale, const vw_box3 *in, vw_box3 *out) {
     vw_solve_opts o = s->solve;
     o.tolerance /= scale, o.step /= scale;
     double pad = 0.0;
@@ -162,7 +145,7 @@ static void vw__sampled_image(const vw_stack *s, const vw_fieldset *f, int use_i
                 } else {
                     vw_fieldset_evaluate(f, p, r);
                 }
-                if (isfinite(r[0]) && isfinite(r[1]) && isfinite(r[2])) vw__grow(out, r);
+                if (isfinite(r[0]) && isfinite(r[1]) && isfinite(r[2])) vw_box3_grow(out, r);
             }
     for (int q = 0; q < 3; ++q)
         out->lo[q] -= pad, out->hi[q] += pad;
@@ -172,15 +155,15 @@ void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], cons
                           double out_lo[3], double out_hi[3]) {
     const vw_stack_level *l = &s->levels[level];
     const vw_fieldset *f = &l->fields;
-    vw__box in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box;
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box;
     if (l->local) {
-        box = (vw__box){{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
-        vw__grow_affine(&box, &in, &l->to_local);
+        box = vw_box3_empty();
+        vw_box3_grow_affine(&box, &in, &l->to_local);
         in = box;
     }
     /* the forward map is the fields' own map when inverse-mapping solves it */
     int forward_is_map = vw_stack_level_solves(l);
-    vw__box out = in; /* zero total weight is the identity */
+    vw_box3 out = in; /* zero total weight is the identity */
     double scale = l->local ? l->local_scale : 1.0;
     if (f->methods && f->methods->image_bounds &&
         forward_is_map == (f->direction == VW_DEFINES_FORWARD) &&
@@ -196,14 +179,14 @@ void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], cons
                 if (vw_affine_invert(&a, &inv)) continue;
                 a = inv;
             }
-            vw__grow_affine(&out, &in, &a);
+            vw_box3_grow_affine(&out, &in, &a);
         }
     } else {
         vw__sampled_image(s, f, !forward_is_map, scale, &in, &out);
     }
     if (l->local) {
-        box = (vw__box){{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
-        vw__grow_affine(&box, &out, &l->to_world);
+        box = vw_box3_empty();
+        vw_box3_grow_affine(&box, &out, &l->to_world);
         out = box;
     }
     memcpy(out_lo, out.lo, sizeof out.lo);

@@ -1,5 +1,7 @@
 #include "engine/adaptive.h"
 
+#include "core/box3.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -85,27 +87,30 @@ static int vw__near_sharp(const vw__ctx *c, int i, int j, int k, int s) {
     return vw_mapping_near_sharp(c->m, centre, 0.5 * s * sqrt(3.0)); /* the cube's ball */
 }
 
-static int vw__cull(const vw__ctx *c, int i, int j, int k, int s) {
+/* 1 if the box of mapped positions, padded by `extra`, the tolerance and the sampler's
+ * reach, misses every input grid's active region. */
+static int vw__misses_input(const vw__ctx *c, const vw_box3 *box, double extra) {
     const vw_adaptive_opts *o = c->o;
     if (!o->occupancy) return 0;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int n = 0; n < 8; ++n) {
-        const double *p = c->l->pos[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
-                                                     k + ((n & 4) ? s : 0))];
-        for (int q = 0; q < 3; ++q)
-            lo[q] = fmin(lo[q], p[q]), hi[q] = fmax(hi[q], p[q]);
-    }
     int64_t a[3], b[3];
-    double pad = o->tolerance + o->margin + 1.0;
+    double pad = extra + o->tolerance + o->margin + 1.0;
     for (int q = 0; q < 3; ++q) {
-        if (!(lo[q] > -1e9 && hi[q] < 1e9))
+        if (!(box->lo[q] > -1e9 && box->hi[q] < 1e9))
             return 0; /* non-finite or absurd: let the voxel loop handle it */
-        a[q] = (int64_t)floor(lo[q] - pad);
-        b[q] = (int64_t)ceil(hi[q] + pad);
+        a[q] = (int64_t)floor(box->lo[q] - pad);
+        b[q] = (int64_t)ceil(box->hi[q] + pad);
     }
     for (int g = 0; g < o->occupancy_count; ++g)
         if (vw_occupancy_any(o->occupancy[g], a, b)) return 0;
     return 1;
+}
+
+static int vw__cull(const vw__ctx *c, int i, int j, int k, int s) {
+    vw_box3 box = vw_box3_empty();
+    for (int n = 0; n < 8; ++n)
+        vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
+                                                      k + ((n & 4) ? s : 0))]);
+    return vw__misses_input(c, &box, 0.0);
 }
 
 static void vw__mark_culled(vw__ctx *c, int i, int j, int k, int s) {
@@ -136,29 +141,16 @@ static void vw__interpolate(vw__ctx *c, int i, int j, int k, int s) {
  * lattice border or a feature far from the volume otherwise forces exact evaluations all
  * through empty space. */
 static int vw__cull_before_split(const vw__ctx *c, int i, int j, int k, int s) {
-    const vw_adaptive_opts *o = c->o;
-    if (!o->occupancy) return 0;
     int h = s / 2;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    vw_box3 box = vw_box3_empty();
     for (int a = 0; a <= 2; ++a)
         for (int b = 0; b <= 2; ++b)
-            for (int d = 0; d <= 2; ++d) {
-                const double *p = c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)];
-                for (int q = 0; q < 3; ++q)
-                    lo[q] = fmin(lo[q], p[q]), hi[q] = fmax(hi[q], p[q]);
-            }
+            for (int d = 0; d <= 2; ++d)
+                vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)]);
     double spread = 0.0;
-    for (int q = 0; q < 3; ++q) {
-        if (!(lo[q] > -1e9 && hi[q] < 1e9)) return 0; /* non-finite: let the voxels decide */
-        spread = fmax(spread, hi[q] - lo[q]);
-    }
-    double pad = spread + o->tolerance + o->margin + 1.0;
-    int64_t a[3], b[3];
     for (int q = 0; q < 3; ++q)
-        a[q] = (int64_t)floor(lo[q] - pad), b[q] = (int64_t)ceil(hi[q] + pad);
-    for (int g = 0; g < o->occupancy_count; ++g)
-        if (vw_occupancy_any(o->occupancy[g], a, b)) return 0;
-    return 1;
+        spread = fmax(spread, box.hi[q] - box.lo[q]);
+    return vw__misses_input(c, &box, spread);
 }
 
 static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
