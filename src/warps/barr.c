@@ -32,6 +32,33 @@ int vw_barr_parse(const json_t *json, const char *path, const char *const *extra
     return 0;
 }
 
+double vw_barr_height(const vw_barr_params *p, const double x[3]) {
+    return (x[0] - p->origin[0]) * p->axis[0] + (x[1] - p->origin[1]) * p->axis[1] +
+           (x[2] - p->origin[2]) * p->axis[2];
+}
+
+int vw_barr_field_parse(const json_t *json, const char *path, void **params, vw_error *err) {
+    vw_barr_field *f = calloc(1, sizeof *f);
+    if (!f) return vw_fail(err, 1, "out of memory");
+    if (vw_barr_parse(json, path, NULL, &f->p, err)) {
+        free(f);
+        return 2;
+    }
+    *params = f;
+    return 0;
+}
+
+void vw_barr_field_fieldset(vw_barr_field *f, vw_transform_field_fn T,
+                            const vw_fieldset_methods *methods, vw_fieldset *out) {
+    f->term = (vw_term){.strength = 1.0, .transform_fn = T, .ctx = &f->p};
+    *out = (vw_fieldset){.terms = &f->term,
+                         .count = 1,
+                         .method = VW_SCALE_DISPLACEMENT,
+                         .direction = VW_DEFINES_FORWARD,
+                         .methods = methods,
+                         .self = &f->p};
+}
+
 int vw_barr_is_identity(const void *params) {
     return ((const vw_barr_params *)params)->rate == 0.0;
 }

@@ -7,23 +7,12 @@
 #include "warps/barr.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
-
-typedef struct vw__taper {
-    vw_barr_params p;
-    vw_term term;
-} vw__taper;
-
-static double vw__height(const vw_barr_params *p, const double x[3]) {
-    return (x[0] - p->origin[0]) * p->axis[0] + (x[1] - p->origin[1]) * p->axis[1] +
-           (x[2] - p->origin[2]) * p->axis[2];
-}
 
 /* T(x): x' ↦ C + ÂÂᵀ(x' − C) + k (I − ÂÂᵀ)(x' − C), k = 1 + R h(x) */
 static void vw__transform(const void *ctx, const double x[3], vw_affine *T) {
     const vw_barr_params *p = ctx;
-    double k = 1.0 + p->rate * vw__height(p, x);
+    double k = 1.0 + p->rate * vw_barr_height(p, x);
     if (!(k > 0.0)) k = NAN; /* nothing maps here */
     const double *a = p->axis;
     for (int r = 0; r < 3; ++r) {
@@ -40,7 +29,7 @@ static void vw__transform(const void *ctx, const double x[3], vw_affine *T) {
 /* J = ÂÂᵀ + k (I − ÂÂᵀ) + R (r − hÂ) Âᵀ */
 static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
     const vw_barr_params *p = f->self;
-    double h = vw__height(p, x), k = 1.0 + p->rate * h;
+    double h = vw_barr_height(p, x), k = 1.0 + p->rate * h;
     const double *a = p->axis;
     for (int r = 0; r < 3; ++r) {
         double perp = x[r] - p->origin[r] - h * a[r];
@@ -56,27 +45,16 @@ static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
     const vw_barr_params *p = f->self;
     if (p->rate == 0.0) return 0;
-    double gap = (1.0 + p->rate * vw__height(p, c)) / fabs(p->rate) - radius;
+    double gap = (1.0 + p->rate * vw_barr_height(p, c)) / fabs(p->rate) - radius;
     return gap <= 0.0 || 2.0 * radius > 4.0 * gap;
 }
 
 static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian,
                                                 .near_sharp = vw__near_sharp};
 
-static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
-    vw__taper *t = calloc(1, sizeof *t);
-    if (!t) return vw_fail(err, 1, "out of memory");
-    if (vw_barr_parse(json, path, NULL, &t->p, err)) {
-        free(t);
-        return 2;
-    }
-    *params = t;
-    return 0;
-}
-
 static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                          vw_error *err) {
-    vw__taper *t = (vw__taper *)params;
+    vw_barr_field *t = (vw_barr_field *)params;
     double h[8];
     if (vw_barr_volume_heights(&t->p, ctx, t->p.axis, h)) {
         int any = 0; /* 1 + R h is linear in x: its largest value is at a corner */
@@ -88,24 +66,18 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
                            "everywhere in it: nothing would map)",
                            t->p.where);
     }
-    t->term = (vw_term){.strength = 1.0, .transform_fn = vw__transform, .ctx = &t->p};
-    *out = (vw_fieldset){.terms = &t->term,
-                         .count = 1,
-                         .method = VW_SCALE_DISPLACEMENT,
-                         .direction = VW_DEFINES_FORWARD,
-                         .methods = &vw__methods,
-                         .self = &t->p};
+    vw_barr_field_fieldset(t, vw__transform, &vw__methods, out);
     return 0;
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {
-    return vw_barr_interpolate(a, b, t, sizeof(vw__taper), 0, out, err);
+    return vw_barr_interpolate(a, b, t, sizeof(vw_barr_field), 0, out, err);
 }
 
 const vw_warp_class vw_warp_taper = {
     .version = VW_WARP_CLASS_VERSION,
     .name = "taper",
-    .parse = vw__parse,
+    .parse = vw_barr_field_parse,
     .construct = vw__construct,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,

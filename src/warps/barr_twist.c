@@ -7,13 +7,7 @@
 #include "core/rotation.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
-
-typedef struct vw__twist {
-    vw_barr_params p;
-    vw_term term;
-} vw__twist;
 
 static void vw__rotation(const vw_barr_params *p, double angle, double R[3][3]) {
     double c = cos(angle), s = sin(angle), t = 1.0 - c;
@@ -26,16 +20,11 @@ static void vw__rotation(const vw_barr_params *p, double angle, double R[3][3]) 
     R[2][2] = c + a[2] * a[2] * t;
 }
 
-static double vw__height(const vw_barr_params *p, const double x[3]) {
-    return (x[0] - p->origin[0]) * p->axis[0] + (x[1] - p->origin[1]) * p->axis[1] +
-           (x[2] - p->origin[2]) * p->axis[2];
-}
-
 /* T(x): x' ↦ C + Rot(Â, R h(x)) (x' − C) */
 static void vw__transform(const void *ctx, const double x[3], vw_affine *T) {
     const vw_barr_params *p = ctx;
     double R[3][3];
-    vw__rotation(p, p->rate * vw__height(p, x), R);
+    vw__rotation(p, p->rate * vw_barr_height(p, x), R);
     for (int r = 0; r < 3; ++r) {
         double c = p->origin[r];
         for (int q = 0; q < 3; ++q) {
@@ -50,7 +39,7 @@ static void vw__transform(const void *ctx, const double x[3], vw_affine *T) {
 static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
     const vw_barr_params *p = f->self;
     double R[3][3], d[3] = {x[0] - p->origin[0], x[1] - p->origin[1], x[2] - p->origin[2]}, rd[3];
-    vw__rotation(p, p->rate * vw__height(p, x), R);
+    vw__rotation(p, p->rate * vw_barr_height(p, x), R);
     vw_mat3_apply(R, d, rd);
     const double *a = p->axis;
     double cr[3] = {a[1] * rd[2] - a[2] * rd[1], a[2] * rd[0] - a[0] * rd[2],
@@ -62,39 +51,22 @@ static void vw__jacobian(const vw_fieldset *f, const double x[3], double J[3][3]
 
 static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian};
 
-static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
-    vw__twist *t = calloc(1, sizeof *t);
-    if (!t) return vw_fail(err, 1, "out of memory");
-    if (vw_barr_parse(json, path, NULL, &t->p, err)) {
-        free(t);
-        return 2;
-    }
-    *params = t;
-    return 0;
-}
-
 static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                          vw_error *err) {
     (void)ctx, (void)err;
-    vw__twist *t = (vw__twist *)params;
-    t->term = (vw_term){.strength = 1.0, .transform_fn = vw__transform, .ctx = &t->p};
-    *out = (vw_fieldset){.terms = &t->term,
-                         .count = 1,
-                         .method = VW_SCALE_DISPLACEMENT,
-                         .direction = VW_DEFINES_FORWARD,
-                         .methods = &vw__methods,
-                         .self = &t->p};
+    vw_barr_field *t = (vw_barr_field *)params;
+    vw_barr_field_fieldset(t, vw__transform, &vw__methods, out);
     return 0;
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {
-    return vw_barr_interpolate(a, b, t, sizeof(vw__twist), 1, out, err);
+    return vw_barr_interpolate(a, b, t, sizeof(vw_barr_field), 1, out, err);
 }
 
 const vw_warp_class vw_warp_twist = {
     .version = VW_WARP_CLASS_VERSION,
     .name = "twist",
-    .parse = vw__parse,
+    .parse = vw_barr_field_parse,
     .construct = vw__construct,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,
