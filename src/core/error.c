@@ -36,3 +36,13 @@ int vw_fail(vw_error *err, int code, const char *fmt, ...) {
     }
     return code;
 }
+
+void vw_notef(vw_note_fn note, void *user, const char *fmt, ...) {
+    if (!note) return;
+    char line[VW_ERROR_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    note(user, line);
+}

@@ -19,4 +19,10 @@ int vw_fail(vw_error *err, int code, const char *fmt, ...) __attribute__((format
  * line. */
 void vw_error_escape(char *dst, size_t n, const char *src);
 
+/* A one-line note (a choice the program made, not an error) for a caller's callback. */
+typedef void (*vw_note_fn)(void *user, const char *text);
+/* Formats the note and hands it to `note`; does nothing when `note` is NULL. */
+void vw_notef(vw_note_fn note, void *user, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 #endif

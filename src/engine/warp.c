@@ -11,7 +11,6 @@
 #include <fnmatch.h>
 #include <math.h>
 #include <pthread.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -624,22 +623,6 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
     return rc;
 }
 
-/* Level sets are rebuilt to the input's half width unless the warp is a rigid motion or a
- * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
- * values scaled and trimmed to the background, only needs its signs flood-filled (what
- * OpenVDB's resamplers do); any other warp scales distances unevenly. */
-static void vw__note(const vw_warp_opts *o, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-static void vw__note(const vw_warp_opts *o, const char *fmt, ...) {
-    if (!o->note) return;
-    char line[VW_ERROR_MAX];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(line, sizeof line, fmt, ap);
-    va_end(ap);
-    o->note(o->note_user, line);
-}
-
 /* A grid whose class says level set but whose background is not a positive distance
  * (Mantaflow's phi_inflow, phi_outflow: background 0) cannot be finished as one. */
 static int vw__level_set_impossible(const vw_grid_info *info) {
@@ -666,7 +649,7 @@ static int vw__finish(const vw_file *in, vw_out_grid *out, const vw_grid_info *i
     char again[VW_ERROR_MAX];
     if (vw_out_grid_finish(out, &as_plain, again, sizeof again))
         return vw_fail(err, 1, "%s: grid \"%s\": %s", vw_file_path(in), info->name, again);
-    vw__note(opts,
+    vw_notef(opts->note, opts->note_user,
              "%s: grid \"%s\" could not be finished as a level set (%s); warped as a plain grid",
              vw_file_path(in), info->name, msg);
     return 0;
@@ -807,7 +790,7 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                     : 0;
             g->staggered[q] = o->kind == VW_GRID_VEC3F && o->grid_class == VW_CLASS_STAGGERED;
             if (g->plain[q])
-                vw__note(opts,
+                vw_notef(opts->note, opts->note_user,
                          "%s: grid \"%s\" is a level set with background %g, not a positive "
                          "distance; warped as a plain grid",
                          vw_file_path(in), o->name, (double)o->background[0]);

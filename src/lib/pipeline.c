@@ -4,7 +4,6 @@
 
 #include "vw_volume.h"
 
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -15,24 +14,14 @@ double vw_pipeline_now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static void vw__say(const vw_pipeline_hooks *h, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-static void vw__say(const vw_pipeline_hooks *h, const char *fmt, ...) {
-    char line[VW_ERROR_MAX];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(line, sizeof line, fmt, ap);
-    va_end(ap);
-    h->note(h->user, line);
-}
-
 void vw_pipeline_notes(const vw_file *in, const vw_warp_opts *o, const vw_pipeline_hooks *h) {
     if (!h || !h->note) return;
     for (int i = 0; i < vw_file_grid_count(in); ++i) {
         const vw_grid_info *g = vw_file_grid(in, i);
         if (g->kind == VW_GRID_OTHER) {
-            vw__say(h, "%s: grid \"%s\" (%s) is not float or vec3; copied through unchanged",
-                    vw_file_path(in), g->name, g->type_name);
+            vw_notef(h->note, h->user,
+                     "%s: grid \"%s\" (%s) is not float or vec3; copied through unchanged",
+                     vw_file_path(in), g->name, g->type_name);
             continue;
         }
         if (!vw_warp_selects(o, g->name) || g->kind != VW_GRID_VEC3F) continue;
@@ -40,16 +29,17 @@ void vw_pipeline_notes(const vw_file *in, const vw_warp_opts *o, const vw_pipeli
         const char *why = "";
         vw_vector_type t = vw_warp_vector_type(o, g, &why);
         if (o->vectors == VW_VECTORS_SAMPLE)
-            vw__say(h, "%s: vec3 grid \"%s\" resampled, not turned (--vectors sample)",
-                    vw_file_path(in), g->name);
+            vw_notef(h->note, h->user,
+                     "%s: vec3 grid \"%s\" resampled, not turned (--vectors sample)",
+                     vw_file_path(in), g->name);
         else if (t == VW_VEC_INVARIANT)
-            vw__say(h,
-                    "%s: vec3 grid \"%s\" resampled, not turned by the warp: invariant (%s); "
-                    "--vector-type %s=contravariant-relative turns it as a velocity",
-                    vw_file_path(in), g->name, why, g->name);
+            vw_notef(h->note, h->user,
+                     "%s: vec3 grid \"%s\" resampled, not turned by the warp: invariant (%s); "
+                     "--vector-type %s=contravariant-relative turns it as a velocity",
+                     vw_file_path(in), g->name, why, g->name);
         else if (!g->vector_type_declared || o->vector_count)
-            vw__say(h, "%s: vec3 grid \"%s\" turned by the warp as %s (%s)", vw_file_path(in),
-                    g->name, vw_vector_type_name(t), why);
+            vw_notef(h->note, h->user, "%s: vec3 grid \"%s\" turned by the warp as %s (%s)",
+                     vw_file_path(in), g->name, vw_vector_type_name(t), why);
     }
 }
 
