@@ -182,7 +182,7 @@ typedef struct vw__storage {
 
 static double vw__kink_distance(const void *ctx, const double y[3]) {
     const vw__weight_ctx *c = ctx;
-    return vw_feature_kink_distance(c->kind, &c->target, y);
+    return vw_feature_kink_distance(c->shape.kind, &c->shape.g, y);
 }
 
 static double vw__weight(const void *ctx, const double y[3]) {
@@ -322,9 +322,7 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         vw_feature_frame_of(f->kind, &f->source, &fs[i]);
         vw_feature_frame_of(f->kind, &f->target, &ft[i]);
         double a = f->weight.a > 0.0 ? f->weight.a : cctx->voxel_size;
-        s->ctx[i] = (vw__weight_ctx){.kind = f->kind,
-                                     .target = f->target,
-                                     .a = a,
+        s->ctx[i] = (vw__weight_ctx){.a = a,
                                      .b = f->weight.b,
                                      .lp = pow(ft[i].size, f->weight.p),
                                      .log_lp = f->weight.p * log(ft[i].size)};
