@@ -101,6 +101,13 @@ check "no frame has more than twice the larger input's voxels" mid voxels
 # OpenVDB's resampleToMatch of its voxelized copy (GridTransformer samples tiles in
 # isolation; test_output_transform.sh checks warp --voxel-size against it on its own).
 # The dragon ends 35x coarser: OpenVDB's mip-mapped decimation is no reference there.
+# Activity: OpenVDB's BoxSampler counts zero-weight stencil voxels, which the contract's
+# rule does not, so its result holds a layer more (2 000 and 2 294 voxels here): every
+# voxel only in OpenVDB's output is allowed, at most 6 000 (about 1% of A's), none only in voxwarp's.
+only_in_openvdb() { # only_in_openvdb A.vdb REF.vdb
+  local out; out=$("$VW_REF" compare "$1" "$2" --tol 1e-4 --max-mismatch 6000) || return 1
+  echo "$out"; echo "$out" | grep -q " only_a=0 "
+}
 affine_scene id.json "[[1,0,0,0],[0,1,0,0],[0,0,1,0]]"
 "$VW_REF" voxelize bunny.vdb bunny_v.vdb
 "$VOXWARP" morph box.json bunny.vdb dragon.vdb 'vs_#.vdb' --frames 3 --voxel-size 0.08 --quiet
@@ -113,7 +120,7 @@ import json, sys
 sys.exit(0 if all(abs(json.load(open('vs_%d.vdb.json' % k))['grids'][0]['voxel_size'][0] - 0.08) < 1e-12 for k in (1, 2, 3)) else 1)"
 check "--voxel-size: frame 1 is A resampled" "$VW_REF" compare vs_1.vdb bunny_08.vdb --tol 0
 check "--voxel-size: frame 3 is B resampled" "$VW_REF" compare vs_3.vdb dragon_08.vdb --tol 0
-check "--voxel-size: A resampled = OpenVDB's resampleToMatch" "$VW_REF" compare bunny_08.vdb bunny_08_ref.vdb --tol 1e-4 --max-mismatch 500
+check "--voxel-size: A resampled = OpenVDB's resampleToMatch" only_in_openvdb bunny_08.vdb bunny_08_ref.vdb
 
 # --like: REF's transform (a fog ball at voxel 0.0731)
 "$VW_REF" make fog-sphere ref.vdb --voxel 0.0731 --radius 2
@@ -123,7 +130,7 @@ check "--voxel-size: A resampled = OpenVDB's resampleToMatch" "$VW_REF" compare 
 "$VW_REF" resample-to bunny_v.vdb bunny_like_ref.vdb --like ref.vdb
 check "--like: frame 1 is A resampled onto REF" "$VW_REF" compare like_1.vdb bunny_like.vdb --tol 0
 check "--like: frame 3 is B resampled onto REF" "$VW_REF" compare like_3.vdb dragon_like.vdb --tol 0
-check "--like: A resampled onto REF = OpenVDB's resampleToMatch" "$VW_REF" compare bunny_like.vdb bunny_like_ref.vdb --tol 1e-4 --max-mismatch 500
+check "--like: A resampled onto REF = OpenVDB's resampleToMatch" only_in_openvdb bunny_like.vdb bunny_like_ref.vdb
 
 # a resolution the memory estimate refuses: one line, suggesting --voxel-size
 expect_error "a refused resolution suggests --voxel-size" 1 "frame 1 .*more than .*--voxel-size" "tiny_1.vdb" \
