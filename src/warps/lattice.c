@@ -47,12 +47,17 @@ static int vw__parse_geometry(const json_t *json, const char *path, int max_per_
         vw_json_vec3_key(lat, "w", lpath, w, err) ||
         vw__parse_count(lat, lpath, max_per_axis, l->count, err))
         return 2;
+    /* Built in locals and copied: GCC 12 with the sanitizers misreads l->B as a row of 3
+     * doubles when it is passed on (-Wstringop-overflow, a false positive). */
+    double B[3][3], Binv[3][3];
     for (int r = 0; r < 3; ++r)
-        l->B[r][0] = u[r], l->B[r][1] = v[r], l->B[r][2] = w[r];
-    double det = vw_mat3_det(l->B), scale = vw__norm(u) * vw__norm(v) * vw__norm(w);
-    if (!(fabs(det) > 1e-9 * scale) || vw_mat3_invert(l->B, l->Binv))
+        B[r][0] = u[r], B[r][1] = v[r], B[r][2] = w[r];
+    double det = vw_mat3_det(B), scale = vw__norm(u) * vw__norm(v) * vw__norm(w);
+    if (!(fabs(det) > 1e-9 * scale) || vw_mat3_invert(B, Binv))
         return vw_json_fail(err, lpath,
                             "u, v and w do not span a volume (a flat or singular lattice)");
+    memcpy(l->B, B, sizeof B);
+    memcpy(l->Binv, Binv, sizeof Binv);
     return 0;
 }
 
