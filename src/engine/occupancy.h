@@ -5,7 +5,7 @@
 #ifndef VW_OCCUPANCY_H
 #define VW_OCCUPANCY_H
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 
 #include <stdint.h>
 

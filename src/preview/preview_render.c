@@ -3,7 +3,7 @@
 #include "preview/preview.h"
 #include "preview/preview_post.h"
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 
 #include <math.h>
 #include <pthread.h>

@@ -3,9 +3,9 @@
  * output from an atomic counter; a block no counting side occupies is skipped. */
 #include "sequence/morph.h"
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 #include "engine/occupancy.h"
-#include "engine/sampler.h"
+#include "core/sampler.h"
 
 #include <math.h>
 #include <pthread.h>

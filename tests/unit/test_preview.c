@@ -17,7 +17,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 #include "preview/preview.h"
 #include "preview/preview_post.h"
 #include "vw_volume.h"

@@ -6,7 +6,7 @@
 #include "test_util.h"
 
 #include "core/rotation.h"
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 #include "preview/preview.h"
 #include "sequence/frame_pattern.h"
 #include "sequence/frame_range.h"

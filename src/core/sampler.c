@@ -1,4 +1,4 @@
-#include "engine/sampler.h"
+#include "core/sampler.h"
 
 #include <math.h>
 #include <string.h>

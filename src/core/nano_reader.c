@@ -2,7 +2,7 @@
 #define PNANOVDB_C
 #include <nanovdb/PNanoVDB.h>
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 
 #include <string.h>
 

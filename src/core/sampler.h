@@ -13,7 +13,7 @@
 #ifndef VW_SAMPLER_H
 #define VW_SAMPLER_H
 
-#include "engine/nano_reader.h"
+#include "core/nano_reader.h"
 
 typedef enum vw_sampler_kind {
     VW_SAMPLER_POINT = 0,
