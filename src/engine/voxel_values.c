@@ -4,26 +4,35 @@
 
 #include <math.h>
 
-/* J = ∂x/∂y of the inverse mapping at a lattice point by forward differences, index space. */
+static int vw__finite3(const double *p) {
+    return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+}
+
+/* J = ∂x/∂y of the inverse mapping at a lattice point, index space: forward differences
+ * (the voxel's own cube filled its forward neighbours), else backward ones where the
+ * forward neighbour has no preimage (a forward warp's edge, a field warp's) and the voxel
+ * behind was not culled (a culled cube leaves its inner points unset). */
 void vw_lattice_jacobian(const vw_lattice *l, int i, int j, int k, double J[3][3]) {
     const double *p = l->pos[vw_lattice_index(i, j, k)];
-    const double *px = l->pos[vw_lattice_index(i + 1, j, k)];
-    const double *py = l->pos[vw_lattice_index(i, j + 1, k)];
-    const double *pz = l->pos[vw_lattice_index(i, j, k + 1)];
-    for (int r = 0; r < 3; ++r) {
-        J[r][0] = px[r] - p[r];
-        J[r][1] = py[r] - p[r];
-        J[r][2] = pz[r] - p[r];
+    for (int c = 0; c < 3; ++c) {
+        int d[3] = {c == 0, c == 1, c == 2};
+        int bi = i - d[0], bj = j - d[1], bk = k - d[2];
+        const double *f = l->pos[vw_lattice_index(i + d[0], j + d[1], k + d[2])], *b = NULL;
+        if (!vw__finite3(f)) {
+            f = NULL;
+            if (bi >= 0 && bj >= 0 && bk >= 0 && !l->culled[(bi * VW_BLOCK + bj) * VW_BLOCK + bk] &&
+                vw__finite3(l->pos[vw_lattice_index(bi, bj, bk)]))
+                b = l->pos[vw_lattice_index(bi, bj, bk)];
+        }
+        if (!f && !b) { /* no local frame to use */
+            for (int r = 0; r < 3; ++r)
+                for (int q = 0; q < 3; ++q)
+                    J[r][q] = r == q;
+            return;
+        }
+        for (int r = 0; r < 3; ++r)
+            J[r][c] = f ? f[r] - p[r] : p[r] - b[r];
     }
-    /* a neighbour without a preimage (a forward warp's edge): no local frame to use */
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            if (!isfinite(J[r][c])) {
-                for (int a = 0; a < 3; ++a)
-                    for (int b = 0; b < 3; ++b)
-                        J[a][b] = a == b;
-                return;
-            }
 }
 
 /* Vectors are world-space: with L the index-to-world linear part, the world Jacobian of
