@@ -87,6 +87,9 @@ function(vw_layer name kind)
 endfunction()
 vw_layer(core STATIC ${MATH_LIBRARY} Threads::Threads)
 vw_layer(warps STATIC vw_core vw_jansson)
+# the field warp reads its map through the volume layer; PRIVATE, so the scene layer above
+# still cannot include vw_volume.h
+target_link_libraries(vw_warps PRIVATE vw_volume)
 vw_layer(scene STATIC vw_warps vw_core vw_jansson)
 vw_layer(engine STATIC vw_core vw_volume vw_scene Threads::Threads)
 vw_layer(sequence STATIC vw_engine vw_scene vw_warps)

@@ -140,6 +140,17 @@ int vw_file_write(const char *path, const vw_file *in, vw_out_grid *const *outs,
                   char *err, size_t errlen);
 int vw_out_grid_index(const vw_out_grid *g);
 
+/* A vec3 grid that replaces no input grid (vw_out_grid_index -1): background (0, 0, 0),
+ * class unknown, the transform of input grid like_index, the given name, vector type and
+ * string metadata. `voxwarp map` writes its displacement maps with it. */
+vw_out_grid *vw_out_grid_create_vec3(const vw_file *in, int like_index, const char *name,
+                                     vw_vector_type vector_type, const char *const *meta_keys,
+                                     const char *const *meta_values, int meta_count);
+/* Writes only outs (n_outs >= 1, in order), with the file metadata and compression of `in`,
+ * atomically as vw_file_write does. */
+int vw_file_write_only(const char *path, const vw_file *in, vw_out_grid *const *outs, int n_outs,
+                       char *err, size_t errlen);
+
 /* Gives an output grid another transform (world = M [i j k 1]), before any leaf or tile
  * is added: --voxel-size and --like. A level set's background becomes its half width
  * (voxels) times the new voxel size (cube root of |det|). Non-zero on a singular M. */
@@ -165,8 +176,8 @@ void vw_volume_remove_temporaries(void);
  * losslessly, grids copied through only in part 1, with the metadata the merge needs;
  * `fingerprint` identifies the warp (the merge refuses parts of different warps). */
 int vw_file_write_brick(const char *path, const vw_file *in, vw_out_grid *const *outs,
-                        const vw_finish_opts *finish, int n_outs, int brick_index,
-                        int brick_count, uint64_t fingerprint, char *err, size_t errlen);
+                        const vw_finish_opts *finish, int n_outs, int brick_index, int brick_count,
+                        uint64_t fingerprint, char *err, size_t errlen);
 /* Joins parts 1..N (each exactly once, any order) into out_path (atomically): the file the
  * unsplit warp writes. Returns 0; 2 for parts that do not make one warp; 3 for a part that
  * cannot be read; 1 for any other failure (the write). */

@@ -12,7 +12,7 @@ import json
 import os
 import warnings
 
-__all__ = ["Error", "NoteWarning", "Volume", "warp", "merge", "preview", "version"]
+__all__ = ["Error", "NoteWarning", "Volume", "warp", "map", "merge", "preview", "version"]
 
 
 class Error(Exception):
@@ -131,6 +131,8 @@ _warp = _declare("voxwarp_warp", _c.c_int, _P, _P, _c.POINTER(_WarpOptions), _c.
                  _c.POINTER(_Stats))
 _warp_files = _declare("voxwarp_warp_files", _c.c_int, _P, _c.c_char_p, _c.c_char_p,
                        _c.POINTER(_WarpOptions), _c.POINTER(_Stats))
+_map_files = _declare("voxwarp_map_files", _c.c_int, _P, _c.c_char_p, _c.c_char_p,
+                       _c.POINTER(_WarpOptions), _c.POINTER(_Stats))
 _stats_json = _declare("voxwarp_stats_json", _c.c_int, _c.POINTER(_Stats),
                        _c.POINTER(_c.c_void_p))
 _merge = _declare("voxwarp_merge", _c.c_int, _c.c_char_p, _c.POINTER(_c.c_char_p), _c.c_int)
@@ -246,6 +248,20 @@ def warp(scene, in_path, out_path, **options):
     o = _Options(**options)
     stats = _new_stats()
     result = _warp_files(s._h, _path(in_path), _path(out_path), _c.byref(o.c), _c.byref(stats))
+    o.warn()
+    _check(result)
+    return _stats_dict(stats)
+
+
+def map(scene, in_path, map_path, **options):
+    """Writes the warp of in_path by `scene` as a displacement grid to map_path (as `voxwarp
+    map`): D(y) - y in world units over the warp's output voxels. A scene
+    {"type": "field", "file": map_path} applies it. Options as for warp (no brick); returns
+    the --stats dictionary."""
+    s = _Scene(scene)
+    o = _Options(**options)
+    stats = _new_stats()
+    result = _map_files(s._h, _path(in_path), _path(map_path), _c.byref(o.c), _c.byref(stats))
     o.warn()
     _check(result)
     return _stats_dict(stats)

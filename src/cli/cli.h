@@ -91,6 +91,7 @@ int vw_cmd_preview(int argc, char **argv);
 int vw_cmd_batch(int argc, char **argv);
 int vw_cmd_morph(int argc, char **argv);
 int vw_cmd_merge(int argc, char **argv);
+int vw_cmd_map(int argc, char **argv);
 
 /* "x" | "y" | "z" -> 0 | 1 | 2. */
 int vw_cli_parse_axis(const char *text, int *axis, vw_error *err);

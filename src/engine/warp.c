@@ -1,6 +1,7 @@
 #include "engine/warp.h"
 
 #include "engine/adaptive.h"
+#include "engine/displacement_map.h"
 #include "engine/occupancy.h"
 #include "engine/output_list.h"
 #include "engine/voxel_values.h"
@@ -63,6 +64,10 @@ typedef struct vw__group {
     /* A brick: the blocks brick_lo <= b < brick_hi along brick_axis are kept (-1: all). */
     int brick_axis;
     int64_t brick_lo, brick_hi;
+    /* voxwarp map: the group's displacement map, named map_name (NULL: none) */
+    int want_map;
+    char map_name[320];
+    vw_out_grid *map;
 } vw__group;
 
 typedef struct vw__shared {
@@ -80,6 +85,7 @@ typedef struct vw__worker {
     int id;
     vw_leaf_list leaves[VW_MAX_GROUP];
     vw_tile_list tiles[VW_MAX_GROUP];
+    vw_leaf_list map_leaves;
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
     uint64_t evaluated, active, culled_blocks;
@@ -121,6 +127,31 @@ static int vw__inside_clip(const vw__group *g, const int32_t block[3], int i, in
     for (int a = 0; a < 3; ++a)
         if (p[a] < g->clip_lo[a] || p[a] > g->clip_hi[a]) return 0;
     return 1;
+}
+
+/* voxwarp map: the leaf of the group's displacement map, active where any of its output
+ * grids is. */
+static void vw__map_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
+                         uint64_t (*masks)[8]) {
+    vw__group *g = w->s->g;
+    uint64_t any[8] = {0}, some = 0;
+    for (int q = 0; q < g->count; ++q)
+        for (int word = 0; word < 8; ++word)
+            any[word] |= masks[q][word];
+    for (int word = 0; word < 8; ++word)
+        some |= any[word];
+    if (!some) return;
+    int32_t origin[3] = {block[0] + lx * 8, block[1] + ly * 8, block[2] + lz * 8};
+    float *values;
+    vw_leaf *leaf = vw_leaf_new(g->map, origin, &values);
+    if (!leaf || vw_leaf_list_push(&w->map_leaves, leaf)) {
+        if (leaf) vw_leaf_free(leaf);
+        atomic_store(&w->s->failed, 1);
+        return;
+    }
+    vw_displacement_leaf(&w->lattice, &g->mapping, lx, ly, lz, block, g->info[0]->index_to_world,
+                         g->new_transform ? g->out_to_world : g->info[0]->index_to_world, values);
+    vw_leaf_set_mask(leaf, any);
 }
 
 /* keep = 0: a block outside this brick, processed only for its active bbox (which decides
@@ -197,6 +228,7 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                     if (active) masks[q][n >> 6] |= (uint64_t)1 << (n & 63);
                 }
             }
+    if (g->map && keep) vw__map_leaf(w, block, lx, ly, lz, masks);
     for (int q = 0; q < g->count; ++q) {
         uint64_t any = 0, count = 0;
         for (int word = 0; word < 8; ++word)
@@ -403,6 +435,13 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
                                      w->tiles[q].items[i].value);
             free(w->tiles[q].items);
         }
+        for (size_t i = 0; i < w->map_leaves.count; ++i) {
+            if (rc)
+                vw_leaf_free(w->map_leaves.items[i]);
+            else
+                vw_out_grid_add_leaf(g->map, w->map_leaves.items[i]);
+        }
+        free(w->map_leaves.items);
         for (int a = 0; a < 3; ++a) {
             if (w->act_lo[a] < act_lo[a]) act_lo[a] = w->act_lo[a];
             if (w->act_hi[a] > act_hi[a]) act_hi[a] = w->act_hi[a];
@@ -502,6 +541,15 @@ static int vw__create_outs(vw__group *g, const vw_file *in, vw_error *err) {
         if (g->new_transform &&
             vw_out_grid_set_transform(g->out[q], g->out_to_world, msg, sizeof msg))
             return vw_fail(err, 1, "grid \"%s\": %s", g->info[q]->name, msg);
+    }
+    if (g->want_map) {
+        const char *key = VW_MAP_META_KEY, *text = VW_MAP_META_TEXT;
+        char msg[VW_ERROR_MAX];
+        if (!(g->map = vw_out_grid_create_vec3(in, g->index[0], g->map_name,
+                                               VW_VEC_CONTRAVARIANT_RELATIVE, &key, &text, 1)))
+            return vw_fail(err, 1, "out of memory");
+        if (g->new_transform && vw_out_grid_set_transform(g->map, g->out_to_world, msg, sizeof msg))
+            return vw_fail(err, 1, "map \"%s\": %s", g->map_name, msg);
     }
     return 0;
 }
@@ -615,6 +663,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         stats->region_growths++;
         for (int q = 0; q < g->count; ++q)
             vw_out_grid_free(g->out[q]), g->out[q] = NULL;
+        vw_out_grid_free(g->map), g->map = NULL;
     }
     if (all_empty && !rc) rc = vw__create_outs(g, in, err);
     if (!rc) vw__digest_group(digest, g);
@@ -679,6 +728,23 @@ static int vw__new_transform(const vw_file *in, int i, const vw_warp_opts *opts,
            memcmp(m, vw_file_grid(in, i)->index_to_world, sizeof(double[3][4])) != 0;
 }
 
+/* How many groups (distinct transforms among the grids warped) the file makes. */
+static int vw__count_groups(const vw_file *in, const vw_warp_opts *opts) {
+    int n = vw_file_grid_count(in), groups = 0;
+    for (int i = 0; i < n; ++i) {
+        const vw_grid_info *a = vw_file_grid(in, i);
+        if (a->kind == VW_GRID_OTHER || !vw__selected(opts, a->name)) continue;
+        int first = 1;
+        for (int k = 0; k < i && first; ++k) {
+            const vw_grid_info *b = vw_file_grid(in, k);
+            first = !(b->kind != VW_GRID_OTHER && vw__selected(opts, b->name) &&
+                      vw__same_transform(a, b));
+        }
+        groups += first;
+    }
+    return groups;
+}
+
 static int vw__any_new_transform(const vw_file *in, const vw_warp_opts *opts) {
     double m[3][4];
     for (int i = 0; i < vw_file_grid_count(in); ++i)
@@ -735,16 +801,19 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
     int n = vw_file_grid_count(in);
     if (vw_warp_check_grids(in, opts, err)) return err->code;
     result->fingerprint = vw__digest_opts(opts);
-    if (vw_scene_is_identity(scene) && !vw__any_new_transform(in, opts))
+    if (vw_scene_is_identity(scene) && !vw__any_new_transform(in, opts) && !opts->map)
         return 0; /* moves nothing: every grid is written unchanged (contract) */
+    int groups = opts->map ? vw__count_groups(in, opts) : 0;
     vw_scene_box box;
     vw__selected_box(in, opts, &box);
     result->outs = calloc((size_t)(n ? n : 1), sizeof *result->outs);
     result->finish = calloc((size_t)(n ? n : 1), sizeof *result->finish);
+    result->maps = calloc((size_t)(n ? n : 1), sizeof *result->maps);
     uint8_t *done = calloc((size_t)(n ? n : 1), 1);
     vw__group *g = calloc(1, sizeof *g);
-    int rc =
-        (!result->outs || !result->finish || !done || !g) ? vw_fail(err, 1, "out of memory") : 0;
+    int rc = (!result->outs || !result->finish || !result->maps || !done || !g)
+                 ? vw_fail(err, 1, "out of memory")
+                 : 0;
     for (int i = 0; i < n && !rc; ++i) {
         const vw_grid_info *info = vw_file_grid(in, i);
         if (done[i] || info->kind == VW_GRID_OTHER || !vw__selected(opts, info->name)) continue;
@@ -797,6 +866,9 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
             done[k] = 1;
         }
         g->new_transform = vw__new_transform(in, g->index[0], opts, g->out_to_world);
+        if ((g->want_map = opts->map))
+            snprintf(g->map_name, sizeof g->map_name, groups > 1 ? "%s_%s" : "%s", VW_MAP_GRID_NAME,
+                     g->info[0]->name);
         if (!rc)
             rc =
                 vw__warp_group(g, in, scene, &box, opts, &result->stats, &result->fingerprint, err);
@@ -806,6 +878,13 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                 rc = vw__finish(in, g->out[q], g->info[q], g->band_scale > 0.0, g->plain[q],
                                 opts->brick_count > 0, opts, &result->finish[result->count], err);
             result->outs[result->count++] = g->out[q];
+        }
+        if (g->map) {
+            vw_finish_opts lossless = {.prune = 1};
+            char msg[VW_ERROR_MAX];
+            if (!rc && vw_out_grid_finish(g->map, &lossless, msg, sizeof msg))
+                rc = vw_fail(err, 1, "map \"%s\": %s", g->map_name, msg);
+            result->maps[result->map_count++] = g->map;
         }
         vw__group_free(g);
     }
@@ -824,6 +903,9 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
 void vw_warp_result_free(vw_warp_result *r) {
     for (int i = 0; i < r->count; ++i)
         vw_out_grid_free(r->outs[i]);
+    for (int i = 0; i < r->map_count; ++i)
+        vw_out_grid_free(r->maps[i]);
+    free(r->maps);
     free(r->outs);
     free(r->finish);
     memset(r, 0, sizeof *r);

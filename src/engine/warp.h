@@ -12,7 +12,7 @@
 #ifndef VW_WARP_H
 #define VW_WARP_H
 
-#include "engine/sampler.h"
+#include "core/sampler.h"
 #include "scene/scene.h"
 #include "vw_volume.h"
 
@@ -63,6 +63,9 @@ typedef struct vw_warp_opts {
      * (index -> world) set, 0 to keep the input's. NULL: every grid keeps its own. */
     int (*out_transform)(void *user, const vw_file *in, int grid, double out[3][4]);
     void *out_transform_user;
+    /* voxwarp map: every group of grids also yields its displacement map (result.maps,
+     * engine/displacement_map.h) over the union of its output grids' active voxels */
+    int map;
 } vw_warp_opts;
 
 typedef struct vw_warp_stats {
@@ -86,6 +89,8 @@ typedef struct vw_warp_result {
      * the input grids): equal for the bricks of one warp, different for other warps. */
     uint64_t fingerprint;
     vw_warp_stats stats;
+    vw_out_grid **maps; /* opts.map: one displacement map per group, finished */
+    int map_count;
 } vw_warp_result;
 
 vw_warp_opts vw_warp_opts_default(void);

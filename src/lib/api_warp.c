@@ -116,11 +116,12 @@ static void vw__note(void *user, const char *line) {
     if (o->note) o->note(o->user, line);
 }
 
-voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
-                                    const char *out_path, const voxwarp_warp_options_t *opts,
-                                    voxwarp_stats_t *stats) {
+/* voxwarp_warp_files and voxwarp_map_files: the command's pipeline, file to file. */
+static voxwarp_result_t vw__files(const char *fn, voxwarp_scene_t scene, const char *in_path,
+                                  const char *out_path, const voxwarp_warp_options_t *opts,
+                                  voxwarp_stats_t *stats, int map) {
     if (!scene || !in_path || !out_path)
-        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "voxwarp_warp_files: no %s given",
+        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "%s: no %s given", fn,
                             !scene     ? "scene"
                             : !in_path ? "input path"
                                        : "output path");
@@ -128,6 +129,9 @@ voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
     vw_warp_opts wo;
     voxwarp_result_t res = vw_api_warp_opts(opts, &wo, &o);
     if (res) return res;
+    if (map && wo.brick_count > 0)
+        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT, "%s: a map has no bricks", fn);
+    wo.map = map;
     vw_scene tmp;
     const vw_scene *sc;
     int owned;
@@ -141,6 +145,18 @@ voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
     if (res) return vw_api_fail(res, &err);
     vw_api_stats(&s, &t, stats);
     return VOXWARP_OK;
+}
+
+voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
+                                    const char *out_path, const voxwarp_warp_options_t *opts,
+                                    voxwarp_stats_t *stats) {
+    return vw__files("voxwarp_warp_files", scene, in_path, out_path, opts, stats, 0);
+}
+
+voxwarp_result_t voxwarp_map_files(voxwarp_scene_t scene, const char *in_path,
+                                   const char *map_path, const voxwarp_warp_options_t *opts,
+                                   voxwarp_stats_t *stats) {
+    return vw__files("voxwarp_map_files", scene, in_path, map_path, opts, stats, 1);
 }
 
 voxwarp_result_t voxwarp_warp(voxwarp_scene_t scene, voxwarp_volume_t in,

@@ -59,7 +59,12 @@ voxwarp_result_t vw_result_of_warp(const vw_error *err) {
 voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in, const vw_warp_result *r,
                                    const vw_warp_opts *o, vw_error *err) {
     char msg[VW_ERROR_MAX];
-    int rc = o->brick_count > 0
+    if (o->map && r->map_count == 0) {
+        vw_fail(err, 2, "%s: no float or vec3 grid to map", vw_file_path(in));
+        return VOXWARP_ERR_BAD_REQUEST;
+    }
+    int rc = o->map ? vw_file_write_only(out_path, in, r->maps, r->map_count, msg, sizeof msg)
+             : o->brick_count > 0
                  ? vw_file_write_brick(out_path, in, r->outs, r->finish, r->count, o->brick_index,
                                        o->brick_count, r->fingerprint, msg, sizeof msg)
                  : vw_file_write(out_path, in, r->outs, r->count, msg, sizeof msg);

@@ -14,6 +14,15 @@ void vw_json_set_current(const vw_json_ctx *ctx) {
     vw__current = ctx;
 }
 
+void vw_json_scene_relative(char *out, size_t n, const char *file) {
+    const char *scene = vw__current && vw__current->file ? vw__current->file : "";
+    const char *slash = strrchr(scene, '/');
+    if (file[0] == '/' || !slash)
+        snprintf(out, n, "%s", file);
+    else
+        snprintf(out, n, "%.*s/%s", (int)(slash - scene), scene, file);
+}
+
 int vw_json_fail(vw_error *err, const char *path, const char *fmt, ...) {
     char msg[VW_ERROR_MAX];
     va_list ap;

@@ -20,6 +20,9 @@ typedef struct vw_json_ctx {
 /* The parse context of the current thread's scene read (set by vw_scene_read). */
 const vw_json_ctx *vw_json_current(void);
 void vw_json_set_current(const vw_json_ctx *ctx);
+/* A file name from the scene, relative to the scene file's folder (absolute names and
+ * scenes read from strings as they are), into out. */
+void vw_json_scene_relative(char *out, size_t n, const char *file);
 
 /* Fails with "FILE: PATH: MESSAGE" (code 2). */
 int vw_json_fail(vw_error *err, const char *path, const char *fmt, ...)

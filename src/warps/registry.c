@@ -7,6 +7,7 @@
 
 static const vw_warp_class *const vw__classes[] = {
     &vw_warp_affine, &vw_warp_features, &vw_warp_ffd, &vw_warp_twist, &vw_warp_taper, &vw_warp_bend,
+    &vw_warp_field,
 };
 enum { VW__CLASS_COUNT = sizeof vw__classes / sizeof vw__classes[0] };
 

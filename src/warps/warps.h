@@ -11,6 +11,7 @@ extern const vw_warp_class vw_warp_ffd;      /* warps/ffd.c: free-form deformati
 extern const vw_warp_class vw_warp_twist;    /* warps/barr_twist.c: Barr 1984 */
 extern const vw_warp_class vw_warp_taper;    /* warps/barr_taper.c */
 extern const vw_warp_class vw_warp_bend;     /* warps/barr_bend.c */
+extern const vw_warp_class vw_warp_field;    /* warps/field.c: a map from `voxwarp map` */
 
 /* The class named `name`, or NULL. */
 const vw_warp_class *vw_warp_class_find(const char *name);

@@ -67,6 +67,26 @@ def test_warp_equals_the_command(work, scene):
         assert stats["voxels_active_out"] > 1000
 
 
+def test_map_equals_the_command_and_applies_as_a_field(work):
+    fog = os.path.join(work, "fog.vdb")
+    bend = os.path.join(work, "bend.json")
+    ref = os.path.join(work, "map_cli.vdb")
+    out = os.path.join(work, "map_py.vdb")
+    assert cli("map", bend, fog, ref, "--quiet").returncode == 0
+    stats = voxwarp.map(BEND, fog, out)
+    assert same_volume(out, ref)
+    assert stats["voxels_active_out"] > 1000
+    field = {"voxwarp": 1, "warps": [{"type": "field", "file": out}]}
+    via, direct = os.path.join(work, "via_map.vdb"), os.path.join(work, "direct.vdb")
+    voxwarp.warp(field, fog, via)
+    voxwarp.warp(BEND, fog, direct)
+    assert subprocess.run([VW_REF, "compare", via, direct, "--tol", "1e-4", "--max-mismatch",
+                           "8"], capture_output=True).returncode == 0
+    with pytest.raises(voxwarp.Error) as e:
+        voxwarp.map(BEND, fog, out, brick=(1, 2))
+    assert "brick" in str(e.value)
+
+
 def test_stats_equal_the_commands_stats_file(work):
     fog = os.path.join(work, "fog.vdb")
     path = os.path.join(work, "bend.json")

@@ -87,5 +87,6 @@ int cmdMap(int argc, char** argv);
 int cmdResampleTo(int argc, char** argv);
 int cmdMakeCoords(int argc, char** argv);
 int cmdForwardCheck(int argc, char** argv);
+int cmdMapCheck(int argc, char** argv);
 
 } // namespace vwref

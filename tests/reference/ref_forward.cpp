@@ -11,6 +11,7 @@
 // Written from the contract alone: ffd (bernstein), twist, taper, affine; bend from its
 // definition in docs/math.md.
 #include "ref_common.h"
+#include "ref_mapping.h"
 
 #include <jansson.h>
 #include <openvdb/openvdb.h>
@@ -231,6 +232,54 @@ int cmdForwardCheck(int argc, char** argv)
     if (checked == 0) throw RefError(1, "no voxel inside the coordinate cube to check");
     if (!(worst <= maxErr))
         throw RefError(1, "max |F(x) - y| " + std::to_string(worst) + " voxels exceeds " +
+                              std::to_string(maxErr));
+    return 0;
+}
+
+// map-check SCENE.json MAP.vdb --voxel V [--grid NAME] [--max-error E] [--forward]
+//   MAP is what `voxwarp map` writes: a vec3 grid of displacements v (world) at output
+//   voxels y, claiming that y comes from the input point y + v. For every active voxel
+//   (tiles voxelized): the error in voxels of that claim against the scene, |x(y) − (y + v)|
+//   with the contract's inverse mapping x (affine and feature warps), or with --forward
+//   |F(y + v) − y| with the forward map (ffd, twist, taper, bend, affine). Prints max and
+//   count, fails above E (default 1e-3).
+int cmdMapCheck(int argc, char **argv) {
+    Args A(argc, argv, 2, {"forward"});
+    A.allow({"voxel", "max-error", "grid", "forward"});
+    if (A.pos.size() != 2)
+        usage("usage: vw_ref map-check SCENE.json MAP.vdb --voxel V [--grid NAME] "
+              "[--max-error E] [--forward]");
+    const double v = A.getDouble("voxel", 0.1), maxErr = A.getDouble("max-error", 1e-3);
+    const std::string name = A.get("grid", "displacement");
+    const bool forward = A.has("forward");
+    Map F;
+    Scene scene;
+    if (forward)
+        F = loadForward(A.pos[0]);
+    else
+        scene = loadScene(A.pos[0]);
+    VdbFile f = readVdb(A.pos[1]);
+    openvdb::Vec3SGrid::Ptr g;
+    for (auto &base : f.grids)
+        if (base->getName() == name) g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base);
+    if (!g) usage(A.pos[1] + ": no vec3 grid named " + name);
+    g->tree().voxelizeActiveTiles();
+    double worst = 0;
+    uint64_t checked = 0;
+    for (auto it = g->cbeginValueOn(); it; ++it) {
+        const Vec3d y = g->transform().indexToWorld(it.getCoord());
+        const openvdb::Vec3s s = *it;
+        const Vec3d d(static_cast<double>(s[0]), static_cast<double>(s[1]),
+                      static_cast<double>(s[2]));
+        const double e =
+            forward ? (F(y + d) - y).length() / v : (scene.inverseMap(y, v) - (y + d)).length() / v;
+        worst = std::max(worst, e);
+        ++checked;
+    }
+    std::printf("checked=%llu max_error_voxels=%.3g\n", (unsigned long long)checked, worst);
+    if (checked == 0) throw RefError(1, A.pos[1] + ": the map has no active voxel");
+    if (!(worst <= maxErr))
+        throw RefError(1, "max map error " + std::to_string(worst) + " voxels exceeds " +
                               std::to_string(maxErr));
     return 0;
 }

@@ -97,7 +97,10 @@ static const char* kUsage =
     "  sphere-error A.vdb --center x,y,z --radius R   (level set vs the exact sphere distance)\n"
     "  jacobian-folds SCENE.json --box x0,y0,z0,x1,y1,z1 --step h [--voxel V]\n"
     "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n"
-    "  resample-to IN.vdb OUT.vdb (--voxel-size S | --like REF.vdb)   (tools::resampleToMatch)\n";
+    "  resample-to IN.vdb OUT.vdb (--voxel-size S | --like REF.vdb)   (tools::resampleToMatch)\n"
+    "  make-coords OUT.vdb [--voxel V] [--half H]\n"
+    "  forward-check SCENE.json WARPED.vdb --voxel V [--max-error E] [--margin M] [--half H]\n"
+    "  map-check SCENE.json MAP.vdb --voxel V [--grid NAME] [--max-error E] [--forward]\n";
 
 int main(int argc, char** argv)
 {
@@ -122,6 +125,7 @@ int main(int argc, char** argv)
         if (cmd == "resample-to") return cmdResampleTo(argc, argv);
         if (cmd == "make-coords") return cmdMakeCoords(argc, argv);
         if (cmd == "forward-check") return cmdForwardCheck(argc, argv);
+        if (cmd == "map-check") return cmdMapCheck(argc, argv);
         usage("unknown command '" + cmd + "' (try --help)");
     } catch (const RefError& e) {
         std::fprintf(stderr, "vw_ref: %s\n", e.what());
