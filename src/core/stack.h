@@ -30,7 +30,11 @@ typedef struct vw_stack {
 } vw_stack;
 
 /* Per-thread state of evaluations: the previous solution of each solved level (the seed of
- * the next, a lattice neighbour), and the counters --stats reports. */
+ * the next, a lattice neighbour), and the counters --stats reports. The seeds are cleared
+ * at the start of every block (vw_stack_eval_new_block): a solution carried over from
+ * another block, which depends on which thread ran what before, may lead Newton to another
+ * preimage of a map that is not one-to-one (a bend winding round), and the output must not
+ * depend on the number of threads. */
 typedef struct vw_stack_eval {
     double last[VW_STACK_MAX][3];
     uint8_t have_last[VW_STACK_MAX];
@@ -38,6 +42,11 @@ typedef struct vw_stack_eval {
     double max_residual; /* world */
     int folded_now;      /* the last evaluation found a fold */
 } vw_stack_eval;
+
+static inline void vw_stack_eval_new_block(vw_stack_eval *e) {
+    for (int i = 0; i < VW_STACK_MAX; ++i)
+        e->have_last[i] = 0;
+}
 
 /* 1 if inverse-mapping this level solves F(x) = y. */
 int vw_stack_level_solves(const vw_stack_level *l);

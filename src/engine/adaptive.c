@@ -255,6 +255,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     memset(l->folded, 0, n);
     uint64_t culled_before = l->culled_voxels;
+    vw_stack_eval_new_block(l->eval); /* the block's solutions follow from the block alone */
     vw__ctx c = {l, m, origin, opts};
     if (opts->exact) {
         for (int i = 0; i <= VW_BLOCK; ++i)

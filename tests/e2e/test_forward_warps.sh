@@ -76,6 +76,20 @@ printf '{"voxwarp":1,"warps":[]}\n' > none.json
 check "a twist followed by its inverse is the identity on the coordinates (1e-3 voxels)" \
   "$VW_REF" forward-check none.json c_round.vdb --voxel 0.1 --half 1.8 --max-error 0.001
 
+# A bend of the whole axis winds round (period 2π/rate): Newton seeded from another
+# block's solution found a preimage on another turn, and the output depended on the thread
+# count (a level set lost half its voxels, or all of them). The same at 1 and 2 threads, and
+# every voxel where the forward map says.
+"$VW_REF" make levelset-sphere ls.vdb --voxel 0.1 --radius 2.0
+printf '{"voxwarp":1,"warps":[{"type":"bend","space":"bbox","origin":[0.5,0.5,0],"axis":[0,0,1],"toward":[1,0,0],"rate":0.6}]}\n' > wind.json
+"$VOXWARP" warp wind.json ls.vdb ls_bent1.vdb --threads 1 --quiet
+"$VOXWARP" warp wind.json ls.vdb ls_bent2.vdb --threads 2 --quiet
+check "a winding bend: the same output at 1 and 2 threads" "$VW_REF" compare ls_bent1.vdb ls_bent2.vdb --tol 0
+n_in=$("$VW_REF" info ls.vdb | python3 -c 'import json,sys; print(json.load(sys.stdin)["grids"][0]["active_voxels"])')
+n_out=$("$VW_REF" info ls_bent1.vdb | python3 -c 'import json,sys; print(json.load(sys.stdin)["grids"][0]["active_voxels"])')
+check "a winding bend keeps the level set's band ($n_out voxels, input $n_in)" \
+  python3 -c "import sys; sys.exit(0 if 0.9 * $n_in < $n_out < 1.3 * $n_in else 1)"
+
 printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,-10],"axis":[0,0,1],"rate":-0.2}]}\n' > folds.json
 expect_error "a taper that folds the whole volume is refused, naming its rate" 2 \
   "folds.json: warps\[0\].rate: the taper folds the whole volume" out.vdb \
