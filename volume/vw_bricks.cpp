@@ -3,8 +3,9 @@
  * A part is an ordinary .vdb file holding every grid of the output, in order:
  *   - a warped grid holds the leaves and tiles of its brick exactly as the engine made
  *     them, unfinished (no pruning, no level-set rebuild: those look at the whole grid),
- *     with grid metadata "voxwarp_brick_finish" (bit 0 prune, bit 1 rebuild the level set, bit 2 a level set kept as a
- *     plain grid);
+ *     with grid metadata "voxwarp_brick_finish" (bit 0 prune, bit 1 make the level set's band
+ *     again, bit 2 a level set kept as a plain grid, bit 3 that through a mesh rather than
+ *     by renormalisation);
  *   - a grid copied through is whole in part 1 and an empty shell in the other parts.
  * Every grid is written losslessly (no half floats, no active-mask compression), its own
  * half-float flag kept in "voxwarp_brick_half"; the file metadata gains "voxwarp_brick"
@@ -118,13 +119,14 @@ std::string join_grid(const openvdb::GridBase::Ptr &dst, const openvdb::GridBase
     return "";
 }
 
-/* Prunes or rebuilds the joined grid as vw_warp_file finishes an unsplit one. */
+/* Prunes or renormalises/rebuilds the joined grid as vw_warp_file finishes an unsplit one. */
 std::string finish_grid(const openvdb::GridBase::Ptr &g, int finish) {
     vw_out_grid out;
     out.fgrid = openvdb::GridBase::grid<openvdb::FloatGrid>(g);
     if (!out.fgrid) out.vgrid = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g);
     if (out.fgrid) out.half_width = double(out.fgrid->background()) / g->voxelSize()[0];
-    vw_finish_opts fo = {finish & 1, (finish >> 1) & 1, (finish >> 2) & 1};
+    vw_finish_opts fo = {finish & 1, (finish >> 1) & 1, (finish >> 2) & 1,
+                         (finish >> 3) & 1 ? VW_LEVELSET_REBUILD : VW_LEVELSET_RENORMALIZE};
     char msg[512];
     if (vw_out_grid_finish(&out, &fo, msg, sizeof msg)) return msg;
     return "";
@@ -160,7 +162,8 @@ extern "C" int vw_file_write_brick(const char *path, const vw_file *in, vw_out_g
             const int k = out_of[i];
             if (k >= 0) {
                 const int bits = (finish[k].prune ? 1 : 0) | (finish[k].rebuild_levelset ? 2 : 0) |
-                                 (finish[k].plain ? 4 : 0);
+                                 (finish[k].plain ? 4 : 0) |
+                                 (finish[k].levelset_method == VW_LEVELSET_REBUILD ? 8 : 0);
                 grids.push_back(part_grid(outs[k]->base(), bits));
             } else if (brick_index == 1) {
                 grids.push_back(part_grid(vw::unchanged_grid(*in->grids[i]), -1));

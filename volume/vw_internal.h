@@ -106,6 +106,13 @@ NanoHandle to_nanovdb(const openvdb::GridBase::Ptr &grid);
 /* Rebuilds the OpenVDB tree of a grid from its NanoVDB copy (lossless). */
 openvdb::TreeBase::Ptr tree_from_nanovdb(const NanoHandle &nano);
 
+/* ---- vw_levelset_finish.cpp ---- */
+
+/* A resampled level set (leaves as the engine wrote them) made a narrow-band SDF of
+ * half_width voxels again, keeping its background: renormalised over its band, or
+ * rebuilt through a mesh (vw_finish_opts.levelset_method). */
+void finish_level_set(openvdb::FloatGrid &grid, double half_width, vw_levelset_finish method);
+
 /* ---- vw_temporaries.cpp ---- */
 
 /* Records a temporary file being written so that vw_volume_remove_temporaries() can

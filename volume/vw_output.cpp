@@ -1,8 +1,8 @@
-/* vw_output.cpp - output grids: leaves filled by the engine, pruning, level-set rebuild. */
+/* vw_output.cpp - output grids: leaves filled by the engine, pruning; level sets finished
+ * by vw_levelset_finish.cpp. */
 #include "vw_internal.h"
 
 #include <openvdb/tools/ChangeBackground.h>
-#include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
 
@@ -18,18 +18,6 @@ namespace {
 
 bool is_level_set(const openvdb::GridBase &g) {
     return g.getGridClass() == openvdb::GRID_LEVEL_SET;
-}
-
-/* Replaces the narrow band by a freshly computed one of the input's half width, keeping
- * the input's exact background value. */
-void rebuild_level_set(openvdb::FloatGrid &grid, double half_width) {
-    const float background = grid.background();
-    const float hw = float(half_width);
-    openvdb::FloatGrid::Ptr rebuilt = openvdb::tools::levelSetRebuild(grid, 0.0f, hw, hw);
-    if (rebuilt->background() != background) {
-        openvdb::tools::changeLevelSetBackground(rebuilt->tree(), background);
-    }
-    grid.setTree(rebuilt->treePtr());
 }
 
 /* Level sets: inactive nodes become +-background tiles by sign. Fog volumes: inactive
@@ -56,7 +44,7 @@ void finish_grid(vw_out_grid &g, const vw_finish_opts &opts) {
         if (g.fgrid) openvdb::tools::prune(g.fgrid->tree());
         if (g.vgrid) openvdb::tools::prune(g.vgrid->tree());
     } else if (g.fgrid && opts.rebuild_levelset && is_level_set(*g.fgrid)) {
-        rebuild_level_set(*g.fgrid, g.half_width);
+        vw::finish_level_set(*g.fgrid, g.half_width, opts.levelset_method);
     } else if (opts.prune) {
         if (g.fgrid) prune_grid(*g.fgrid);
         if (g.vgrid) prune_grid(*g.vgrid);
@@ -87,6 +75,19 @@ extern "C" vw_out_grid *vw_out_grid_create(const vw_file *in, int index) {
         if (!g->base()) return nullptr;
         return g.release();
     } catch (...) {
+        return nullptr;
+    }
+}
+
+extern "C" vw_out_grid *vw_out_grid_copy_input(const vw_file *in, int index) {
+    vw_out_grid *g = vw_out_grid_create(in, index);
+    if (!g) return nullptr;
+    try {
+        const openvdb::GridBase::ConstPtr src = vw::unchanged_grid(*in->grids[size_t(index)]);
+        g->base()->setTree(src->constBaseTree().copy());
+        return g;
+    } catch (...) {
+        delete g;
         return nullptr;
     }
 }
@@ -182,7 +183,11 @@ extern "C" int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, ch
         return 0;
     } catch (...) {
         const std::string what = vw::describe_current_exception();
-        vw::set_error(err, errlen, rebuild ? "level-set rebuild failed: " + what : what);
+        vw::set_error(err, errlen,
+                      !rebuild ? what
+                      : opts->levelset_method == VW_LEVELSET_REBUILD
+                          ? "level-set rebuild failed: " + what
+                          : "level-set renormalisation failed: " + what);
         return 1;
     }
 }

@@ -105,6 +105,9 @@ void vw_file_close(vw_file *f);
 /* An output grid that will replace input grid `index` (same name, class, value type,
  * background, transform and metadata). */
 vw_out_grid *vw_out_grid_create(const vw_file *in, int index);
+/* An output grid that is a copy of input grid `index`, tree and all (a side of a morph that
+ * no warp moved, whose band must be widened). NULL for other grids or out of memory. */
+vw_out_grid *vw_out_grid_copy_input(const vw_file *in, int index);
 /* Allocates a leaf at `origin` (a multiple of 8) whose value buffer the caller fills:
  * 512 * components floats, voxel n = (x<<6)|(y<<3)|z relative to origin, vec3 components
  * interleaved. Thread-safe; the leaf belongs to the caller until added or freed. */
@@ -117,14 +120,24 @@ void vw_out_grid_add_leaf(vw_out_grid *g, vw_leaf *leaf);
  * thread at a time. */
 void vw_out_grid_add_tile(vw_out_grid *g, const int32_t origin[3], const float *value);
 
+/* How a level set whose distances a warp stretched unevenly is made an SDF again. */
+typedef enum vw_levelset_finish {
+    /* the resampled band dilated where the warp thinned it, renormalised by fast sweeping
+     * (OpenVDB's sdfToSdf) from its own zero crossing, trimmed to the input's half width */
+    VW_LEVELSET_RENORMALIZE = 0,
+    /* a mesh of the zero crossing and a new band from it (tools::levelSetRebuild) */
+    VW_LEVELSET_REBUILD = 1
+} vw_levelset_finish;
+
 typedef struct vw_finish_opts {
     int prune;            /* fog / other: prune inactive background leaves and tiles; level sets:
                            * flood-fill the signs and prune */
-    int rebuild_levelset; /* level sets: rebuild a narrow band of the input's half width */
+    int rebuild_levelset; /* level sets: make a narrow band of the input's half width again */
     int plain;            /* a level set that cannot be one (e.g. background 0): only the lossless
                            * merge of constant nodes, no sign flood fill, no rebuild */
+    vw_levelset_finish levelset_method; /* how, when rebuild_levelset */
 } vw_finish_opts;
-/* Makes the tree final (pruning, level-set rebuild). */
+/* Makes the tree final (pruning, level-set renormalisation or rebuild). */
 int vw_out_grid_finish(vw_out_grid *g, const vw_finish_opts *opts, char *err, size_t errlen);
 uint64_t vw_out_grid_active_voxels(const vw_out_grid *g);
 /* The index bbox of the active voxels (tiles included); 0 if there are none. */
@@ -154,6 +167,16 @@ vw_grid_view *vw_grid_view_new(const vw_out_grid *g, char *err, size_t errlen);
 const vw_grid_info *vw_grid_view_info(const vw_grid_view *v);
 void vw_grid_view_free(vw_grid_view *v);
 
+/* ---- level-set morph: bands wide enough for a blend of distances (vw_levelset_band.cpp) */
+
+/* How far apart the surfaces of two level sets on one transform lie, in voxels: the largest
+ * |phi_b| at a's surface voxels (|phi_a| < 1 voxel) and vice versa; infinity where one's band
+ * does not reach the other's surface with a voxel to spare, -1 if either is not a level set. */
+double vw_out_grids_surface_gap(const vw_out_grid *a, const vw_out_grid *b);
+/* Widens a finished level set's band by `layers` voxels: the new voxels' distances by fast
+ * sweeping from the band (OpenVDB's dilateSdf), the background grown to match. */
+int vw_out_grid_widen_band(vw_out_grid *g, int layers, char *err, size_t errlen);
+
 /* Removes every temporary file that a vw_file_write in progress has made (for signal
  * handlers: async-signal-safe, uses only unlink). */
 void vw_volume_remove_temporaries(void);
@@ -165,8 +188,8 @@ void vw_volume_remove_temporaries(void);
  * losslessly, grids copied through only in part 1, with the metadata the merge needs;
  * `fingerprint` identifies the warp (the merge refuses parts of different warps). */
 int vw_file_write_brick(const char *path, const vw_file *in, vw_out_grid *const *outs,
-                        const vw_finish_opts *finish, int n_outs, int brick_index,
-                        int brick_count, uint64_t fingerprint, char *err, size_t errlen);
+                        const vw_finish_opts *finish, int n_outs, int brick_index, int brick_count,
+                        uint64_t fingerprint, char *err, size_t errlen);
 /* Joins parts 1..N (each exactly once, any order) into out_path (atomically): the file the
  * unsplit warp writes. Returns 0; 2 for parts that do not make one warp; 3 for a part that
  * cannot be read; 1 for any other failure (the write). */

@@ -61,6 +61,8 @@ const char vw_common_opts_help[] =
     "  --clip-to-input    keep the output inside the input's index box (the union of its\n"
     "                     grids' active boxes): a cache with a fixed domain stays in it\n"
     "  --conserve-mass    scale fog density by the volume change so total mass is kept\n"
+    "  --levelset-finish M  renormalize (default: the warped band renormalised) | rebuild\n"
+    "                     (through a mesh of its zero crossing: slower, more memory)\n"
     "  --max-voxels N     refuse a warp whose output would exceed N active voxels\n"
     "  --max-memory SIZE  refuse a warp that would need more memory (e.g. 8G)\n"
     "  --frame F          read keyframed scene numbers at frame F (default 0)\n"
@@ -142,12 +144,13 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
                 strcmp(a, "--exclude-grid") == 0 || strcmp(a, "--vector-type") == 0 ||
                 strcmp(a, "--preview-up") == 0 || strcmp(a, "--voxel-size") == 0 ||
-                strcmp(a, "--like") == 0;
+                strcmp(a, "--like") == 0 || strcmp(a, "--levelset-finish") == 0;
     if (!takes) return 0;
     if (!(v = vw__value(argc, argv, i, err))) return -1;
     if ((strcmp(a, "--like") == 0 && o->out_spec.voxel_size > 0.0) ||
         (strcmp(a, "--voxel-size") == 0 && o->out_spec.has_like))
-        return vw_fail(err, 2, "--voxel-size and --like both choose the output's transform; give one"),
+        return vw_fail(err, 2,
+                       "--voxel-size and --like both choose the output's transform; give one"),
                -1;
     if (strcmp(a, "--grid") == 0) {
         if (o->warp.grid_count >= 64) return vw_fail(err, 2, "--grid: at most 64 grids"), -1;
@@ -172,6 +175,15 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
     } else if (strcmp(a, "--threads") == 0) {
         if (vw_cli_parse_int(a, v, 1, 1024, &n, err)) return -1;
         o->warp.threads = (int)n;
+    } else if (strcmp(a, "--levelset-finish") == 0) {
+        if (strcmp(v, "renormalize") == 0)
+            o->warp.levelset_finish = VW_LEVELSET_RENORMALIZE;
+        else if (strcmp(v, "rebuild") == 0)
+            o->warp.levelset_finish = VW_LEVELSET_REBUILD;
+        else
+            return vw_fail(err, 2, "--levelset-finish: expected renormalize or rebuild, got \"%s\"",
+                           v),
+                   -1;
     } else if (strcmp(a, "--vectors") == 0) {
         if (strcmp(v, "sample") == 0)
             o->warp.vectors = VW_VECTORS_SAMPLE;

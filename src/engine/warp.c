@@ -318,6 +318,7 @@ static uint64_t vw__digest_opts(const vw_warp_opts *o) {
     vw__digest(&h, &o->conserve_mass, sizeof o->conserve_mass);
     vw__digest(&h, &o->frame, sizeof o->frame);
     vw__digest(&h, &o->brick_count, sizeof o->brick_count);
+    vw__digest(&h, &o->levelset_finish, sizeof o->levelset_finish);
     return h;
 }
 
@@ -630,22 +631,24 @@ static int vw__level_set_impossible(const vw_grid_info *info) {
            !(info->background[0] > 0.0f && isfinite(info->background[0]));
 }
 
-/* Level sets are rebuilt to the input's half width unless the warp is a rigid motion or a
- * uniform growth (band_scale, applied in the voxel loop): then the resampled band, its
- * values scaled and trimmed to the background, only needs its signs flood-filled (what
- * OpenVDB's resamplers do); any other warp scales distances unevenly. A level set that
- * cannot be finished as one is kept as the plain resampled grid, with a note: one odd
- * grid must not sink a whole cache. */
+/* Level sets get a band of the input's half width again (renormalised, or rebuilt through
+ * a mesh: opts->levelset_finish) unless the warp is a rigid motion or a uniform growth
+ * (band_scale, applied in the voxel loop): then the resampled band, its values scaled and
+ * trimmed to the background, only needs its signs flood-filled (what OpenVDB's resamplers
+ * do); any other warp scales distances unevenly. A level set that cannot be finished as
+ * one is kept as the plain resampled grid, with a note: one odd grid must not sink a
+ * whole cache. */
 static int vw__finish(const vw_file *in, vw_out_grid *out, const vw_grid_info *info, int keeps_band,
                       int plain, int brick, const vw_warp_opts *opts, vw_finish_opts *fo,
                       vw_error *err) {
-    *fo = (vw_finish_opts){1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band, plain};
+    *fo = (vw_finish_opts){1, info->grid_class == VW_CLASS_LEVEL_SET && !keeps_band, plain,
+                           opts->levelset_finish};
     if (brick) return 0; /* vw_bricks_merge finishes the joined grid */
     char msg[VW_ERROR_MAX];
     if (!vw_out_grid_finish(out, fo, msg, sizeof msg)) return 0;
     if (info->grid_class != VW_CLASS_LEVEL_SET || plain)
         return vw_fail(err, 1, "%s: grid \"%s\": %s", vw_file_path(in), info->name, msg);
-    vw_finish_opts as_plain = {1, 0, 1};
+    vw_finish_opts as_plain = {1, 0, 1, VW_LEVELSET_RENORMALIZE};
     char again[VW_ERROR_MAX];
     if (vw_out_grid_finish(out, &as_plain, again, sizeof again))
         return vw_fail(err, 1, "%s: grid \"%s\": %s", vw_file_path(in), info->name, again);

@@ -63,6 +63,9 @@ typedef struct vw_warp_opts {
      * (index -> world) set, 0 to keep the input's. NULL: every grid keeps its own. */
     int (*out_transform)(void *user, const vw_file *in, int grid, double out[3][4]);
     void *out_transform_user;
+    /* how a level set is made an SDF again after a warp that stretches distances unevenly
+     * (--levelset-finish): renormalised over its band (default) or rebuilt through a mesh */
+    vw_levelset_finish levelset_finish;
 } vw_warp_opts;
 
 typedef struct vw_warp_stats {

@@ -321,8 +321,8 @@ int vw_morph_blend_grid(const vw_morph_grid *m, const vw_file *base, int base_in
     }
     if (!rc) {
         /* level sets: a blend of two distance fields, or one side's field in a tree that
-         * lacks its interior tiles, is rebuilt into a narrow band */
-        vw_finish_opts fo = {!m->level_set, m->level_set, 0};
+         * lacks its interior tiles, is made a narrow band again (--levelset-finish) */
+        vw_finish_opts fo = {!m->level_set, m->level_set, 0, o->warp.levelset_finish};
         if (vw_out_grid_finish(g->out, &fo, msg, sizeof msg))
             rc = vw_fail(err, 1, "grid \"%s\": %s", m->name, msg);
     }

@@ -4,6 +4,7 @@
 
 #include "engine/out_transform.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -91,11 +92,10 @@ static void vw__add_stats(vw_warp_stats *to, const vw_warp_stats *s) {
     if (s->threads > to->threads) to->threads = s->threads;
 }
 
-/* Warps side `side` (file f by its scene) onto the frame; every warped grid is turned into
- * a view and freed, except those the frame writes as they are (keep[i]). */
+/* Warps side `side` (file f by its scene) onto the frame: w->outs. */
 static int vw__warp_side(const vw_file *f, int side, vw_morph_side *s, const vw_morph_plan *plan,
-                         const uint8_t *keep, vw__space *space, const vw_morph_opts *o,
-                         vw__warped *w, vw_morph_stats *stats, vw_error *err) {
+                         vw__space *space, const vw_morph_opts *o, vw__warped *w,
+                         vw_morph_stats *stats, vw_error *err) {
     int n = vw_file_grid_count(f);
     w->outs = calloc((size_t)(n ? n : 1), sizeof *w->outs);
     w->views = calloc((size_t)(n ? n : 1), sizeof *w->views);
@@ -119,16 +119,55 @@ static int vw__warp_side(const vw_file *f, int side, vw_morph_side *s, const vw_
     }
     r.count = 0;
     vw_warp_result_free(&r);
+    if (o->warp.cancel && *o->warp.cancel) rc = vw_fail(err, 1, "interrupted");
+    return rc;
+}
+
+/* Every warped grid of a side turned into a view the blend reads and freed, except those
+ * the frame writes as they are (keep[i]). */
+static int vw__make_views(const vw_file *f, const uint8_t *keep, vw__warped *w, vw_error *err) {
+    int n = vw_file_grid_count(f), rc = 0;
     char msg[VW_ERROR_MAX];
-    for (int i = 0; i < n && !rc; ++i) {
+    for (int i = 0; i < n && !rc && w->outs; ++i) {
         if (!w->outs[i] || keep[i]) continue;
         if (!(w->views[i] = vw_grid_view_new(w->outs[i], msg, sizeof msg)))
             rc = vw_fail(err, 1, "grid \"%s\": %s", vw_file_grid(f, i)->name, msg);
         vw_out_grid_free(w->outs[i]);
         w->outs[i] = NULL;
     }
-    if (!rc && o->warp.cancel && *o->warp.cancel) rc = vw_fail(err, 1, "interrupted");
     return rc;
+}
+
+/* Level sets blended from both sides (Cohen-Or et al. 1998): where the warped surfaces lie
+ * farther apart than the bands reach, both sides' values are clamped to their background
+ * between the surfaces and the blend is flat there. So both bands are widened (fast
+ * sweeping), by 4, 8, 16 ... voxels, until each surface lies inside the other's band. */
+enum { VW__WIDEN_ROUNDS = 6 };
+static int vw__widen_level_sets(const vw_morph_plan *plan, double t, const vw_file *a,
+                                const vw_file *b, vw__warped *wa, vw__warped *wb, vw_error *err) {
+    for (int i = 0; i < plan->count; ++i) {
+        const vw_morph_grid *m = &plan->grids[i];
+        double w[2];
+        vw__weights(m, t, &w[0], &w[1]);
+        if (!m->level_set || w[0] <= 0.0 || w[1] <= 0.0 || m->ia < 0 || m->ib < 0) continue;
+        if (!wa->outs || !wb->outs) return vw_fail(err, 1, "out of memory");
+        /* a side no warp moved is blended from its file: widened, it needs a copy */
+        if (!wa->outs[m->ia] && !(wa->outs[m->ia] = vw_out_grid_copy_input(a, m->ia)))
+            return vw_fail(err, 1, "grid \"%s\": out of memory", m->name);
+        if (!wb->outs[m->ib] && !(wb->outs[m->ib] = vw_out_grid_copy_input(b, m->ib)))
+            return vw_fail(err, 1, "grid \"%s\": out of memory", m->name);
+        vw_out_grid *ga = wa->outs[m->ia], *gb = wb->outs[m->ib];
+        for (int round = 0; round < VW__WIDEN_ROUNDS; ++round) {
+            if (isfinite(vw_out_grids_surface_gap(ga, gb))) break; /* or not level sets: -1 */
+            char msg[VW_ERROR_MAX];
+            int layers = 4 << round;
+            if (vw_out_grid_widen_band(ga, layers, msg, sizeof msg) ||
+                vw_out_grid_widen_band(gb, layers, msg, sizeof msg))
+                return vw_fail(err, 1, "grid \"%s\": widening the level sets' bands: %s", m->name,
+                               msg);
+        }
+    }
+    return 0;
 }
 
 static const vw_grid_info *vw__source(const vw_file *f, const vw__warped *w, int i) {
@@ -172,12 +211,15 @@ int vw_morph_frame(const vw_scene *scene, const vw_morph_plan *plan, const vw_fi
     double t0 = vw__now();
     if (!rc && need[0]) {
         if (o->stage) o->stage(o->stage_user, "warping A");
-        rc = vw__warp_side(a, 0, &sa, plan, keep, &space, o, &wa, stats, err);
+        rc = vw__warp_side(a, 0, &sa, plan, &space, o, &wa, stats, err);
     }
     if (!rc && need[1]) {
         if (o->stage) o->stage(o->stage_user, "warping B");
-        rc = vw__warp_side(b, 1, &sb, plan, keep + na, &space, o, &wb, stats, err);
+        rc = vw__warp_side(b, 1, &sb, plan, &space, o, &wb, stats, err);
     }
+    if (!rc) rc = vw__widen_level_sets(plan, t, a, b, &wa, &wb, err);
+    if (!rc) rc = vw__make_views(a, keep, &wa, err);
+    if (!rc) rc = vw__make_views(b, keep + na, &wb, err);
     stats->warp_seconds = vw__now() - t0;
     double t1 = vw__now();
     int n_outs = 0;

@@ -22,6 +22,15 @@ target_link_libraries(vw_bench PRIVATE voxwarp_core ${OPENVDB_LIBRARY} TBB::tbb 
 # __wrap_vw_out_grid_finish in vw_bench.cpp, which calls the real one.
 target_link_options(vw_bench PRIVATE "LINKER:--wrap=vw_out_grid_finish")
 
+# Level-set finishing methods side by side (issue 12; docs/performance.md): built only on
+# request, `cmake --build build --target ls_finish_compare`.
+add_executable(ls_finish_compare EXCLUDE_FROM_ALL ls_finish_compare.cpp)
+set_target_properties(ls_finish_compare PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
+                                                   CXX_EXTENSIONS OFF)
+target_include_directories(ls_finish_compare PRIVATE ${OPENVDB_INCLUDE_DIR})
+target_compile_options(ls_finish_compare PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
+target_link_libraries(ls_finish_compare PRIVATE ${OPENVDB_LIBRARY} TBB::tbb Imath::Imath)
+
 add_custom_target(bench
   COMMAND vw_bench
   DEPENDS vw_bench

@@ -27,6 +27,8 @@ extern "C" {
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/ChangeBackground.h>
+#include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetSphere.h>
@@ -459,6 +461,7 @@ struct RefIndexMap {
 
 struct OvdbRun {
     double seconds = 0, cpu = 0, others = 0; // others: other processes' CPU, cores
+    double renorm = 0; // level sets: OpenVDB's own renormalisation after the resample (sdfToSdf)
     uint64_t active = 0, inv = 0, fwd = 0;
     FloatGrid::Ptr out;
 };
@@ -489,9 +492,69 @@ OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid*
         r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
         r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
     }
+    if (r.out->getGridClass() == openvdb::GRID_LEVEL_SET) {
+        // OpenVDB's own finish of a resampled level set: fast sweeping over the band it
+        // resampled (the band's width in distance is what the warp made of it)
+        const float bg = r.out->background();
+        const double t1 = now();
+        FloatGrid::Ptr swept = openvdb::tools::sdfToSdf(*r.out, 0.0f, 1);
+        openvdb::tools::changeLevelSetBackground(swept->tree(), bg);
+        r.renorm = now() - t1;
+        r.out = swept;
+    }
     r.active = r.out->activeVoxelCount();
     r.inv = inv.load(), r.fwd = fwd.load();
     return r;
+}
+
+// A whole run as a user times it: read the file, warp (and finish), write the output.
+struct WholeRun {
+    double seconds = 0;
+};
+
+WholeRun wholeVoxwarp(const Input& in, const Case& c, int threads, const std::string& out)
+{
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    WholeRun w;
+    const double t0 = now();
+    vw_file* f = nullptr;
+    char msg[512];
+    if (vw_file_open(in.path.c_str(), &f, msg, sizeof msg)) die("%s", msg);
+    vw_warp_opts o = vw_warp_opts_default();
+    o.threads = threads;
+    vw_warp_result res;
+    vw_error err;
+    if (vw_warp_file(f, &c.scene, &o, &res, &err))
+        die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
+    if (vw_file_write(out.c_str(), f, res.outs, res.count, msg, sizeof msg)) die("%s", msg);
+    vw_warp_result_free(&res);
+    vw_file_close(f);
+    w.seconds = now() - t0;
+    std::remove(out.c_str());
+    return w;
+}
+
+WholeRun wholeOpenVdb(const Input& in, const Case& c, int threads, const std::string& out)
+{
+    WholeRun w;
+    const double t0 = now();
+    FloatGrid::Ptr src;
+    {
+        openvdb::io::File f(in.path);
+        f.open();
+        src = openvdb::gridPtrCast<FloatGrid>(f.readGrid(in.grid->getName()));
+        f.close();
+    }
+    if (!src) die("%s: no grid %s", in.path.c_str(), in.grid->getName().c_str());
+    OvdbRun r = runOpenVdb(in, c, threads, src.get());
+    {
+        openvdb::io::File f(out);
+        f.write(openvdb::GridCPtrVec{r.out});
+        f.close();
+    }
+    w.seconds = now() - t0;
+    std::remove(out.c_str());
+    return w;
 }
 
 // ------------------------------------------------------------------ voxwarp's side
@@ -797,6 +860,7 @@ struct Row {
     VwRun def, exact;
     OvdbRun ovdb, ovdbVoxelized; // the latter: affine, on the voxelized copy (tile caveat)
     OvdbRun ovdbEngineEval;      // features, 1 thread: GridResampler with vw_mapping_eval
+    WholeRun vwWhole, ovdbWhole; // read + warp + finish + write
 };
 
 double mvps(uint64_t voxels, double seconds) { return seconds > 0 ? double(voxels) / seconds / 1e6 : 0; }
@@ -952,7 +1016,7 @@ int main(int argc, char** argv)
                 dir.c_str());
     std::printf("- timing: wall clock of the warp call only (best of up to %d runs while under "
                 "%.0f s); voxwarp 'warp' = vw_warp_file minus its finishing step "
-                "(vw_out_grid_finish: prune / level-set rebuild)\n\n",
+                "(vw_out_grid_finish: prune / level-set renormalisation)\n\n",
                 cfg.maxReps, cfg.minRepSeconds);
     std::fflush(stdout);
 
@@ -975,6 +1039,11 @@ int main(int argc, char** argv)
                     r.exact = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, true, ""); });
                 if (cfg.openvdb)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
+                r.vwWhole = bestOf<WholeRun>(
+                    cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
+                if (cfg.openvdb)
+                    r.ovdbWhole = bestOf<WholeRun>(
+                        cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
                 if (cfg.openvdb && !c.affine && t == 1) {
                     const EngineMapping em(in, c);
                     r.ovdbEngineEval = bestOf<OvdbRun>(
@@ -988,9 +1057,10 @@ int main(int argc, char** argv)
                 }
                 std::fprintf(stderr,
                              "[%6.0fs] %-8s %-12s %dt: voxwarp %.3fs (finish %.3fs) exact %.3fs, "
-                             "OpenVDB %.3fs, load %s\n",
+                             "OpenVDB %.3fs (+ renorm %.3fs); whole runs %.3fs / %.3fs, load %s\n",
                              now() - tStart, in.name.c_str(), c.name.c_str(), t, r.def.seconds,
-                             r.def.finish, r.exact.seconds, r.ovdb.seconds, loadAverage().c_str());
+                             r.def.finish, r.exact.seconds, r.ovdb.seconds, r.ovdb.renorm,
+                             r.vwWhole.seconds, r.ovdbWhole.seconds, loadAverage().c_str());
                 if (!cfg.verify) r.ovdb.out.reset();
                 caseRows.push_back(std::move(r));
             }
@@ -1043,9 +1113,10 @@ int main(int argc, char** argv)
     // ---- table 1: throughput
     std::printf("## Throughput (million active output voxels per second)\n\n");
     std::printf("voxwarp: default mode (tolerance %.2g) and --exact; 'warp' excludes, 'w+f' includes "
-                "the finishing step (fog: prune; level set: narrow-band rebuild). OpenVDB: "
+                "the finishing step (fog: prune; level set: band renormalisation). OpenVDB: "
                 "GridTransformer (affine) or GridResampler + reference functor (features), "
-                "BoxSampler, level sets with its own pruneLevelSet + signedFloodFill.\n\n",
+                "BoxSampler, level sets with its own pruneLevelSet + signedFloodFill (its "
+                "renormalisation is in the next-but-one table).\n\n",
                 cfg.tolerance);
     std::printf("| input | case | thr | active out voxwarp | active out OpenVDB | voxwarp warp | "
                 "voxwarp w+f | exact w+f | OpenVDB | voxwarp/OpenVDB (w+f) | (warp) | "
@@ -1081,6 +1152,29 @@ int main(int argc, char** argv)
                     r.exact.others, r.ovdb.seconds, r.ovdb.cpu / r.ovdb.seconds, r.ovdb.others,
                     r.affine ? "-" : fmt("%.2f", double(r.ovdb.inv) / double(std::max<uint64_t>(r.ovdb.active, 1))).c_str(),
                     r.affine ? "-" : fmt("%" PRIu64, r.ovdb.fwd).c_str());
+    }
+
+    // ---- table 2b: both sides finished, and whole runs
+    std::printf("\n## Finished outputs and whole runs (seconds, wall)\n\n");
+    std::printf("'finished': voxwarp's vw_warp_file (w+f: level sets renormalised after a non-rigid "
+                "warp, scaled and trimmed after a similarity) against OpenVDB's resampler "
+                "followed, for level sets, by its own renormalisation (tools::sdfToSdf over the "
+                "band it resampled; 'renorm'). 'whole run': read the .vdb, warp and finish, "
+                "write the .vdb (voxwarp: vw_file_open + vw_warp_file + vw_file_write; OpenVDB: "
+                "io::File read + resampler (+ renorm) + io::File write), as a user times the "
+                "command.\n\n");
+    std::printf("| input | case | thr | voxwarp warp | voxwarp w+f | OpenVDB resample | OpenVDB renorm "
+                "| OpenVDB resample + renorm | voxwarp/OpenVDB finished | voxwarp w+f / OpenVDB "
+                "resample only | voxwarp whole run | OpenVDB whole run | voxwarp/OpenVDB whole |\n");
+    std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+    for (const Row& r : rows) {
+        const double ovf = r.ovdb.seconds + r.ovdb.renorm;
+        std::printf("| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.2fx | %.2fx | %.3f | %.3f | "
+                    "%.2fx |\n",
+                    r.input.c_str(), r.kase.c_str(), r.threads, r.def.warp(), r.def.seconds,
+                    r.ovdb.seconds, r.ovdb.renorm, ovf, ovf / r.def.seconds,
+                    r.ovdb.seconds / r.def.seconds, r.vwWhole.seconds, r.ovdbWhole.seconds,
+                    r.vwWhole.seconds > 0 ? r.ovdbWhole.seconds / r.vwWhole.seconds : 0.0);
     }
 
     // ---- tile caveat
@@ -1240,6 +1334,19 @@ int main(int argc, char** argv)
                                fmt("%.2fx (warp only %.2fx)", f16 / aff, selfW), f16 / aff >= 0.5});
             }
         }
+    // issue 12: level sets end to end, both sides finished (1 M active voxels at full size)
+    for (const Row& r : rows) {
+        if (r.input != "levelset" || !cfg.openvdb || r.threads != 2) continue;
+        const double ovf = r.ovdb.seconds + r.ovdb.renorm;
+        targets.push_back({fmt("levelset 2t: %s, whole run >= 2x OpenVDB resample + renorm", r.kase.c_str()),
+                           fmt("%.2fx (%.3f s against %.3f s; finished outputs only: %.2fx)",
+                               r.ovdbWhole.seconds / r.vwWhole.seconds, r.vwWhole.seconds,
+                               r.ovdbWhole.seconds, ovf / r.def.seconds),
+                           r.ovdbWhole.seconds / r.vwWhole.seconds >= 2.0});
+        targets.push_back({fmt("levelset 2t: %s, finished >= 1.5x OpenVDB resample alone", r.kase.c_str()),
+                           fmt("%.2fx", r.ovdb.seconds / r.def.seconds),
+                           r.ovdb.seconds / r.def.seconds >= 1.5});
+    }
     if (cfg.error)
         for (const Input& in : inputs)
             for (const Case& c : cases) {

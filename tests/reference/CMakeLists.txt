@@ -7,6 +7,7 @@ add_executable(vw_ref
   ref_mantaflow.cpp
   ref_warp.cpp
   ref_compare.cpp
+  ref_levelset.cpp
   ref_match.cpp
   ref_forward.cpp)
 set_target_properties(vw_ref PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)

@@ -82,6 +82,7 @@ int cmdResample(int argc, char** argv);
 int cmdCompare(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
 int cmdSphereError(int argc, char** argv);
+int cmdLevelSetQuality(int argc, char** argv);
 int cmdJacobianFolds(int argc, char** argv);
 int cmdMap(int argc, char** argv);
 int cmdResampleTo(int argc, char** argv);

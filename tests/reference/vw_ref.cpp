@@ -95,6 +95,8 @@ static const char* kUsage =
     "  info A.vdb\n"
     "  make-mantaflow OUT.vdb [--res N] [--compression blosc|zip|none] [--full-float] [--expect rotz90]\n"
     "  sphere-error A.vdb --center x,y,z --radius R   (level set vs the exact sphere distance)\n"
+    "  levelset-quality A.vdb [--against B.vdb] [--grid NAME] [--eikonal-tol E] [--min-eikonal F]\n"
+    "           [--max-zero-diff Z]   (checkLevelSet, |grad phi| over the band, zero crossing vs B)\n"
     "  jacobian-folds SCENE.json --box x0,y0,z0,x1,y1,z1 --step h [--voxel V]\n"
     "  map SCENE.json [--voxel V] < points   (x y z per line -> the inverse-mapped point)\n"
     "  resample-to IN.vdb OUT.vdb (--voxel-size S | --like REF.vdb)   (tools::resampleToMatch)\n";
@@ -117,6 +119,7 @@ int main(int argc, char** argv)
         if (cmd == "compare") return cmdCompare(argc, argv);
         if (cmd == "info") return cmdInfo(argc, argv);
         if (cmd == "sphere-error") return cmdSphereError(argc, argv);
+        if (cmd == "levelset-quality") return cmdLevelSetQuality(argc, argv);
         if (cmd == "jacobian-folds") return cmdJacobianFolds(argc, argv);
         if (cmd == "map") return cmdMap(argc, argv);
         if (cmd == "resample-to") return cmdResampleTo(argc, argv);

@@ -59,7 +59,7 @@ static void write_leaves(const char *path, const int32_t (*origins)[3], int n) {
         vw_leaf_set_mask(leaf, mask);
         vw_out_grid_add_leaf(out, leaf);
     }
-    vw_finish_opts fo = {0, 0, 0};
+    vw_finish_opts fo = {0, 0, 0, VW_LEVELSET_RENORMALIZE};
     must(vw_out_grid_finish(out, &fo, err, sizeof err), "finish", err);
     must(vw_file_write(path, sphere, &out, 1, err, sizeof err), "write", err);
     vw_out_grid_free(out);

@@ -1,0 +1,119 @@
+/* vw_levelset_finish.cpp - a resampled level set made a narrow-band SDF again: by a
+ * band renormalisation (the default) or by a rebuild through a mesh. */
+#include "vw_internal.h"
+
+#include <openvdb/math/Stencils.h>
+#include <openvdb/tools/ChangeBackground.h>
+#include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/Prune.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tree/LeafManager.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using openvdb::FloatGrid;
+using openvdb::FloatTree;
+
+/* Replaces the narrow band by a freshly computed one of the input's half width: a mesh of
+ * the zero crossing and its exact distances (tools::levelSetRebuild). */
+void rebuild_through_mesh(FloatGrid &grid, float half_width) {
+    FloatGrid::Ptr rebuilt = openvdb::tools::levelSetRebuild(grid, 0.0f, half_width, half_width);
+    grid.setTree(rebuilt->treePtr());
+}
+
+/* d phi / dx along one axis (index units) at a voxel with neighbours lo, hi: central
+ * differences, except at a kink (the one-sided slopes disagree in sign: a medial axis
+ * between two nearby zero crossings, a thin part) the slope on the side of the nearer
+ * surface, where the zero crossing is. */
+inline double axis_slope(double lo, double v, double hi) {
+    const double down = v - lo, up = hi - v;
+    if ((down > 0.0) == (up > 0.0)) return 0.5 * (down + up);
+    return std::fabs(hi) < std::fabs(lo) ? up : down;
+}
+
+/* phi / |grad phi|: the distance to the zero crossing to first order, the zero crossing
+ * itself unmoved. Written for the voxels within one voxel of the surface, the rest
+ * deactivated: the frozen seeds of the sweep. */
+void keep_corrected_core(FloatGrid &grid) {
+    FloatTree &tree = grid.tree();
+    const float bg = grid.background();
+    const double dx = grid.voxelSize()[0];
+    openvdb::tree::LeafManager<FloatTree> leaves(tree, 1); /* an auxiliary buffer per leaf */
+    leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t n) {
+        openvdb::math::SevenPointStencil<FloatGrid> s(grid);
+        float *out = leaves.getBuffer(n, 1).data();
+        for (auto it = leaf.beginValueOn(); it; ++it) {
+            s.moveTo(it.getCoord());
+            const double v = *it;
+            const double gx = axis_slope(s.getValue<-1, 0, 0>(), v, s.getValue<1, 0, 0>());
+            const double gy = axis_slope(s.getValue<0, -1, 0>(), v, s.getValue<0, 1, 0>());
+            const double gz = axis_slope(s.getValue<0, 0, -1>(), v, s.getValue<0, 0, 1>());
+            /* a stretch beyond 5x either way (a fold, a flat blend) is left to the sweep */
+            const double g =
+                std::min(5.0, std::max(0.2, std::sqrt(gx * gx + gy * gy + gz * gz) / dx));
+            out[it.pos()] = float(v / g);
+        }
+    });
+    leaves.swapLeafBuffer(1);
+    leaves.removeAuxBuffers();
+    leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t) {
+        for (auto it = leaf.beginValueOn(); it; ++it)
+            if (std::fabs(*it) >= dx) it.setValueOff(), it.setValue(*it > 0 ? bg : -bg);
+    });
+}
+
+/* Voxels farther than the band's half width become inactive +-bg; the rest stays. */
+void trim_to_band(FloatTree &tree, float bg) {
+    openvdb::tree::LeafManager<FloatTree> leaves(tree);
+    leaves.foreach ([bg](FloatTree::LeafNodeType &leaf, size_t) {
+        for (auto it = leaf.beginValueOn(); it; ++it) {
+            if (*it >= bg)
+                it.setValueOff(), it.setValue(bg);
+            else if (*it <= -bg)
+                it.setValueOff(), it.setValue(-bg);
+        }
+    });
+    openvdb::tools::changeLevelSetBackground(tree, bg); /* inactive values: +-bg by sign */
+    openvdb::tools::pruneLevelSet(tree);
+}
+
+/* The resampled band renormalised: a first-order distance correction (phi / |grad phi|)
+ * within a voxel of the zero crossing, then the band rebuilt outwards from those frozen
+ * values by fast sweeping (OpenVDB's dilateSdf: |grad phi| = 1) to the input's half width,
+ * and trimmed to it. The band's width in the output does not depend on how the warp
+ * stretched the resampled one. */
+void renormalize_band(FloatGrid &grid, float half_width) {
+    FloatTree &tree = grid.tree();
+    const float bg = grid.background();
+    tree.voxelizeActiveTiles(); /* fast sweeping refuses active tiles */
+    openvdb::tools::signedFloodFill(tree);
+    keep_corrected_core(grid);
+    if (tree.activeVoxelCount() == 0) { /* no surface: nothing to sweep from */
+        openvdb::tools::pruneLevelSet(tree);
+        return;
+    }
+    const int layers = int(std::ceil(half_width)) + 1;
+    FloatGrid::Ptr swept = openvdb::tools::dilateSdf(grid, layers, openvdb::tools::NN_FACE_EDGE, 1);
+    trim_to_band(swept->tree(), bg);
+    grid.setTree(swept->treePtr());
+}
+
+} // namespace
+
+namespace vw {
+
+void finish_level_set(FloatGrid &grid, double half_width, vw_levelset_finish method) {
+    const float background = grid.background();
+    if (method == VW_LEVELSET_REBUILD)
+        rebuild_through_mesh(grid, float(half_width));
+    else
+        renormalize_band(grid, float(half_width));
+    if (grid.background() != background)
+        openvdb::tools::changeLevelSetBackground(grid.tree(), background);
+}
+
+} // namespace vw
