@@ -3,7 +3,9 @@
 // with GridTransformer + BoxSampler (a band whose distances are stretched unevenly, as a
 // non-rigid warp leaves it), then finished by
 //   rebuild:  tools::levelSetRebuild (mesh and back: voxwarp's --levelset-finish rebuild)
-//   sweep:    dilate + tools::sdfToSdf (fast sweeping) + trim (voxwarp's default)
+//   sdfToSdf: dilate + tools::sdfToSdf (fast sweeping from the band's own zero crossing) + trim
+//   core+dilateSdf: phi / |grad phi| kept within a voxel of the surface, then
+//             tools::dilateSdf sweeping outwards from it + trim (voxwarp's default)
 //   tracker:  phi / |grad phi| (first-order correction), dilate, then
 //             LevelSetTracker::normalize (N iterations, WENO5 / TVD-RK1) + prune
 // Prints seconds, checkLevelSet, the eikonal fraction (inner band voxels with
@@ -54,6 +56,26 @@ FloatGrid::Ptr sweep(const FloatGrid& in, int layers)
     openvdb::tools::dilateActiveValues(g->tree(), layers, openvdb::tools::NN_FACE_EDGE,
                                        openvdb::tools::IGNORE_TILES);
     auto s = openvdb::tools::sdfToSdf(*g, 0.0f, 1);
+    trim(*s, bg);
+    return s;
+}
+
+FloatGrid::Ptr coreSweep(const FloatGrid& in, int layers)
+{
+    auto g = in.deepCopy();
+    const float bg = g->background();
+    const double dx = g->voxelSize()[0];
+    openvdb::tools::signedFloodFill(g->tree());
+    auto c = g->deepCopy();
+    auto acc = g->getConstAccessor();
+    for (auto it = c->tree().beginValueOn(); it; ++it) {
+        using Grad = openvdb::math::ISGradient<openvdb::math::CD_2ND>;
+        const double m = std::min(5.0, std::max(0.2, Grad::result(acc, it.getCoord()).length() / dx));
+        const float d = float(*it / m);
+        if (std::fabs(d) < dx) it.setValue(d);
+        else it.setValueOff(), it.setValue(d > 0 ? bg : -bg);
+    }
+    auto s = openvdb::tools::dilateSdf(*c, layers, openvdb::tools::NN_FACE_EDGE, 1);
     trim(*s, bg);
     return s;
 }
@@ -141,7 +163,10 @@ int main(int argc, char** argv)
     report("rebuild", *ref, *ref, now() - t0);
     t0 = now();
     auto a = sweep(*w, 2);
-    report("sweep (sdfToSdf)", *a, *ref, now() - t0);
+    report("sdfToSdf", *a, *ref, now() - t0);
+    t0 = now();
+    auto cs = coreSweep(*w, 4);
+    report("core + dilateSdf", *cs, *ref, now() - t0);
     for (int it : {2, 4, 8}) {
         t0 = now();
         auto b = tracker(*w, 2, it);
