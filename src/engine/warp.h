@@ -66,6 +66,9 @@ typedef struct vw_warp_opts {
     /* voxwarp map: every group of grids also yields its displacement map (result.maps,
      * engine/displacement_map.h) over the union of its output grids' active voxels */
     int map;
+    /* how a level set is made an SDF again after a warp that stretches distances unevenly
+     * (--levelset-finish): renormalised over its band (default) or rebuilt through a mesh */
+    vw_levelset_finish levelset_finish;
 } vw_warp_opts;
 
 typedef struct vw_warp_stats {
