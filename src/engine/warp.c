@@ -544,6 +544,8 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
                                         g->info[q]->kind == VW_GRID_FLOAT && !g->plain[q]
                                     ? g->band_scale
                                     : 1.0;
+    /* refuse first: the occupancy of a huge active tile alone can take seconds to build */
+    rc = vw__estimate(g, opts, err);
     vw_ibox64 in_box = {{INT64_MAX, INT64_MAX, INT64_MAX}, {INT64_MIN, INT64_MIN, INT64_MIN}};
     for (int q = 0; q < g->count && !rc; ++q) {
         const vw_grid_info *info = g->info[q];
@@ -556,7 +558,6 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
             if (info->active_bbox.max[a] > in_box.hi[a]) in_box.hi[a] = info->active_bbox.max[a];
         }
     }
-    if (!rc) rc = vw__estimate(g, opts, err);
     g->clip = opts->clip_to_input;
     if (g->clip) vw__clip_box(g, in);
     int all_empty = in_box.lo[0] > in_box.hi[0];
