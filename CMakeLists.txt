@@ -58,6 +58,9 @@ add_library(vw_volume STATIC ${VOLUME_SOURCES})
 target_include_directories(vw_volume PUBLIC volume ${OPENVDB_INCLUDE_DIR} ${NANOVDB_INCLUDE_DIR})
 # OpenVDB 10's headers trip -Wextra in places we do not own.
 target_compile_options(vw_volume PRIVATE -Wno-deprecated-declarations)
+# NanoVDB's conversion runs its loops on TBB's thread pool; without this it starts new
+# std::threads for every loop of every grid it converts (a dozen per opened grid).
+target_compile_definitions(vw_volume PRIVATE NANOVDB_USE_TBB)
 target_link_libraries(vw_volume PUBLIC ${OPENVDB_LIBRARY} TBB::tbb OpenEXR::OpenEXR Threads::Threads)
 
 # ---- the C engine: one library per layer ---------------------------------------------
