@@ -2,8 +2,15 @@
  * .vdb file image -> voxwarp_volume_open_memory (no file: the harness used to write every
  * input to disk first, ~40 inputs/s); if it opens, every grid's description is read, a
  * small affine warp runs through voxwarp_warp and, for one input in VW_FUZZ_WRITE_EVERY
- * (default 16), the result is written with voxwarp_volume_write (atomically, to a scratch
+ * (default 64), the result is written with voxwarp_volume_write (atomically, to a scratch
  * folder of this process).
+ *
+ * Kept fast (docs/reliability.md, "Fuzzing"): one thread everywhere (threads = 1 and
+ * fuzz_serial.cpp for TBB), and a warp whose output would hold more than
+ * VW_FUZZ_MAX_VOXELS (default 4096) active voxels is refused by the library's own
+ * max_voxels check before any work (a mutated input that grows a grid tests that refusal,
+ * not the sampler on millions of voxels; the seeds hold 500-2 000). VW_FUZZ_TRACE=1
+ * prints one line per input: result, voxels evaluated, blocks, CPU milliseconds per stage.
  *
  * Checked beyond "no crash, no sanitizer report": every failure returns a result code and
  * exactly one non-empty line, and a write leaves no temporary file behind.
@@ -16,11 +23,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 static char vw__dir[64], vw__out[96];
 static int vw__skip_far;
-static long vw__write_every = 16, vw__count;
+static long vw__write_every = 64, vw__count;
+static uint64_t vw__max_voxels = 4096;
+static int vw__trace;
 static voxwarp_scene_t vw__scene;
 
 static void vw__cleanup(void) {
@@ -64,6 +74,9 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
     vw__skip_far = known && strstr(known, "region") != NULL;
     const char *every = getenv("VW_FUZZ_WRITE_EVERY");
     if (every && atol(every) > 0) vw__write_every = atol(every);
+    const char *max = getenv("VW_FUZZ_MAX_VOXELS");
+    if (max && strtoull(max, NULL, 10) > 0) vw__max_voxels = strtoull(max, NULL, 10);
+    vw__trace = getenv("VW_FUZZ_TRACE") != NULL;
     /* a rotation about z by 30 degrees, a fractional translation */
     static const char scene[] =
         "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
@@ -75,9 +88,17 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
     return 0;
 }
 
+static double vw__ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t); /* CPU time: the machine may be shared */
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     voxwarp_volume_t in = NULL;
+    double t0 = vw__trace ? vw__ms() : 0.0;
     voxwarp_result_t r = voxwarp_volume_open_memory(data, size, "fuzz.vdb", &in);
+    if (vw__trace) fprintf(stderr, "fuzz_vdb: open %d %.2f ms\n", (int)r, vw__ms() - t0);
     if (r) {
         vw__check_failure(r, "voxwarp_volume_open_memory");
         return 0;
@@ -100,18 +121,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     voxwarp_warp_options_t o;
     voxwarp_warp_options_init(&o);
     o.threads = 1;
-    o.max_voxels = 2000000; /* keep each run short: larger grids are refused */
+    o.max_voxels = vw__max_voxels; /* keep each run short: larger grids are refused */
     o.max_memory = 256u << 20;
     voxwarp_volume_t out = NULL;
     voxwarp_stats_t stats = {.struct_size = sizeof stats};
+    t0 = vw__trace ? vw__ms() : 0.0;
     r = voxwarp_warp(vw__scene, in, &o, &out, &stats);
     voxwarp_volume_close(in); /* the result keeps what it needs */
+    if (vw__trace)
+        fprintf(stderr,
+                "fuzz_vdb: warp %d %.2f ms, %llu voxels evaluated, %llu blocks (%llu culled)\n",
+                (int)r, vw__ms() - t0, (unsigned long long)stats.voxels_evaluated,
+                (unsigned long long)stats.blocks, (unsigned long long)stats.blocks_culled);
     if (r) {
         vw__check_failure(r, "voxwarp_warp");
         return 0;
     }
     if (++vw__count % vw__write_every == 0) {
+        t0 = vw__trace ? vw__ms() : 0.0;
         r = voxwarp_volume_write(out, vw__out);
+        if (vw__trace) fprintf(stderr, "fuzz_vdb: write %d %.2f ms\n", (int)r, vw__ms() - t0);
         if (r) vw__check_failure(r, "voxwarp_volume_write");
         vw__check_no_temporaries();
         unlink(vw__out);
