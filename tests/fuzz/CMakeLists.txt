@@ -40,6 +40,16 @@ foreach(layer ${VW_LAYERS})
 endforeach()
 target_compile_options(vw_volume PRIVATE
                        -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignore.txt)
+# The per-voxel loops (the warp's block and leaf loops, sampling, tree lookups, the lattice
+# of mapped positions, the NanoVDB conversion of a tree that OpenVDB already read) keep
+# their edge counters and ASan/UBSan but lose comparison tracing: it cost about half of a
+# valid input's time (a callback per index and float comparison per voxel), and the
+# fuzzer cannot steer voxel values through those comparisons anyway.
+set_source_files_properties(
+  ${PROJECT_SOURCE_DIR}/src/engine/warp.c ${PROJECT_SOURCE_DIR}/src/engine/sampler.c
+  ${PROJECT_SOURCE_DIR}/src/engine/nano_reader.c ${PROJECT_SOURCE_DIR}/src/engine/adaptive.c
+  ${PROJECT_SOURCE_DIR}/volume/vw_nano.cpp
+  DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 target_link_options(voxwarp_core INTERFACE -fsanitize=address,undefined)
 target_link_options(voxwarp_shared PRIVATE -fsanitize=address,undefined)
 target_link_options(voxwarp PRIVATE -fsanitize=address,undefined)
@@ -51,7 +61,7 @@ set(VOXWARP_FUZZ_KNOWN "" CACHE STRING "VW_FUZZ_KNOWN for the fuzz harnesses")
 set(fuzz_runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
 file(MAKE_DIRECTORY ${fuzz_runs})
 foreach(name fuzz_scene fuzz_vdb)
-  add_executable(${name} ${name}.c)
+  add_executable(${name} ${name}.c fuzz_serial.cpp)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
                          -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
