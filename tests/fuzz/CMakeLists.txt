@@ -46,8 +46,8 @@ target_compile_options(vw_volume PRIVATE
 # valid input's time (a callback per index and float comparison per voxel), and the
 # fuzzer cannot steer voxel values through those comparisons anyway.
 set_source_files_properties(
-  ${PROJECT_SOURCE_DIR}/src/engine/warp.c ${PROJECT_SOURCE_DIR}/src/engine/sampler.c
-  ${PROJECT_SOURCE_DIR}/src/engine/nano_reader.c ${PROJECT_SOURCE_DIR}/src/engine/adaptive.c
+  ${PROJECT_SOURCE_DIR}/src/engine/warp.c ${PROJECT_SOURCE_DIR}/src/core/sampler.c
+  ${PROJECT_SOURCE_DIR}/src/core/nano_reader.c ${PROJECT_SOURCE_DIR}/src/engine/adaptive.c
   ${PROJECT_SOURCE_DIR}/volume/vw_nano.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 target_link_options(voxwarp_core INTERFACE -fsanitize=address,undefined)
