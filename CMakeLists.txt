@@ -40,7 +40,6 @@ find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
 find_path(NANOVDB_INCLUDE_DIR nanovdb/PNanoVDB.h REQUIRED)
 find_library(JANSSON_LIBRARY jansson REQUIRED)
 find_path(JANSSON_INCLUDE_DIR jansson.h REQUIRED)
-find_library(TET_LIBRARY tet REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
 
 # ---- volume/: the only C++ of the engine, behind vw_volume.h -------------------------
@@ -58,6 +57,7 @@ add_library(voxwarp_core STATIC ${CORE_SOURCES})
 target_include_directories(voxwarp_core PUBLIC src ${NANOVDB_INCLUDE_DIR} ${JANSSON_INCLUDE_DIR})
 target_compile_definitions(voxwarp_core PUBLIC VOXWARP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(voxwarp_core PUBLIC vw_volume OpenEXR::OpenEXRCore ${JANSSON_LIBRARY} ${MATH_LIBRARY} Threads::Threads)
+add_subdirectory(src/cage) # tetrahedral cages (TetGen optional)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(voxwarp ${CLI_SOURCES})

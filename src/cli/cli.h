@@ -64,6 +64,7 @@ typedef struct vw_common_opts {
     int quiet;
     const char *stats_path;
     const char *preview_path; /* warp --preview: input and output side by side */
+    const char *save_tets;    /* --save-tets PREFIX: the cage warps' tetrahedral meshes */
 } vw_common_opts;
 void vw_common_opts_init(vw_common_opts *o);
 int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_error *err);

@@ -56,6 +56,8 @@ const char vw_common_opts_help[] =
     "  --frame F          read keyframed scene numbers at frame F (default 0)\n"
     "  --stats FILE.json  write run statistics\n"
     "  --preview P.exr    a picture of input and output side by side (P.png: a PNG)\n"
+    "  --save-tets PREFIX write the cage warps' rest and deformed tetrahedral meshes\n"
+    "                     (PREFIX-rest.node/.ele, PREFIX-deformed.node/.ele)\n"
     "  --quiet            no progress output or notes\n";
 
 void vw_common_opts_init(vw_common_opts *o) {
@@ -85,7 +87,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--sampler") == 0 || strcmp(a, "--threads") == 0 ||
                 strcmp(a, "--vectors") == 0 || strcmp(a, "--max-voxels") == 0 ||
                 strcmp(a, "--max-memory") == 0 || strcmp(a, "--frame") == 0 ||
-                strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0;
+                strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
+                strcmp(a, "--save-tets") == 0;
     if (!takes)
         return 0;
     if (!(v = vw__value(argc, argv, i, err)))
@@ -128,6 +131,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
             return -1;
     } else if (strcmp(a, "--preview") == 0) {
         o->preview_path = v;
+    } else if (strcmp(a, "--save-tets") == 0) {
+        o->save_tets = v;
     } else {
         o->stats_path = v;
     }

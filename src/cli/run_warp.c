@@ -3,6 +3,7 @@
 
 #include "cli/run.h"
 #include "preview/preview.h"
+#include "warps/cage_save.h"
 #include "vw_volume.h"
 
 #include <signal.h>
@@ -45,6 +46,12 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     if (vw_cli_check_output(out_path, err)) return err->code;
     if (o->stats_path && vw_cli_check_output(o->stats_path, err)) return err->code;
     if (o->preview_path && vw_cli_check_output(o->preview_path, err)) return err->code;
+    if (o->save_tets) { /* a prefix that names no folder we can write to fails here */
+        char names[4][4096];
+        if (vw_cage_save_paths(scene, o->save_tets, 0, names) < 0)
+            return vw_fail(err, 2, "--save-tets: the scene has no \"tets\" or \"mesh\" warp");
+        if (vw_cli_check_output(names[0], err)) return err->code;
+    }
     vw_file *in = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(in_path, &in, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
@@ -75,6 +82,7 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     t.total = vw_cli_now() - t0;
     if (!rc && o->stats_path) rc = vw_cli_write_stats(o->stats_path, &r.stats, &t, err);
     if (!rc && o->preview_path) rc = vw__preview(in, out_path, o->preview_path, err);
+    if (!rc && o->save_tets) rc = vw_cage_save(scene, o->save_tets, err);
     vw_warp_result_free(&r);
     vw_file_close(in);
     /* a signal during the write: the handler removed the temporary, so the write failed */

@@ -7,6 +7,9 @@
 
 extern const vw_warp_class vw_warp_affine;   /* warps/affine.c */
 extern const vw_warp_class vw_warp_features; /* warps/features.c: Lerios-style 3-D features */
+extern const vw_warp_class vw_warp_tets;     /* warps/tets.c: piecewise affine over a cage */
+extern const vw_warp_class vw_warp_mesh;     /* warps/mesh_warp.c: the paper's §6 mesh warp */
+extern const vw_warp_class vw_warp_wires;    /* warps/wires.c: Singh–Fiume wires (§4.5, §5.3) */
 
 /* The class named `name`, or NULL. */
 const vw_warp_class *vw_warp_class_find(const char *name);

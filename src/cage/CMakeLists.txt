@@ -1,0 +1,30 @@
+# src/cage: tetrahedral cages for the "tets" and "mesh" warps. A leaf library (no engine
+# dependency; errors come back as text), linked into the engine. TetGen 1.5 (AGPLv3) is
+# optional: VOXWARP_TETGEN=OFF leaves it out, and the .node/.ele path still works.
+find_path(VOXWARP_TETGEN_INCLUDE_DIR tetgen.h)
+find_library(VOXWARP_TETGEN_LIBRARY tet)
+if(VOXWARP_TETGEN_INCLUDE_DIR AND VOXWARP_TETGEN_LIBRARY)
+  set(vw_tetgen_found ON)
+else()
+  set(vw_tetgen_found OFF)
+endif()
+option(VOXWARP_TETGEN "Mesh surface cages with TetGen 1.5 (links AGPLv3 code)" ${vw_tetgen_found})
+
+set(vw_cage_sources cage_build.c harmonic.c surface_check.c surface_read.c tetmesh_io.c)
+if(VOXWARP_TETGEN)
+  if(NOT vw_tetgen_found)
+    message(FATAL_ERROR "VOXWARP_TETGEN=ON but tetgen.h / libtet were not found (Debian: libtet1.5-dev)")
+  endif()
+  list(APPEND vw_cage_sources tetgen_bridge.cpp)
+else()
+  list(APPEND vw_cage_sources tetgen_none.c)
+endif()
+add_library(vw_cage STATIC ${vw_cage_sources})
+target_include_directories(vw_cage PUBLIC ${PROJECT_SOURCE_DIR}/src)
+if(VOXWARP_TETGEN)
+  target_include_directories(vw_cage PRIVATE ${VOXWARP_TETGEN_INCLUDE_DIR})
+  target_link_libraries(vw_cage PUBLIC ${VOXWARP_TETGEN_LIBRARY})
+  # tetgen.h trips -Wextra in code we do not own
+  set_source_files_properties(tetgen_bridge.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-parameter;-Wno-class-memaccess")
+endif()
+target_link_libraries(voxwarp_core PUBLIC vw_cage)

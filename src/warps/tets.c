@@ -1,0 +1,296 @@
+/* "type": "tets": piecewise affine over a tetrahedral cage (contract, "Warps defined
+ * forward"). Forward: x in rest tetrahedron τ with barycentric λ goes to Σ λ_v P'_v;
+ * outside every tetrahedron F(x) = x. Its inverse is exact, so the set is inverse-defined:
+ * D(y) locates y in the *deformed* mesh (the core BVH over the deformed tetrahedra's
+ * boxes) and carries its barycentric coordinates back to the rest one. Where y lies in no
+ * deformed tetrahedron, D(y) = y when y is also outside the rest mesh (F(y) = y there) and
+ * no point maps to y otherwise (NaN: background). */
+#include "warps/warps.h"
+
+#include "core/bvh.h"
+#include "warps/cage_source.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* barycentric slack: a point on a shared face belongs to both of its tetrahedra */
+#define VW_TET_EPS 1e-10
+
+typedef struct vw__tets {
+    vw_tetmesh mesh; /* first: vw_cage_mesh_of */
+    vw_tet_maps maps;
+    vw_bvh deformed, rest;
+    unsigned char *moved_boundary; /* tetrahedron with a boundary face whose corners move */
+    double def_lo[3], def_hi[3];   /* bbox of the deformed mesh */
+    double rest_lo[3], rest_hi[3];
+} vw__tets;
+
+typedef struct vw__fields {
+    const vw__tets *t;
+    double tolerance; /* world: kinks smaller than this over a ball are not sharp */
+} vw__fields;
+
+static int vw__inside(const double B[3][4], const double p[3]) {
+    double s = 0.0;
+    for (int r = 0; r < 3; ++r) {
+        double l = B[r][0] * p[0] + B[r][1] * p[1] + B[r][2] * p[2] + B[r][3];
+        if (l < -VW_TET_EPS) return 0;
+        s += l;
+    }
+    return s <= 1.0 + VW_TET_EPS;
+}
+
+typedef struct vw__locate {
+    const vw__tets *t;
+    const double *p;
+    int use_rest;
+} vw__locate;
+
+static int vw__visit_locate(void *user, int prim) {
+    const vw__locate *l = user;
+    if (l->use_rest) return vw__inside(l->t->maps.rest_bary[prim], l->p) ? prim + 1 : 0;
+    if (l->t->maps.flat[prim]) return 0;
+    return vw__inside(l->t->maps.def_bary[prim], l->p) ? prim + 1 : 0;
+}
+
+/* the deformed (use_rest 0) or rest tetrahedron holding p, or -1 */
+static int vw__locate_in(const vw__tets *t, const double p[3], int use_rest) {
+    vw__locate l = {t, p, use_rest};
+    return vw_bvh_query_point(use_rest ? &t->rest : &t->deformed, p, vw__visit_locate, &l) - 1;
+}
+
+static void vw__evaluate(const vw_fieldset *f, const double y[3], double x[3]) {
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    int k = vw__locate_in(t, y, 0);
+    if (k >= 0) {
+        vw_affine a;
+        memcpy(a.m, t->maps.to_rest[k], sizeof a.m);
+        vw_affine_apply(&a, y, x);
+        return;
+    }
+    if (vw__locate_in(t, y, 1) >= 0) {
+        x[0] = x[1] = x[2] = NAN;
+        return;
+    }
+    memmove(x, y, 3 * sizeof(double));
+}
+
+static void vw__jacobian(const vw_fieldset *f, const double y[3], double J[3][3]) {
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    int k = vw__locate_in(t, y, 0);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            J[r][c] = k >= 0 ? t->maps.to_rest[k][r][c] : (r == c);
+}
+
+/* Sharp where the ball may cross a face between tetrahedra whose maps differ by more than
+ * the tolerance over the ball, or the boundary of a cage that moves there (the map jumps
+ * to the identity, or to "nothing maps here"). */
+typedef struct vw__sharp {
+    const vw__tets *t;
+    const double (*first)[4];
+    double radius, tolerance;
+} vw__sharp;
+
+static int vw__visit_sharp(void *user, int prim) {
+    vw__sharp *s = user;
+    if (s->t->moved_boundary[prim] || s->t->maps.flat[prim]) return 1;
+    const double(*A)[4] = s->t->maps.to_rest[prim];
+    if (!s->first) {
+        s->first = A;
+        return 0;
+    }
+    double d = 0.0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            d += (A[r][c] - s->first[r][c]) * (A[r][c] - s->first[r][c]);
+    return sqrt(d) * 2.0 * s->radius > s->tolerance;
+}
+
+static int vw__visit_rest_boundary(void *user, int prim) {
+    const vw__sharp *s = user;
+    return s->t->moved_boundary[prim];
+}
+
+static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
+    const vw__fields *fs = f->self;
+    vw__sharp s = {fs->t, NULL, r, fs->tolerance};
+    if (vw_bvh_query_ball(&fs->t->deformed, c, r, vw__visit_sharp, &s)) return 1;
+    return vw_bvh_query_ball(&fs->t->rest, c, r, vw__visit_rest_boundary, &s) != 0;
+}
+
+/* F of a box: itself outside the rest mesh, within the deformed mesh's bbox inside it */
+static int vw__image_bounds(const vw_fieldset *f, const double lo[3], const double hi[3],
+                            double out_lo[3], double out_hi[3]) {
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    int meets = 1;
+    for (int q = 0; q < 3; ++q)
+        meets &= lo[q] <= t->rest_hi[q] && hi[q] >= t->rest_lo[q];
+    for (int q = 0; q < 3; ++q) {
+        out_lo[q] = meets ? fmin(lo[q], t->def_lo[q]) : lo[q];
+        out_hi[q] = meets ? fmax(hi[q], t->def_hi[q]) : hi[q];
+    }
+    return 0;
+}
+
+static const vw_fieldset_methods vw__methods = {
+    .evaluate = vw__evaluate,
+    .jacobian = vw__jacobian,
+    .near_sharp = vw__near_sharp,
+    .image_bounds = vw__image_bounds,
+};
+
+static void vw__destroy_params(void *params) {
+    vw__tets *t = params;
+    if (!t) return;
+    vw_tetmesh_free(&t->mesh);
+    vw_tet_maps_free(&t->maps);
+    vw_bvh_free(&t->deformed);
+    vw_bvh_free(&t->rest);
+    free(t->moved_boundary);
+    free(t);
+}
+
+typedef struct vw__face {
+    int v[3], tet;
+} vw__face;
+
+static int vw__by_face(const void *pa, const void *pb) {
+    const vw__face *a = pa, *b = pb;
+    for (int k = 0; k < 3; ++k)
+        if (a->v[k] != b->v[k]) return (a->v[k] > b->v[k]) - (a->v[k] < b->v[k]);
+    return 0;
+}
+
+static void vw__sort3(int v[3]) {
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2 - i; ++j)
+            if (v[j] > v[j + 1]) {
+                int s = v[j];
+                v[j] = v[j + 1], v[j + 1] = s;
+            }
+}
+
+/* Marks the tetrahedra with a boundary face (a face no other tetrahedron shares) whose
+ * corners move by more than `tol`. */
+static int vw__mark_boundary(vw__tets *t, double tol) {
+    const vw_tetmesh *m = &t->mesh;
+    size_t nf = 4 * (size_t)m->tet_count;
+    vw__face *f = malloc((nf ? nf : 1) * sizeof *f);
+    t->moved_boundary = calloc((size_t)(m->tet_count ? m->tet_count : 1), 1);
+    if (!f || !t->moved_boundary) {
+        free(f);
+        return -1;
+    }
+    for (int i = 0; i < m->tet_count; ++i)
+        for (int k = 0; k < 4; ++k) {
+            vw__face *x = &f[4 * (size_t)i + k];
+            for (int j = 0, o = 0; j < 4; ++j)
+                if (j != k) x->v[o++] = m->tets[i][j];
+            vw__sort3(x->v);
+            x->tet = i;
+        }
+    qsort(f, nf, sizeof *f, vw__by_face);
+    for (size_t i = 0; i < nf;) {
+        size_t j = i + 1;
+        while (j < nf && vw__by_face(&f[i], &f[j]) == 0)
+            ++j;
+        if (j - i == 1) {
+            int moved = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double *a = m->rest[f[i].v[k]], *b = m->deformed[f[i].v[k]];
+                moved |= fabs(a[0] - b[0]) + fabs(a[1] - b[1]) + fabs(a[2] - b[2]) > tol;
+            }
+            if (moved) t->moved_boundary[f[i].tet] = 1;
+        }
+        i = j;
+    }
+    free(f);
+    return 0;
+}
+
+static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], vw_bvh *b, double lo_all[3],
+                           double hi_all[3]) {
+    size_t n = (size_t)(m->tet_count ? m->tet_count : 1);
+    double(*lo)[3] = malloc(n * sizeof *lo), (*hi)[3] = malloc(n * sizeof *hi);
+    int rc = -1;
+    for (int q = 0; q < 3; ++q)
+        lo_all[q] = INFINITY, hi_all[q] = -INFINITY;
+    if (lo && hi) {
+        for (int i = 0; i < m->tet_count; ++i)
+            for (int q = 0; q < 3; ++q) {
+                lo[i][q] = INFINITY, hi[i][q] = -INFINITY;
+                for (int c = 0; c < 4; ++c) {
+                    double v = p[m->tets[i][c]][q];
+                    lo[i][q] = fmin(lo[i][q], v), hi[i][q] = fmax(hi[i][q], v);
+                }
+                lo_all[q] = fmin(lo_all[q], lo[i][q]), hi_all[q] = fmax(hi_all[q], hi[i][q]);
+            }
+        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, m->tet_count);
+    }
+    free(lo), free(hi);
+    return rc;
+}
+
+static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
+    vw__tets *t = calloc(1, sizeof *t);
+    if (!t) return vw_fail(err, 1, "out of memory");
+    int rc = vw_cage_source_read(json, path, NULL, &t->mesh, err);
+    if (rc) {
+        free(t);
+        return rc;
+    }
+    double size = 0.0;
+    for (int i = 0; i < t->mesh.point_count; ++i)
+        for (int q = 0; q < 3; ++q)
+            size = fmax(size, fabs(t->mesh.rest[i][q]));
+    if (vw_tet_maps_build(&t->mesh, &t->maps) ||
+        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, &t->deformed, t->def_lo,
+                        t->def_hi) ||
+        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.rest, &t->rest, t->rest_lo,
+                        t->rest_hi) ||
+        vw__mark_boundary(t, 1e-12 * fmax(size, 1.0))) {
+        vw__destroy_params(t);
+        return vw_fail(err, 1, "out of memory building the tetrahedral mesh's index");
+    }
+    *params = t;
+    return 0;
+}
+
+static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
+                         vw_error *err) {
+    vw__fields *f = calloc(1, sizeof *f);
+    if (!f) return vw_fail(err, 1, "out of memory");
+    f->t = params;
+    double tol = VW_CTX_HAS(ctx, tolerance) ? ctx->tolerance : 0.0;
+    f->tolerance = tol > 0.0 ? tol : 0.1 * ctx->voxel_size;
+    *out = (vw_fieldset){.count = 0,
+                         .method = VW_SCALE_DISPLACEMENT,
+                         .storage = f,
+                         .direction = VW_DEFINES_INVERSE,
+                         .methods = &vw__methods,
+                         .self = f};
+    return 0;
+}
+
+static void vw__destroy_fields(vw_fieldset *fields) {
+    free(fields->storage);
+    memset(fields, 0, sizeof *fields);
+}
+
+static int vw__is_identity(const void *params) {
+    const vw__tets *t = params;
+    return memcmp(t->mesh.rest, t->mesh.deformed,
+                  (size_t)t->mesh.point_count * sizeof *t->mesh.rest) == 0;
+}
+
+const vw_warp_class vw_warp_tets = {
+    .name = "tets",
+    .version = VW_WARP_CLASS_VERSION,
+    .parse = vw__parse,
+    .construct = vw__construct,
+    .destroy_fields = vw__destroy_fields,
+    .destroy_params = vw__destroy_params,
+    .is_identity = vw__is_identity,
+};
