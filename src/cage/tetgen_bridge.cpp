@@ -52,6 +52,19 @@ extern "C" int vw_tetgen_run(const vw_surface *s, const char *switches, const ch
             for (int c = 0; c < 3; ++c)
                 f.polygonlist[0].vertexlist[c] = s->tris[t][c];
         }
+        // TetGen 1.5.0 frees its memory twice when it throws on a self-intersection (it
+        // crashes instead of reporting), so intersections are looked for first with -d,
+        // which lists the intersecting faces without throwing.
+        {
+            tetgenio diag;
+            char dsw[] = "pdQz";
+            tetrahedralize(dsw, &in, &diag);
+            if (diag.numberoftrifaces > 0) {
+                std::snprintf(msg, n, "%s: self-intersecting cage (%d faces cross others)", path,
+                              diag.numberoftrifaces);
+                return 2;
+            }
+        }
         std::vector<char> sw(switches, switches + std::strlen(switches) + 1);
         tetrahedralize(sw.data(), &in, &res);
         if (res.numberofpoints < s->point_count || res.numberoftetrahedra <= 0 ||

@@ -12,6 +12,11 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+
+#endif
+
 typedef struct vw_tetmesh {
     int point_count;
     double (*rest)[3];
@@ -74,5 +79,9 @@ int vw_cage_build(vw_tetmesh *m, const char *rest_path, const char *deformed_pat
  * functions are harmonic for it, so an affine cage deformation moves the added points
  * affinely. Returns 0, 1 (no memory) or 2 (no convergence; the message says). */
 int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
