@@ -8,6 +8,7 @@
 #include "warps/warps.h"
 
 #include "core/bvh.h"
+#include "core/vec3.h"
 #include "warps/cage_source.h"
 
 #include <math.h>
@@ -22,13 +23,14 @@ typedef struct vw__tets {
     vw_tet_maps maps;
     vw_bvh deformed, rest;
     unsigned char *moved_boundary; /* tetrahedron with a boundary face whose corners move */
-    double def_lo[3], def_hi[3];   /* bbox of the deformed mesh */
+    int (*neighbour)[4];           /* across the face opposite corner k; -1 on the boundary */
+    double (*face_gradient)[4];    /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
+    double def_lo[3], def_hi[3]; /* bboxes of the meshes */
     double rest_lo[3], rest_hi[3];
 } vw__tets;
 
 typedef struct vw__fields {
     const vw__tets *t;
-    double tolerance; /* world: kinks smaller than this over a ball are not sharp */
 } vw__fields;
 
 static int vw__inside(const double B[3][4], const double p[3]) {
@@ -60,9 +62,44 @@ static int vw__locate_in(const vw__tets *t, const double p[3], int use_rest) {
     return vw_bvh_query_point(use_rest ? &t->rest : &t->deformed, p, vw__visit_locate, &l) - 1;
 }
 
+/* The four barycentric coordinates of p in deformed tetrahedron k. */
+static void vw__bary4(const vw__tets *t, int k, const double p[3], double l[4]) {
+    const double(*B)[4] = t->maps.def_bary[k];
+    l[0] = 1.0;
+    for (int r = 0; r < 3; ++r) {
+        l[r + 1] = B[r][0] * p[0] + B[r][1] * p[1] + B[r][2] * p[2] + B[r][3];
+        l[0] -= l[r + 1];
+    }
+}
+
+/* The last tetrahedron found by this thread: successive evaluations are lattice
+ * neighbours, so walking from it across the face of the most negative barycentric
+ * coordinate finds the next one in a step or two; the BVH answers when the walk leaves
+ * the mesh or takes too long. */
+static _Thread_local struct {
+    const vw__tets *owner;
+    int tet;
+} vw__last;
+
+static int vw__locate_deformed(const vw__tets *t, const double p[3]) {
+    int k = vw__last.owner == t ? vw__last.tet : -1;
+    for (int step = 0; k >= 0 && step < 8 && !t->maps.flat[k]; ++step) {
+        double l[4];
+        vw__bary4(t, k, p, l);
+        int worst = 0;
+        for (int c = 1; c < 4; ++c)
+            if (l[c] < l[worst]) worst = c;
+        if (l[worst] >= -VW_TET_EPS) return k;
+        k = t->neighbour[k][worst];
+    }
+    k = vw__locate_in(t, p, 0);
+    if (k >= 0) vw__last.owner = t, vw__last.tet = k;
+    return k;
+}
+
 static void vw__evaluate(const vw_fieldset *f, const double y[3], double x[3]) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
-    int k = vw__locate_in(t, y, 0);
+    int k = vw__locate_deformed(t, y);
     if (k >= 0) {
         vw_affine a;
         memcpy(a.m, t->maps.to_rest[k], sizeof a.m);
@@ -78,59 +115,71 @@ static void vw__evaluate(const vw_fieldset *f, const double y[3], double x[3]) {
 
 static void vw__jacobian(const vw_fieldset *f, const double y[3], double J[3][3]) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
-    int k = vw__locate_in(t, y, 0);
+    int k = vw__locate_deformed(t, y);
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
             J[r][c] = k >= 0 ? t->maps.to_rest[k][r][c] : (r == c);
 }
 
-/* Sharp where the ball may cross a face between tetrahedra whose maps differ by more than
- * the tolerance over the ball, or the boundary of a cage that moves there (the map jumps
- * to the identity, or to "nothing maps here"). */
-typedef struct vw__sharp {
-    const vw__tets *t;
-    const double (*first)[4];
-    double radius, tolerance;
-} vw__sharp;
-
-static int vw__visit_sharp(void *user, int prim) {
-    vw__sharp *s = user;
-    if (s->t->moved_boundary[prim] || s->t->maps.flat[prim]) return 1;
-    const double(*A)[4] = s->t->maps.to_rest[prim];
-    if (!s->first) {
-        s->first = A;
-        return 0;
-    }
-    double d = 0.0;
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            d += (A[r][c] - s->first[r][c]) * (A[r][c] - s->first[r][c]);
-    return sqrt(d) * 2.0 * s->radius > s->tolerance;
-}
-
-static int vw__visit_rest_boundary(void *user, int prim) {
-    const vw__sharp *s = user;
-    return s->t->moved_boundary[prim];
+/* Sharp where the ball may hold the boundary of a cage that moves there: the map jumps to
+ * the identity, or to "nothing maps here", a discontinuity the sampler's check points can
+ * miss. The faces between tetrahedra are kinks (the map stays continuous): the check
+ * points measure their interpolation error, about |ΔA| h / 4 over a cube of side h, and
+ * refine where it exceeds the tolerance, so they are not flagged here (flagging them made
+ * every cube near a face exact: 2.5x the evaluations on a twisted 10 000-tetrahedron cage,
+ * notes-11.md). */
+static int vw__visit_boundary(void *user, int prim) {
+    const vw__tets *t = user;
+    return t->moved_boundary[prim] || t->maps.flat[prim];
 }
 
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
-    const vw__fields *fs = f->self;
-    vw__sharp s = {fs->t, NULL, r, fs->tolerance};
-    if (vw_bvh_query_ball(&fs->t->deformed, c, r, vw__visit_sharp, &s)) return 1;
-    return vw_bvh_query_ball(&fs->t->rest, c, r, vw__visit_rest_boundary, &s) != 0;
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    int k = vw__locate_deformed(t, c);
+    if (k >= 0 && !t->moved_boundary[k]) { /* a ball inside one tetrahedron: affine */
+        double l[4];
+        vw__bary4(t, k, c, l);
+        int inside = 1;
+        for (int q = 0; q < 4; ++q)
+            inside &= l[q] >= r * t->face_gradient[k][q];
+        if (inside) return 0;
+    }
+    void *u = (void *)t;
+    return vw_bvh_query_ball(&t->deformed, c, r, vw__visit_boundary, u) ||
+           vw_bvh_query_ball(&t->rest, c, r, vw__visit_boundary, u);
 }
 
-/* F of a box: itself outside the rest mesh, within the deformed mesh's bbox inside it */
+/* F of a box: the box itself (outside the rest mesh F is the identity) and the deformed
+ * boxes of the tetrahedra whose rest boxes meet it */
+typedef struct vw__image {
+    const vw__tets *t;
+    const double *box_lo, *box_hi;
+    double *lo, *hi;
+} vw__image;
+
+static int vw__visit_image(void *user, int prim) {
+    vw__image *im = user;
+    const vw_bvh *d = &im->t->deformed, *r = &im->t->rest;
+    for (int q = 0; q < 3; ++q) /* the ball's candidates that meet the box itself */
+        if (r->prim_lo[prim][q] > im->box_hi[q] || r->prim_hi[prim][q] < im->box_lo[q]) return 0;
+    for (int q = 0; q < 3; ++q) {
+        im->lo[q] = fmin(im->lo[q], d->prim_lo[prim][q]);
+        im->hi[q] = fmax(im->hi[q], d->prim_hi[prim][q]);
+    }
+    return 0;
+}
+
 static int vw__image_bounds(const vw_fieldset *f, const double lo[3], const double hi[3],
                             double out_lo[3], double out_hi[3]) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
-    int meets = 1;
-    for (int q = 0; q < 3; ++q)
-        meets &= lo[q] <= t->rest_hi[q] && hi[q] >= t->rest_lo[q];
+    double c[3], r2 = 0.0;
     for (int q = 0; q < 3; ++q) {
-        out_lo[q] = meets ? fmin(lo[q], t->def_lo[q]) : lo[q];
-        out_hi[q] = meets ? fmax(hi[q], t->def_hi[q]) : hi[q];
+        c[q] = 0.5 * (lo[q] + hi[q]);
+        r2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
+        out_lo[q] = lo[q], out_hi[q] = hi[q];
     }
+    vw__image im = {t, lo, hi, out_lo, out_hi};
+    vw_bvh_query_ball(&t->rest, c, sqrt(r2), vw__visit_image, &im);
     return 0;
 }
 
@@ -149,11 +198,13 @@ static void vw__destroy_params(void *params) {
     vw_bvh_free(&t->deformed);
     vw_bvh_free(&t->rest);
     free(t->moved_boundary);
+    free(t->neighbour);
+    free(t->face_gradient);
     free(t);
 }
 
 typedef struct vw__face {
-    int v[3], tet;
+    int v[3], tet, corner; /* the face opposite `corner` of `tet` */
 } vw__face;
 
 static int vw__by_face(const void *pa, const void *pb) {
@@ -178,8 +229,10 @@ static int vw__mark_boundary(vw__tets *t, double tol) {
     const vw_tetmesh *m = &t->mesh;
     size_t nf = 4 * (size_t)m->tet_count;
     vw__face *f = malloc((nf ? nf : 1) * sizeof *f);
-    t->moved_boundary = calloc((size_t)(m->tet_count ? m->tet_count : 1), 1);
-    if (!f || !t->moved_boundary) {
+    size_t nt = (size_t)(m->tet_count ? m->tet_count : 1);
+    t->moved_boundary = calloc(nt, 1);
+    t->neighbour = malloc(nt * sizeof *t->neighbour);
+    if (!f || !t->moved_boundary || !t->neighbour) {
         free(f);
         return -1;
     }
@@ -189,13 +242,18 @@ static int vw__mark_boundary(vw__tets *t, double tol) {
             for (int j = 0, o = 0; j < 4; ++j)
                 if (j != k) x->v[o++] = m->tets[i][j];
             vw__sort3(x->v);
-            x->tet = i;
+            x->tet = i, x->corner = k;
+            t->neighbour[i][k] = -1;
         }
     qsort(f, nf, sizeof *f, vw__by_face);
     for (size_t i = 0; i < nf;) {
         size_t j = i + 1;
         while (j < nf && vw__by_face(&f[i], &f[j]) == 0)
             ++j;
+        if (j - i == 2) {
+            t->neighbour[f[i].tet][f[i].corner] = f[i + 1].tet;
+            t->neighbour[f[i + 1].tet][f[i + 1].corner] = f[i].tet;
+        }
         if (j - i == 1) {
             int moved = 0;
             for (int k = 0; k < 3; ++k) {
@@ -207,6 +265,26 @@ static int vw__mark_boundary(vw__tets *t, double tol) {
         i = j;
     }
     free(f);
+    return 0;
+}
+
+/* |∇λ_k| per deformed tetrahedron: the rows of its barycentric map (k = 1..3) and minus
+ * their sum (k = 0); a flat one gets infinity (no ball fits inside it) */
+static int vw__face_gradients(vw__tets *t) {
+    t->face_gradient = malloc((size_t)(t->mesh.tet_count ? t->mesh.tet_count : 1) *
+                              sizeof *t->face_gradient);
+    if (!t->face_gradient) return -1;
+    for (int i = 0; i < t->mesh.tet_count; ++i) {
+        const double(*B)[4] = t->maps.def_bary[i];
+        double g0[3] = {0, 0, 0};
+        for (int r = 0; r < 3; ++r) {
+            double n2 = 0.0;
+            for (int q = 0; q < 3; ++q)
+                n2 += B[r][q] * B[r][q], g0[q] -= B[r][q];
+            t->face_gradient[i][r + 1] = t->maps.flat[i] ? INFINITY : sqrt(n2);
+        }
+        t->face_gradient[i][0] = t->maps.flat[i] ? INFINITY : sqrt(vw_dot(g0, g0));
+    }
     return 0;
 }
 
@@ -250,7 +328,7 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
                         t->def_hi) ||
         vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.rest, &t->rest, t->rest_lo,
                         t->rest_hi) ||
-        vw__mark_boundary(t, 1e-12 * fmax(size, 1.0))) {
+        vw__mark_boundary(t, 1e-12 * fmax(size, 1.0)) || vw__face_gradients(t)) {
         vw__destroy_params(t);
         return vw_fail(err, 1, "out of memory building the tetrahedral mesh's index");
     }
@@ -263,8 +341,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
     vw__fields *f = calloc(1, sizeof *f);
     if (!f) return vw_fail(err, 1, "out of memory");
     f->t = params;
-    double tol = VW_CTX_HAS(ctx, tolerance) ? ctx->tolerance : 0.0;
-    f->tolerance = tol > 0.0 ? tol : 0.1 * ctx->voxel_size;
+    (void)ctx;
     *out = (vw_fieldset){.count = 0,
                          .method = VW_SCALE_DISPLACEMENT,
                          .storage = f,
