@@ -54,7 +54,7 @@ int vw_cage_source_read(const json_t *json, const char *path, const char *const 
         return vw_json_fail(err, path,
                             "give either \"mesh\": {\"node\", \"ele\"} and \"deformed\", or "
                             "\"cage\" and \"deformed_cage\"");
-    const char *s1, *s2, *s3;
+    const char *s1 = NULL, *s2 = NULL, *s3 = NULL;
     int rc;
     if (m) {
         static const char *const mkeys[] = {"node", "ele", NULL};
