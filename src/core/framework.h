@@ -120,6 +120,8 @@ typedef struct vw_construct_ctx {
     double time;        /* animation time (morph/batch), 0 otherwise */
     int exact;          /* --exact: no approximation inside the fields either */
     double tolerance;   /* world units the fields' own approximations may cost */
+    int has_volume;     /* the world box of the grids being warped is known: */
+    double volume_lo[3], volume_hi[3];
 } vw_construct_ctx;
 
 #define VW_CTX_HAS(ctx, field)                                                                     \
@@ -159,6 +161,9 @@ void vw_fieldset_release(vw_fieldset *f);
 
 /* The map the set defines, at p: its `evaluate`, or the evaluator of Eq. 3/4. */
 void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]);
+/* Eq. 3/4 over the terms alone, even when the set has its own `evaluate` (a set may give
+ * both: terms that say what it is, a whole-set evaluate that is faster; tests compare). */
+void vw_fieldset_evaluate_terms(const vw_fieldset *f, const double p[3], double out[3]);
 /* Its Jacobian: the set's `jacobian`, or central differences with step h (world). */
 void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]);
 /* The set's near_sharp, or the default over the terms' foci. */

@@ -7,6 +7,10 @@
 
 extern const vw_warp_class vw_warp_affine;   /* warps/affine.c */
 extern const vw_warp_class vw_warp_features; /* warps/features.c: Lerios-style 3-D features */
+extern const vw_warp_class vw_warp_ffd;      /* warps/ffd.c: free-form deformation lattices */
+extern const vw_warp_class vw_warp_twist;    /* warps/barr_twist.c: Barr 1984 */
+extern const vw_warp_class vw_warp_taper;    /* warps/barr_taper.c */
+extern const vw_warp_class vw_warp_bend;     /* warps/barr_bend.c */
 extern const vw_warp_class vw_warp_tets;     /* warps/tets.c: piecewise affine over a cage */
 extern const vw_warp_class vw_warp_mesh;     /* warps/mesh_warp.c: the paper's §6 mesh warp */
 extern const vw_warp_class vw_warp_wires;    /* warps/wires.c: Singh–Fiume wires (§4.5, §5.3) */
