@@ -18,8 +18,10 @@ int vw_cage_build(vw_tetmesh *m, const char *rest_path, const char *deformed_pat
         return rc;
     }
     if (def.point_count != rest.point_count) {
-        snprintf(msg, n, "%s: %d vertices, but the rest cage %s has %d (the same vertices in the "
-                 "same order)", deformed_path, def.point_count, rest_path, rest.point_count);
+        snprintf(msg, n,
+                 "%s: %d vertices, but the rest cage %s has %d (the same vertices in the "
+                 "same order)",
+                 deformed_path, def.point_count, rest_path, rest.point_count);
         rc = 2;
     }
     if (!rc) rc = vw_surface_check(&rest, rest_path, msg, n);

@@ -7,6 +7,7 @@
  * free point is joined to a fixed one through the mesh), so Jacobi-preconditioned
  * conjugate gradients solve it. Because K annihilates linear functions, an affine cage
  * deformation gives exactly the affine positions (to the solver's tolerance). */
+#include "cage/cage_msg.h"
 #include "cage/tetmesh.h"
 
 #include <math.h>
@@ -14,14 +15,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int vw__say(char *msg, size_t n, int code, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, n, fmt, ap);
-    va_end(ap);
-    return code;
-}
 
 /* Gradients of the barycentric coordinates of tetrahedron (p0..p3) and its volume. */
 static double vw__gradients(const double *p[4], double g[4][3]) {
@@ -122,7 +115,7 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
     int ne = 0;
     if (!e || !rhs) {
         free(e), free(rhs);
-        return vw__say(msg, n, 1, "out of memory for the harmonic solve");
+        return vw_cage_say(msg, n, 1, "out of memory for the harmonic solve");
     }
     for (int t = 0; t < m->tet_count; ++t) {
         const int *c = m->tets[t];
@@ -152,7 +145,7 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
     double *work = malloc(4 * (size_t)nfree * sizeof *work);
     int rc = 0;
     if (!A.start || !A.col || !A.v || !A.diag || !x || !b || !work) {
-        rc = vw__say(msg, n, 1, "out of memory for the harmonic solve");
+        rc = vw_cage_say(msg, n, 1, "out of memory for the harmonic solve");
         goto done;
     }
     int nz = 0;
@@ -169,8 +162,8 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
     for (int i = 0; i < nfree; ++i) {
         A.start[i + 1] += A.start[i];
         if (!(A.diag[i] > 0.0)) {
-            rc = vw__say(msg, n, 2, "point %d added inside the cage lies in no tetrahedron",
-                         g0 + i);
+            rc = vw_cage_say(msg, n, 2, "point %d added inside the cage lies in no tetrahedron",
+                             g0 + i);
             goto done;
         }
     }
@@ -178,7 +171,8 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
         for (int i = 0; i < nfree; ++i)
             b[i] = rhs[3 * (size_t)i + q], x[i] = m->rest[g0 + i][q];
         if (vw__cg(&A, b, x, work) < 0)
-            rc = vw__say(msg, n, 2, "the harmonic solve for the interior points did not converge");
+            rc = vw_cage_say(msg, n, 2,
+                             "the harmonic solve for the interior points did not converge");
         for (int i = 0; i < nfree; ++i)
             m->deformed[g0 + i][q] = x[i];
     }

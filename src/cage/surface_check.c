@@ -1,19 +1,12 @@
 /* Is a surface a cage TetGen can mesh? Closed (every edge shared by exactly two triangles)
  * and without degenerate triangles. Self-intersections are TetGen's to find. */
+#include "cage/cage_msg.h"
 #include "cage/tetmesh.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
-
-static int vw__say(char *msg, size_t n, int code, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, n, fmt, ap);
-    va_end(ap);
-    return code;
-}
 
 typedef struct vw__edge {
     int a, b; /* a < b */
@@ -34,7 +27,8 @@ int vw_surface_check(const vw_surface *s, const char *path, char *msg, size_t n)
     for (int t = 0; t < s->tri_count; ++t) {
         const int *c = s->tris[t];
         if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2])
-            return vw__say(msg, n, 2, "%s: degenerate cage: triangle %d repeats a vertex", path, t);
+            return vw_cage_say(msg, n, 2, "%s: degenerate cage: triangle %d repeats a vertex", path,
+                               t);
         const double *a = s->points[c[0]], *b = s->points[c[1]], *d = s->points[c[2]];
         double u[3], v[3];
         for (int q = 0; q < 3; ++q)
@@ -42,11 +36,12 @@ int vw_surface_check(const vw_surface *s, const char *path, char *msg, size_t n)
         double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
                z = u[0] * v[1] - u[1] * v[0];
         if (!(sqrt(x * x + y * y + z * z) > 1e-12 * size * size))
-            return vw__say(msg, n, 2, "%s: degenerate cage: triangle %d has zero area", path, t);
+            return vw_cage_say(msg, n, 2, "%s: degenerate cage: triangle %d has zero area", path,
+                               t);
     }
     size_t ne = 3 * (size_t)s->tri_count;
     vw__edge *e = malloc(ne * sizeof *e);
-    if (!e) return vw__say(msg, n, 1, "%s: out of memory checking the cage", path);
+    if (!e) return vw_cage_say(msg, n, 1, "%s: out of memory checking the cage", path);
     for (int t = 0; t < s->tri_count; ++t)
         for (int k = 0; k < 3; ++k) {
             int a = s->tris[t][k], b = s->tris[t][(k + 1) % 3];
@@ -59,13 +54,14 @@ int vw_surface_check(const vw_surface *s, const char *path, char *msg, size_t n)
         while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
             ++j;
         if (j - i == 1)
-            rc = vw__say(msg, n, 2,
-                         "%s: open cage: edge %d-%d belongs to one triangle only (the surface "
-                         "must be closed)",
-                         path, e[i].a, e[i].b);
+            rc = vw_cage_say(msg, n, 2,
+                             "%s: open cage: edge %d-%d belongs to one triangle only (the surface "
+                             "must be closed)",
+                             path, e[i].a, e[i].b);
         else if (j - i > 2)
-            rc = vw__say(msg, n, 2, "%s: non-manifold cage: edge %d-%d belongs to %zu triangles",
-                         path, e[i].a, e[i].b, j - i);
+            rc =
+                vw_cage_say(msg, n, 2, "%s: non-manifold cage: edge %d-%d belongs to %zu triangles",
+                            path, e[i].a, e[i].b, j - i);
         i = j;
     }
     free(e);

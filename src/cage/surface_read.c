@@ -1,5 +1,6 @@
 /* Surface cages from .off, .ply (ascii), .stl (ascii and binary) and .obj files: points and
  * triangles (polygons split into fans), by the file name's extension. */
+#include "cage/cage_msg.h"
 #include "cage/tetmesh.h"
 
 #include <ctype.h>
@@ -13,14 +14,6 @@
 #include <strings.h>
 
 enum { VW_MAX_SURFACE_ITEMS = 20000000, VW_MAX_POLYGON = 256 };
-
-static int vw__say(char *msg, size_t n, int code, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, n, fmt, ap);
-    va_end(ap);
-    return code;
-}
 
 void vw_surface_free(vw_surface *s) {
     free(s->points);
@@ -71,11 +64,12 @@ static void vw__add_tri(vw__build *b, int i, int j, int k) {
  * points, when count >= 0). */
 static int vw__add_polygon(vw__build *b, const long *v, int nv, long count, const char *path,
                            long line, char *msg, size_t n) {
-    if (nv < 3) return vw__say(msg, n, 2, "%s: line %ld: a face needs 3 or more corners", path, line);
+    if (nv < 3)
+        return vw_cage_say(msg, n, 2, "%s: line %ld: a face needs 3 or more corners", path, line);
     for (int c = 0; c < nv; ++c)
         if (v[c] < 0 || (count >= 0 && v[c] >= count))
-            return vw__say(msg, n, 2, "%s: line %ld: face corner %ld is not a vertex (0..%ld)", path,
-                           line, v[c], count - 1);
+            return vw_cage_say(msg, n, 2, "%s: line %ld: face corner %ld is not a vertex (0..%ld)",
+                               path, line, v[c], count - 1);
     for (int c = 1; c + 1 < nv; ++c)
         vw__add_tri(b, (int)v[0], (int)v[c], (int)v[c + 1]);
     return 0;
@@ -121,10 +115,30 @@ static int vw__finite3(const double v[3]) {
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
+/* nf faces "<n> <v1> ... <vn>" (OFF and PLY), corners checked against nv vertices */
+static int vw__read_faces(vw__reader *r, vw__build *b, char comment, long nf, long nv,
+                          const char *path, char *msg, size_t n) {
+    for (long i = 0; i < nf; ++i) {
+        double v[VW_MAX_POLYGON + 1];
+        long c[VW_MAX_POLYGON];
+        char *p = vw__line(r, comment);
+        if (!p) return vw_cage_say(msg, n, 2, "%s: ends at face %ld of %ld", path, i + 1, nf);
+        int k = vw__numbers(p, v, VW_MAX_POLYGON + 1);
+        if (k < 1 || !(v[0] >= 3 && v[0] <= VW_MAX_POLYGON && v[0] == floor(v[0])) ||
+            k < 1 + (int)v[0])
+            return vw_cage_say(msg, n, 2, "%s: line %ld: expected a face \"<n> <v1> ... <vn>\"",
+                               path, r->line);
+        for (int q = 0; q < (int)v[0]; ++q)
+            c[q] = v[1 + q] == floor(v[1 + q]) ? (long)v[1 + q] : -1;
+        if (vw__add_polygon(b, c, (int)v[0], nv, path, r->line, msg, n)) return 2;
+    }
+    return 0;
+}
+
 static int vw__read_off(vw__reader *r, vw__build *b, const char *path, char *msg, size_t n) {
     char *p = vw__line(r, '#');
     if (!p || strncmp(p, "OFF", 3) != 0)
-        return vw__say(msg, n, 2, "%s: not an OFF file (no \"OFF\" header)", path);
+        return vw_cage_say(msg, n, 2, "%s: not an OFF file (no \"OFF\" header)", path);
     p += 3;
     double h[3];
     int k = vw__numbers(p, h, 3);
@@ -134,31 +148,17 @@ static int vw__read_off(vw__reader *r, vw__build *b, const char *path, char *msg
     }
     if (k < 2 || !(h[0] >= 0 && h[0] <= VW_MAX_SURFACE_ITEMS && h[0] == floor(h[0])) ||
         !(h[1] >= 0 && h[1] <= VW_MAX_SURFACE_ITEMS && h[1] == floor(h[1])))
-        return vw__say(msg, n, 2, "%s: line %ld: expected \"<vertices> <faces> <edges>\"", path,
-                       r->line);
+        return vw_cage_say(msg, n, 2, "%s: line %ld: expected \"<vertices> <faces> <edges>\"", path,
+                           r->line);
     long nv = (long)h[0], nf = (long)h[1];
     for (long i = 0; i < nv; ++i) {
         double v[3];
         if (!(p = vw__line(r, '#')) || vw__numbers(p, v, 3) != 3 || !vw__finite3(v))
-            return vw__say(msg, n, 2, "%s: line %ld: expected vertex %ld of %ld (x y z)", path,
-                           r->line, i + 1, nv);
+            return vw_cage_say(msg, n, 2, "%s: line %ld: expected vertex %ld of %ld (x y z)", path,
+                               r->line, i + 1, nv);
         vw__add_point(b, v);
     }
-    for (long i = 0; i < nf; ++i) {
-        double v[VW_MAX_POLYGON + 1];
-        long c[VW_MAX_POLYGON];
-        if (!(p = vw__line(r, '#')))
-            return vw__say(msg, n, 2, "%s: ends at face %ld of %ld", path, i + 1, nf);
-        int k2 = vw__numbers(p, v, VW_MAX_POLYGON + 1);
-        if (k2 < 1 || !(v[0] >= 3 && v[0] <= VW_MAX_POLYGON && v[0] == floor(v[0])) ||
-            k2 < 1 + (int)v[0])
-            return vw__say(msg, n, 2, "%s: line %ld: expected a face \"<n> <v1> ... <vn>\"", path,
-                           r->line);
-        for (int q = 0; q < (int)v[0]; ++q)
-            c[q] = v[1 + q] == floor(v[1 + q]) ? (long)v[1 + q] : -1;
-        if (vw__add_polygon(b, c, (int)v[0], nv, path, r->line, msg, n)) return 2;
-    }
-    return 0;
+    return vw__read_faces(r, b, '#', nf, nv, path, msg, n);
 }
 
 static int vw__read_obj(vw__reader *r, vw__build *b, const char *path, char *msg, size_t n) {
@@ -167,7 +167,7 @@ static int vw__read_obj(vw__reader *r, vw__build *b, const char *path, char *msg
         if (p[0] == 'v' && isspace((unsigned char)p[1])) {
             double v[3];
             if (vw__numbers(p + 1, v, 3) != 3 || !vw__finite3(v))
-                return vw__say(msg, n, 2, "%s: line %ld: expected \"v x y z\"", path, r->line);
+                return vw_cage_say(msg, n, 2, "%s: line %ld: expected \"v x y z\"", path, r->line);
             vw__add_point(b, v);
         } else if (p[0] == 'f' && isspace((unsigned char)p[1])) {
             long c[VW_MAX_POLYGON];
@@ -178,12 +178,12 @@ static int vw__read_obj(vw__reader *r, vw__build *b, const char *path, char *msg
                     ++q;
                 if (!*q) break;
                 if (k == VW_MAX_POLYGON)
-                    return vw__say(msg, n, 2, "%s: line %ld: more than %d corners", path, r->line,
-                                   VW_MAX_POLYGON);
+                    return vw_cage_say(msg, n, 2, "%s: line %ld: more than %d corners", path,
+                                       r->line, VW_MAX_POLYGON);
                 long v = strtol(q, &end, 10);
                 if (end == q || v == 0)
-                    return vw__say(msg, n, 2, "%s: line %ld: expected vertex numbers", path,
-                                   r->line);
+                    return vw_cage_say(msg, n, 2, "%s: line %ld: expected vertex numbers", path,
+                                       r->line);
                 /* 1-based; negative counts back from the last vertex */
                 c[k++] = v > 0 ? v - 1 : b->s->point_count + v;
                 while (*end && !isspace((unsigned char)*end)) /* skip /vt/vn */
@@ -201,7 +201,7 @@ static int vw__read_obj(vw__reader *r, vw__build *b, const char *path, char *msg
 static int vw__read_ply(vw__reader *r, vw__build *b, const char *path, char *msg, size_t n) {
     char *p = vw__line(r, 0);
     if (!p || strncmp(p, "ply", 3) != 0)
-        return vw__say(msg, n, 2, "%s: not a PLY file (no \"ply\" header)", path);
+        return vw_cage_say(msg, n, 2, "%s: not a PLY file (no \"ply\" header)", path);
     long nv = -1, nf = -1;
     int element = 0, vprops = 0, xyz_ok = 1; /* element: 1 vertex, 2 face, 3 other */
     while ((p = vw__line(r, 0))) {
@@ -209,7 +209,8 @@ static int vw__read_ply(vw__reader *r, vw__build *b, const char *path, char *msg
         long count = 0;
         if (strncmp(p, "format", 6) == 0) {
             if (!strstr(p, "ascii"))
-                return vw__say(msg, n, 2, "%s: binary PLY is not read (write it as ascii)", path);
+                return vw_cage_say(msg, n, 2, "%s: binary PLY is not read (write it as ascii)",
+                                   path);
         } else if (sscanf(p, "element %63s %ld", word, &count) == 2) {
             element = strcmp(word, "vertex") == 0 ? 1 : strcmp(word, "face") == 0 ? 2 : 3;
             if (element == 1) nv = count;
@@ -226,32 +227,18 @@ static int vw__read_ply(vw__reader *r, vw__build *b, const char *path, char *msg
     }
     if (!p || nv < 0 || nf < 0 || nv > VW_MAX_SURFACE_ITEMS || nf > VW_MAX_SURFACE_ITEMS ||
         !xyz_ok || vprops < 3)
-        return vw__say(msg, n, 2,
-                       "%s: PLY header needs \"element vertex\" with properties x y z first, "
-                       "\"element face\" and \"end_header\"",
-                       path);
+        return vw_cage_say(msg, n, 2,
+                           "%s: PLY header needs \"element vertex\" with properties x y z first, "
+                           "\"element face\" and \"end_header\"",
+                           path);
     for (long i = 0; i < nv; ++i) {
         double v[3];
         if (!(p = vw__line(r, 0)) || vw__numbers(p, v, 3) != 3 || !vw__finite3(v))
-            return vw__say(msg, n, 2, "%s: line %ld: expected vertex %ld of %ld", path, r->line,
-                           i + 1, nv);
+            return vw_cage_say(msg, n, 2, "%s: line %ld: expected vertex %ld of %ld", path, r->line,
+                               i + 1, nv);
         vw__add_point(b, v);
     }
-    for (long i = 0; i < nf; ++i) {
-        double v[VW_MAX_POLYGON + 1];
-        long c[VW_MAX_POLYGON];
-        if (!(p = vw__line(r, 0)))
-            return vw__say(msg, n, 2, "%s: ends at face %ld of %ld", path, i + 1, nf);
-        int k = vw__numbers(p, v, VW_MAX_POLYGON + 1);
-        if (k < 1 || !(v[0] >= 3 && v[0] <= VW_MAX_POLYGON && v[0] == floor(v[0])) ||
-            k < 1 + (int)v[0])
-            return vw__say(msg, n, 2, "%s: line %ld: expected a face \"<n> <v1> ... <vn>\"", path,
-                           r->line);
-        for (int q = 0; q < (int)v[0]; ++q)
-            c[q] = v[1 + q] == floor(v[1 + q]) ? (long)v[1 + q] : -1;
-        if (vw__add_polygon(b, c, (int)v[0], nv, path, r->line, msg, n)) return 2;
-    }
-    return 0;
+    return vw__read_faces(r, b, 0, nf, nv, path, msg, n);
 }
 
 /* ---- STL: triangle soup, corners merged ------------------------------------------ */
@@ -306,14 +293,16 @@ static int vw__merge_corners(vw_surface *s) {
 static int vw__read_stl_binary(FILE *f, vw__build *b, const char *path, char *msg, size_t n) {
     unsigned char head[84];
     if (fseek(f, 0, SEEK_SET) || fread(head, 1, 84, f) != 84)
-        return vw__say(msg, n, 2, "%s: too short for an STL file", path);
+        return vw_cage_say(msg, n, 2, "%s: too short for an STL file", path);
     uint32_t nt = (uint32_t)head[80] | (uint32_t)head[81] << 8 | (uint32_t)head[82] << 16 |
                   (uint32_t)head[83] << 24;
-    if (nt > VW_MAX_SURFACE_ITEMS) return vw__say(msg, n, 2, "%s: %u triangles is too many", path, nt);
+    if (nt > VW_MAX_SURFACE_ITEMS)
+        return vw_cage_say(msg, n, 2, "%s: %u triangles is too many", path, nt);
     for (uint32_t t = 0; t < nt; ++t) {
         unsigned char rec[50];
         if (fread(rec, 1, 50, f) != 50)
-            return vw__say(msg, n, 2, "%s: binary STL ends at triangle %u of %u", path, t + 1, nt);
+            return vw_cage_say(msg, n, 2, "%s: binary STL ends at triangle %u of %u", path, t + 1,
+                               nt);
         for (int c = 0; c < 3; ++c) {
             double p[3];
             for (int q = 0; q < 3; ++q) {
@@ -325,7 +314,8 @@ static int vw__read_stl_binary(FILE *f, vw__build *b, const char *path, char *ms
                 p[q] = x;
             }
             if (!vw__finite3(p))
-                return vw__say(msg, n, 2, "%s: triangle %u has a non-finite corner", path, t + 1);
+                return vw_cage_say(msg, n, 2, "%s: triangle %u has a non-finite corner", path,
+                                   t + 1);
             vw__add_point(b, p);
         }
         int k = b->s->point_count;
@@ -361,14 +351,14 @@ static int vw__read_stl(vw__reader *r, vw__build *b, const char *path, char *msg
             if (strncmp(p, "vertex", 6) == 0) {
                 double v[3];
                 if (vw__numbers(p + 6, v, 3) != 3 || !vw__finite3(v))
-                    rc = vw__say(msg, n, 2, "%s: line %ld: expected \"vertex x y z\"", path,
-                                 r->line);
+                    rc = vw_cage_say(msg, n, 2, "%s: line %ld: expected \"vertex x y z\"", path,
+                                     r->line);
                 vw__add_point(b, v);
                 corners++;
             } else if (strncmp(p, "endloop", 7) == 0) {
                 if (corners != 3)
-                    rc = vw__say(msg, n, 2, "%s: line %ld: a facet needs 3 vertices, got %d", path,
-                                 r->line, corners);
+                    rc = vw_cage_say(msg, n, 2, "%s: line %ld: a facet needs 3 vertices, got %d",
+                                     path, r->line, corners);
                 int k = b->s->point_count;
                 vw__add_tri(b, k - 3, k - 2, k - 1);
                 corners = 0;
@@ -390,15 +380,16 @@ int vw_surface_read(const char *path, vw_surface *s, char *msg, size_t n) {
         : strcasecmp(ext, "stl") == 0 ? vw__read_stl
                                       : NULL;
     if (!reader)
-        return vw__say(msg, n, 2, "%s: unknown cage format (expected .off, .ply, .stl or .obj)",
-                       path);
+        return vw_cage_say(msg, n, 2, "%s: unknown cage format (expected .off, .ply, .stl or .obj)",
+                           path);
     vw__reader r = {.f = fopen(path, "rb")};
-    if (!r.f) return vw__say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
+    if (!r.f) return vw_cage_say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
     vw__build b = {.s = s};
     int rc = reader(&r, &b, path, msg, n);
     fclose(r.f);
-    if (!rc && b.bad) rc = vw__say(msg, n, 1, "%s: out of memory", path);
-    if (!rc && s->tri_count == 0) rc = vw__say(msg, n, 2, "%s: no faces (not a closed cage)", path);
+    if (!rc && b.bad) rc = vw_cage_say(msg, n, 1, "%s: out of memory", path);
+    if (!rc && s->tri_count == 0)
+        rc = vw_cage_say(msg, n, 2, "%s: no faces (not a closed cage)", path);
     if (rc) vw_surface_free(s);
     return rc;
 }

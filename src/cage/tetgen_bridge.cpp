@@ -18,13 +18,20 @@ extern "C" int vw_tetgen_available(void) {
 
 static const char *vw_tetgen_reason(int code) {
     switch (code) {
-    case 1: return "out of memory in TetGen";
-    case 2: return "TetGen internal error";
-    case 3: return "self-intersecting cage (TetGen found faces that cross)";
-    case 4: return "degenerate cage: a feature too small for TetGen's tolerance";
-    case 5: return "degenerate cage: two faces nearly on top of each other";
-    case 10: return "TetGen refused the input";
-    default: return "TetGen failed";
+    case 1:
+        return "out of memory in TetGen";
+    case 2:
+        return "TetGen internal error";
+    case 3:
+        return "self-intersecting cage (TetGen found faces that cross)";
+    case 4:
+        return "degenerate cage: a feature too small for TetGen's tolerance";
+    case 5:
+        return "degenerate cage: two faces nearly on top of each other";
+    case 10:
+        return "TetGen refused the input";
+    default:
+        return "TetGen failed";
     }
 }
 
@@ -94,7 +101,8 @@ extern "C" int vw_tetgen_run(const vw_surface *s, const char *switches, const ch
                 out->rest[i][q] = res.pointlist[3 * i + q];
         for (int t = 0; t < out->tet_count; ++t)
             for (int c = 0; c < 4; ++c)
-                out->tets[t][c] = res.tetrahedronlist[res.numberofcorners * t + c] - res.firstnumber;
+                out->tets[t][c] =
+                    res.tetrahedronlist[res.numberofcorners * t + c] - res.firstnumber;
         return 0;
     } catch (int code) {
         vw_tetmesh_free(out);

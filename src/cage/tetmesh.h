@@ -37,6 +37,8 @@ typedef struct vw_surface {
 } vw_surface;
 
 void vw_tetmesh_free(vw_tetmesh *m);
+/* 1 if every deformed point equals its rest point. */
+int vw_tetmesh_is_identity(const vw_tetmesh *m);
 void vw_surface_free(vw_surface *s);
 
 /* TetGen's .node (points) and .ele (tetrahedra, 4 or 10 nodes; the first 4 are used)

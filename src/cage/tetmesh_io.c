@@ -1,5 +1,6 @@
 /* TetGen's .node and .ele files (TetGen 1.5 manual, "File formats"): read and written
  * without TetGen, so that the .node/.ele path works in a build without it. */
+#include "cage/cage_msg.h"
 #include "cage/tetmesh.h"
 
 #include <errno.h>
@@ -11,7 +12,7 @@
 
 enum { VW_MAX_MESH_ITEMS = 50000000 };
 
-static int vw__say(char *msg, size_t n, int code, const char *fmt, ...) {
+int vw_cage_say(char *msg, size_t n, int code, const char *fmt, ...) {
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, n, fmt, ap);
@@ -24,6 +25,10 @@ void vw_tetmesh_free(vw_tetmesh *m) {
     free(m->deformed);
     free(m->tets);
     memset(m, 0, sizeof *m);
+}
+
+int vw_tetmesh_is_identity(const vw_tetmesh *m) {
+    return memcmp(m->rest, m->deformed, (size_t)m->point_count * sizeof *m->rest) == 0;
 }
 
 /* The file's next line with content (comments and blank lines skipped), split into at
@@ -64,54 +69,54 @@ int vw_node_read(const char *path, int *count, double (**points)[3], int *first_
                  size_t n) {
     *points = NULL, *count = 0;
     vw__lines l = {.f = fopen(path, "r")};
-    if (!l.f) return vw__say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
+    if (!l.f) return vw_cage_say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
     double h[4];
     int k = vw__next(&l, h, 4), rc = 0;
     if (k < 1 || !vw__whole(h[0], 1, VW_MAX_MESH_ITEMS) || (k >= 2 && h[1] != 3.0) ||
         (k >= 3 && !vw__whole(h[2], 0, 64)) || (k >= 4 && !vw__whole(h[3], 0, 1))) {
         fclose(l.f);
-        return vw__say(msg, n, 2,
-                       "%s: line %ld: expected the .node header \"<points> 3 <attributes> "
-                       "<markers 0|1>\"",
-                       path, l.line);
+        return vw_cage_say(msg, n, 2,
+                           "%s: line %ld: expected the .node header \"<points> 3 <attributes> "
+                           "<markers 0|1>\"",
+                           path, l.line);
     }
     int np = (int)h[0], attrs = k >= 3 ? (int)h[2] : 0, marks = k >= 4 ? (int)h[3] : 0;
     double(*p)[3] = malloc((size_t)np * sizeof *p);
     if (!p) {
         fclose(l.f);
-        return vw__say(msg, n, 1, "%s: out of memory for %d points", path, np);
+        return vw_cage_say(msg, n, 1, "%s: out of memory for %d points", path, np);
     }
     double v[80];
     int base = 0;
     for (int i = 0; i < np && !rc; ++i) {
         k = vw__next(&l, v, 80);
         if (k < 0) {
-            rc = vw__say(msg, n, 2, "%s: %s at point %d of %d", path,
-                         k == -1 ? "ends early" : "a word that is not a number", i + 1, np);
+            rc = vw_cage_say(msg, n, 2, "%s: %s at point %d of %d", path,
+                             k == -1 ? "ends early" : "a word that is not a number", i + 1, np);
             break;
         }
         if (k != 4 + attrs + marks) {
-            rc = vw__say(msg, n, 2, "%s: line %ld: expected %d numbers (index x y z%s%s), got %d",
-                         path, l.line, 4 + attrs + marks, attrs ? " attributes" : "",
-                         marks ? " marker" : "", k);
+            rc = vw_cage_say(
+                msg, n, 2, "%s: line %ld: expected %d numbers (index x y z%s%s), got %d", path,
+                l.line, 4 + attrs + marks, attrs ? " attributes" : "", marks ? " marker" : "", k);
             break;
         }
         if (i == 0) {
             if (v[0] != 0.0 && v[0] != 1.0) {
-                rc = vw__say(msg, n, 2, "%s: line %ld: the first point's index must be 0 or 1",
-                             path, l.line);
+                rc = vw_cage_say(msg, n, 2, "%s: line %ld: the first point's index must be 0 or 1",
+                                 path, l.line);
                 break;
             }
             base = (int)v[0];
         }
         if (v[0] != (double)(i + base)) {
-            rc = vw__say(msg, n, 2, "%s: line %ld: point index %g out of order (expected %d)",
-                         path, l.line, v[0], i + base);
+            rc = vw_cage_say(msg, n, 2, "%s: line %ld: point index %g out of order (expected %d)",
+                             path, l.line, v[0], i + base);
             break;
         }
         for (int q = 0; q < 3; ++q) {
             if (!isfinite(v[1 + q])) {
-                rc = vw__say(msg, n, 2, "%s: line %ld: non-finite coordinate", path, l.line);
+                rc = vw_cage_say(msg, n, 2, "%s: line %ld: non-finite coordinate", path, l.line);
                 break;
             }
             p[i][q] = v[1 + q];
@@ -131,50 +136,51 @@ int vw_ele_read(const char *path, int point_count, int first_index, int *count, 
                 char *msg, size_t n) {
     *tets = NULL, *count = 0;
     vw__lines l = {.f = fopen(path, "r")};
-    if (!l.f) return vw__say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
+    if (!l.f) return vw_cage_say(msg, n, 2, "%s: cannot open (%s)", path, strerror(errno));
     double h[3];
     int k = vw__next(&l, h, 3), rc = 0;
     if (k < 1 || !vw__whole(h[0], 1, VW_MAX_MESH_ITEMS) ||
         (k >= 2 && h[1] != 4.0 && h[1] != 10.0) || (k >= 3 && !vw__whole(h[2], 0, 64))) {
         fclose(l.f);
-        return vw__say(msg, n, 2,
-                       "%s: line %ld: expected the .ele header \"<tetrahedra> <4|10> "
-                       "<attributes>\"",
-                       path, l.line);
+        return vw_cage_say(msg, n, 2,
+                           "%s: line %ld: expected the .ele header \"<tetrahedra> <4|10> "
+                           "<attributes>\"",
+                           path, l.line);
     }
     int nt = (int)h[0], corners = k >= 2 ? (int)h[1] : 4, attrs = k >= 3 ? (int)h[2] : 0;
     int(*t)[4] = malloc((size_t)nt * sizeof *t);
     if (!t) {
         fclose(l.f);
-        return vw__say(msg, n, 1, "%s: out of memory for %d tetrahedra", path, nt);
+        return vw_cage_say(msg, n, 1, "%s: out of memory for %d tetrahedra", path, nt);
     }
     double v[80];
     for (int i = 0; i < nt && !rc; ++i) {
         k = vw__next(&l, v, 80);
         if (k < 0) {
-            rc = vw__say(msg, n, 2, "%s: %s at tetrahedron %d of %d", path,
-                         k == -1 ? "ends early" : "a word that is not a number", i + 1, nt);
+            rc = vw_cage_say(msg, n, 2, "%s: %s at tetrahedron %d of %d", path,
+                             k == -1 ? "ends early" : "a word that is not a number", i + 1, nt);
             break;
         }
         if (k != 1 + corners + attrs) {
-            rc = vw__say(msg, n, 2, "%s: line %ld: expected %d numbers, got %d", path, l.line,
-                         1 + corners + attrs, k);
+            rc = vw_cage_say(msg, n, 2, "%s: line %ld: expected %d numbers, got %d", path, l.line,
+                             1 + corners + attrs, k);
             break;
         }
         for (int c = 0; c < 4 && !rc; ++c) {
             if (!vw__whole(v[1 + c], first_index, (long)point_count - 1 + first_index))
-                rc = vw__say(msg, n, 2,
-                             "%s: line %ld: corner %g is not a point of the .node file "
-                             "(%d..%d)",
-                             path, l.line, v[1 + c], first_index, point_count - 1 + first_index);
+                rc =
+                    vw_cage_say(msg, n, 2,
+                                "%s: line %ld: corner %g is not a point of the .node file "
+                                "(%d..%d)",
+                                path, l.line, v[1 + c], first_index, point_count - 1 + first_index);
             else
                 t[i][c] = (int)v[1 + c] - first_index;
         }
         for (int a = 0; a < 4 && !rc; ++a)
             for (int b = a + 1; b < 4 && !rc; ++b)
                 if (t[i][a] == t[i][b])
-                    rc = vw__say(msg, n, 2, "%s: line %ld: tetrahedron with a repeated corner",
-                                 path, l.line);
+                    rc = vw_cage_say(msg, n, 2, "%s: line %ld: tetrahedron with a repeated corner",
+                                     path, l.line);
     }
     fclose(l.f);
     if (rc) {
@@ -197,14 +203,13 @@ static double vw__orient(const double a[3], const double b[3], const double c[3]
 int vw_tetmesh_orient(vw_tetmesh *m, const char *what, char *msg, size_t n) {
     for (int i = 0; i < m->tet_count; ++i) {
         int *t = m->tets[i];
-        const double *a = m->rest[t[0]], *b = m->rest[t[1]], *c = m->rest[t[2]],
-                     *d = m->rest[t[3]];
+        const double *a = m->rest[t[0]], *b = m->rest[t[1]], *c = m->rest[t[2]], *d = m->rest[t[3]];
         double len = 0.0;
         for (int q = 0; q < 3; ++q)
             len = fmax(len, fmax(fabs(b[q] - a[q]), fmax(fabs(c[q] - a[q]), fabs(d[q] - a[q]))));
         double vol = vw__orient(a, b, c, d);
         if (!(fabs(vol) > 1e-12 * len * len * len))
-            return vw__say(msg, n, 2, "%s: tetrahedron %d is flat (zero volume)", what, i);
+            return vw_cage_say(msg, n, 2, "%s: tetrahedron %d is flat (zero volume)", what, i);
         if (vol < 0.0) {
             int s = t[2];
             t[2] = t[3], t[3] = s;
@@ -224,8 +229,10 @@ int vw_tetmesh_read(vw_tetmesh *m, const char *node, const char *ele, const char
         return rc;
     }
     if (nd != m->point_count) {
-        vw__say(msg, n, 2, "%s: %d points, but the rest mesh %s has %d (the same points in the "
-                "same order)", deformed, nd, node, m->point_count);
+        vw_cage_say(msg, n, 2,
+                    "%s: %d points, but the rest mesh %s has %d (the same points in the "
+                    "same order)",
+                    deformed, nd, node, m->point_count);
         vw_tetmesh_free(m);
         return 2;
     }

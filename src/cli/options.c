@@ -15,7 +15,8 @@ int vw_cli_parse_double(const char *opt, const char *text, double *out, vw_error
     return 0;
 }
 
-int vw_cli_parse_int(const char *opt, const char *text, long lo, long hi, long *out, vw_error *err) {
+int vw_cli_parse_int(const char *opt, const char *text, long lo, long hi, long *out,
+                     vw_error *err) {
     char *end;
     errno = 0;
     long v = strtol(text, &end, 10);
@@ -38,7 +39,8 @@ int vw_cli_parse_size(const char *opt, const char *text, uint64_t *out, vw_error
     else if (*end == 'G' || *end == 'g')
         unit = 1073741824.0, ++end;
     if (end == text || *end || errno || !(v > 0.0) || !isfinite(v * unit) || v * unit > 1.8e19)
-        return vw_fail(err, 2, "%s: expected a positive size like 512M or 8G, got \"%s\"", opt, text);
+        return vw_fail(err, 2, "%s: expected a positive size like 512M or 8G, got \"%s\"", opt,
+                       text);
     *out = (uint64_t)(v * unit);
     return 0;
 }
@@ -77,10 +79,8 @@ static const char *vw__value(int argc, char **argv, int *i, vw_error *err) {
 int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_error *err) {
     const char *a = argv[*i], *v;
     long n = 0;
-    if (strcmp(a, "--exact") == 0)
-        return o->warp.exact = 1, 1;
-    if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0)
-        return o->quiet = 1, 1;
+    if (strcmp(a, "--exact") == 0) return o->warp.exact = 1, 1;
+    if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) return o->quiet = 1, 1;
     if (strcmp(a, "--conserve-mass") == 0 || strcmp(a, "--scale-density") == 0)
         return o->warp.conserve_mass = 1, 1;
     int takes = strcmp(a, "--grid") == 0 || strcmp(a, "--tolerance") == 0 ||
@@ -89,27 +89,24 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--max-memory") == 0 || strcmp(a, "--frame") == 0 ||
                 strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
                 strcmp(a, "--save-tets") == 0;
-    if (!takes)
-        return 0;
-    if (!(v = vw__value(argc, argv, i, err)))
-        return -1;
+    if (!takes) return 0;
+    if (!(v = vw__value(argc, argv, i, err))) return -1;
     if (strcmp(a, "--grid") == 0) {
-        if (o->warp.grid_count >= 64)
-            return vw_fail(err, 2, "--grid: at most 64 grids"), -1;
+        if (o->warp.grid_count >= 64) return vw_fail(err, 2, "--grid: at most 64 grids"), -1;
         o->grids[o->warp.grid_count++] = v;
     } else if (strcmp(a, "--tolerance") == 0) {
-        if (vw_cli_parse_double(a, v, &o->warp.tolerance, err))
-            return -1;
+        if (vw_cli_parse_double(a, v, &o->warp.tolerance, err)) return -1;
         if (!(o->warp.tolerance > 0.0))
-            return vw_fail(err, 2, "--tolerance must be > 0 (use --exact for no approximation)"), -1;
+            return vw_fail(err, 2, "--tolerance must be > 0 (use --exact for no approximation)"),
+                   -1;
     } else if (strcmp(a, "--sampler") == 0) {
         int s = vw_sampler_parse(v);
         if (s < 0)
-            return vw_fail(err, 2, "--sampler: expected point, linear or quadratic, got \"%s\"", v), -1;
+            return vw_fail(err, 2, "--sampler: expected point, linear or quadratic, got \"%s\"", v),
+                   -1;
         o->warp.sampler = (vw_sampler_kind)s;
     } else if (strcmp(a, "--threads") == 0) {
-        if (vw_cli_parse_int(a, v, 1, 1024, &n, err))
-            return -1;
+        if (vw_cli_parse_int(a, v, 1, 1024, &n, err)) return -1;
         o->warp.threads = (int)n;
     } else if (strcmp(a, "--vectors") == 0) {
         if (strcmp(v, "sample") == 0)
@@ -124,11 +121,9 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
             return vw_fail(err, 2, "--max-voxels: expected a positive count, got \"%s\"", v), -1;
         o->warp.max_voxels = (uint64_t)d;
     } else if (strcmp(a, "--max-memory") == 0) {
-        if (vw_cli_parse_size(a, v, &o->warp.max_memory, err))
-            return -1;
+        if (vw_cli_parse_size(a, v, &o->warp.max_memory, err)) return -1;
     } else if (strcmp(a, "--frame") == 0) {
-        if (vw_cli_parse_double(a, v, &o->warp.frame, err))
-            return -1;
+        if (vw_cli_parse_double(a, v, &o->warp.frame, err)) return -1;
     } else if (strcmp(a, "--preview") == 0) {
         o->preview_path = v;
     } else if (strcmp(a, "--save-tets") == 0) {

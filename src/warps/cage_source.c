@@ -40,8 +40,8 @@ int vw_cage_source_read(const json_t *json, const char *path, const char *const 
                         vw_tetmesh *mesh, vw_error *err) {
     const char *keys[32];
     int nk = 0;
-    static const char *const own[] = {"type", "mesh", "deformed", "cage", "deformed_cage",
-                                      "tetgen", "comment", NULL};
+    static const char *const own[] = {"type",          "mesh",   "deformed", "cage",
+                                      "deformed_cage", "tetgen", "comment",  NULL};
     for (int i = 0; own[i]; ++i)
         keys[nk++] = own[i];
     for (int i = 0; extra && extra[i] && nk < 31; ++i)

@@ -22,8 +22,8 @@
 
 typedef struct vw__vertex {
     double v[3];
-    double scale;       /* |E_i| */
-    int first, count;   /* its edges in edge_dir */
+    double scale;     /* |E_i| */
+    int first, count; /* its edges in edge_dir */
     double alpha, beta, gamma, mu;
 } vw__vertex;
 
@@ -248,9 +248,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
 }
 
 static int vw__is_identity(const void *params) {
-    const vw__mesh *m = params;
-    return memcmp(m->mesh.rest, m->mesh.deformed,
-                  (size_t)m->mesh.point_count * sizeof *m->mesh.rest) == 0;
+    return vw_tetmesh_is_identity(params); /* the params start with their mesh */
 }
 
 const vw_warp_class vw_warp_mesh = {

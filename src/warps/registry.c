@@ -6,9 +6,8 @@
 #include <string.h>
 
 static const vw_warp_class *const vw__classes[] = {
-    &vw_warp_affine, &vw_warp_features, &vw_warp_ffd,  &vw_warp_twist,
-    &vw_warp_taper,  &vw_warp_bend,     &vw_warp_tets, &vw_warp_mesh,
-    &vw_warp_wires,
+    &vw_warp_affine, &vw_warp_features, &vw_warp_ffd,  &vw_warp_twist, &vw_warp_taper,
+    &vw_warp_bend,   &vw_warp_tets,     &vw_warp_mesh, &vw_warp_wires,
 };
 enum { VW__CLASS_COUNT = sizeof vw__classes / sizeof vw__classes[0] };
 

@@ -25,7 +25,7 @@ typedef struct vw__tets {
     unsigned char *moved_boundary; /* tetrahedron with a boundary face whose corners move */
     int (*neighbour)[4];           /* across the face opposite corner k; -1 on the boundary */
     double (*face_gradient)[4];    /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
-    double def_lo[3], def_hi[3]; /* bboxes of the meshes */
+    double def_lo[3], def_hi[3];   /* bboxes of the meshes */
     double rest_lo[3], rest_hi[3];
 } vw__tets;
 
@@ -271,8 +271,8 @@ static int vw__mark_boundary(vw__tets *t, double tol) {
 /* |∇λ_k| per deformed tetrahedron: the rows of its barycentric map (k = 1..3) and minus
  * their sum (k = 0); a flat one gets infinity (no ball fits inside it) */
 static int vw__face_gradients(vw__tets *t) {
-    t->face_gradient = malloc((size_t)(t->mesh.tet_count ? t->mesh.tet_count : 1) *
-                              sizeof *t->face_gradient);
+    t->face_gradient =
+        malloc((size_t)(t->mesh.tet_count ? t->mesh.tet_count : 1) * sizeof *t->face_gradient);
     if (!t->face_gradient) return -1;
     for (int i = 0; i < t->mesh.tet_count; ++i) {
         const double(*B)[4] = t->maps.def_bary[i];
@@ -357,9 +357,7 @@ static void vw__destroy_fields(vw_fieldset *fields) {
 }
 
 static int vw__is_identity(const void *params) {
-    const vw__tets *t = params;
-    return memcmp(t->mesh.rest, t->mesh.deformed,
-                  (size_t)t->mesh.point_count * sizeof *t->mesh.rest) == 0;
+    return vw_tetmesh_is_identity(params); /* the params start with their mesh */
 }
 
 const vw_warp_class vw_warp_tets = {

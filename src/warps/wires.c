@@ -30,10 +30,10 @@ enum { VW_MAX_WIRES = 1024, VW_MAX_WIRE_POINTS = 4096, VW_CR_SAMPLES = 16 };
 typedef enum { VW_FALL_SMOOTH = 0, VW_FALL_LINEAR = 1, VW_FALL_GAUSS = 2 } vw__falloff_kind;
 
 typedef struct vw__wire {
-    int n;                       /* samples (polyline vertices) */
-    double (*R)[3], (*W)[3];     /* the curves, sampled at the same parameters */
-    double (*TR)[3], (*TW)[3];   /* unit tangents at the samples */
-    double *len;                 /* arc-length share of each sample (smooth variant) */
+    int n;                     /* samples (polyline vertices) */
+    double (*R)[3], (*W)[3];   /* the curves, sampled at the same parameters */
+    double (*TR)[3], (*TW)[3]; /* unit tangents at the samples */
+    double *len;               /* arc-length share of each sample (smooth variant) */
     double radius, scale, twist0, twist1;
     vw__falloff_kind falloff;
     double lo[3], hi[3]; /* bbox of R padded by r */
@@ -51,10 +51,12 @@ static double vw__fall(vw__falloff_kind k, double t) {
     if (t >= 1.0) return 0.0;
     if (t < 0.0) t = 0.0;
     switch (k) {
-    case VW_FALL_LINEAR: return 1.0 - t;
+    case VW_FALL_LINEAR:
+        return 1.0 - t;
     case VW_FALL_GAUSS: /* exp(−4t²), shifted and scaled to reach 0 at t = 1 */
         return (exp(-4.0 * t * t) - exp(-4.0)) / (1.0 - exp(-4.0));
-    default: return (1.0 - t * t) * (1.0 - t * t); /* Singh–Fiume's (1 − t²)² */
+    default:
+        return (1.0 - t * t) * (1.0 - t * t); /* Singh–Fiume's (1 − t²)² */
     }
 }
 
@@ -250,13 +252,13 @@ static int vw__tangents(const double (*P)[3], int n, double (*T)[3]) {
 }
 
 static int vw__parse_wire(const json_t *j, const char *path, vw__wire *w, vw_error *err) {
-    static const char *const keys[] = {"reference", "deformed", "curve", "radius", "scale",
+    static const char *const keys[] = {"reference", "deformed", "curve",   "radius", "scale",
                                        "twist",     "falloff",  "comment", NULL};
     static const char *const curves[] = {"polyline", "catmull-rom", NULL};
     static const char *const falls[] = {"smooth", "linear", "gaussian", NULL};
     char sub[320];
     int curve, fall, nr, nw;
-    double (*R)[3] = NULL, (*W)[3] = NULL, one = 1.0;
+    double(*R)[3] = NULL, (*W)[3] = NULL, one = 1.0;
     if (vw_json_expect_object(j, path, err) || vw_json_check_keys(j, path, keys, err) ||
         vw_json_choice_key(j, "curve", path, curves, 0, &curve, err) ||
         vw_json_choice_key(j, "falloff", path, falls, 0, &fall, err) ||
@@ -314,7 +316,8 @@ static int vw__parse_wire(const json_t *j, const char *path, vw__wire *w, vw_err
         for (int q = 0; q < 3; ++q) {
             w->lo[q] = fmin(w->lo[q], R[k][q] - pad), w->hi[q] = fmax(w->hi[q], R[k][q] + pad);
             double a = fmin(R[k][q], W[k][q]), b = fmax(R[k][q], W[k][q]);
-            w->img_lo[q] = fmin(w->img_lo[q], a - ipad), w->img_hi[q] = fmax(w->img_hi[q], b + ipad);
+            w->img_lo[q] = fmin(w->img_lo[q], a - ipad),
+            w->img_hi[q] = fmax(w->img_hi[q], b + ipad);
         }
         if (k + 1 < nr) {
             double d[3] = {R[k + 1][0] - R[k][0], R[k + 1][1] - R[k][1], R[k + 1][2] - R[k][2]};

@@ -31,7 +31,6 @@ static void apply_m(const double p[3], double out[3]) {
         out[r] = M[r][0] * p[0] + M[r][1] * p[1] + M[r][2] * p[2] + M[r][3];
 }
 
-
 /* A cube surface with shared vertices: points on the grid {-1..1}^3 boundary, n per side. */
 typedef struct cube {
     int np, nt;
@@ -90,9 +89,10 @@ static void write_off(const char *path, const cube *c, int deform, int skip_tris
 static char scene_buf[4096];
 
 static const char *cage_scene(const char *type, const char *rest, const char *def) {
-    snprintf(scene_buf, sizeof scene_buf,
-             "{\"voxwarp\":1,\"warps\":[{\"type\":\"%s\",\"cage\":\"%s\",\"deformed_cage\":\"%s\"}]}",
-             type, rest, def);
+    snprintf(
+        scene_buf, sizeof scene_buf,
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"%s\",\"cage\":\"%s\",\"deformed_cage\":\"%s\"}]}",
+        type, rest, def);
     return scene_buf;
 }
 
@@ -121,7 +121,8 @@ static void test_harmonic_is_affine_for_affine_cages(void **state) {
     if (!vw_tetgen_available()) skip();
     vw_tetmesh m;
     char msg[512];
-    int rc = vw_cage_build(&m, tmp("rest.off"), tmp("affine.off"), "pq1.2a0.01YQz", msg, sizeof msg);
+    int rc =
+        vw_cage_build(&m, tmp("rest.off"), tmp("affine.off"), "pq1.2a0.01YQz", msg, sizeof msg);
     if (rc) fail_msg("%s", msg);
     assert_true(m.point_count > m.given_count); /* otherwise this tests nothing */
     for (int i = 0; i < m.point_count; ++i) {
@@ -145,7 +146,8 @@ static void check_affine_inverse(const char *type) {
     uint64_t s = 3;
     for (int n = 0; n < 300; ++n) {
         /* y inside the deformed cube: M of a point inside the rest one */
-        double p[3] = {tu_rand(&s, -0.95, 0.95), tu_rand(&s, -0.95, 0.95), tu_rand(&s, -0.95, 0.95)};
+        double p[3] = {tu_rand(&s, -0.95, 0.95), tu_rand(&s, -0.95, 0.95),
+                       tu_rand(&s, -0.95, 0.95)};
         double y[3], x[3];
         apply_m(p, y);
         vw_stack_evaluate(&stack, y, x);
@@ -195,7 +197,8 @@ static void test_tets_node_ele_inverse_matches_forward(void **state) {
     (void)state;
     static const double P[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
                                    {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
-    static const int T[5][4] = {{0, 1, 2, 4}, {1, 3, 2, 7}, {1, 4, 5, 7}, {2, 4, 7, 6}, {1, 2, 4, 7}};
+    static const int T[5][4] = {
+        {0, 1, 2, 4}, {1, 3, 2, 7}, {1, 4, 5, 7}, {2, 4, 7, 6}, {1, 2, 4, 7}};
     double Q[8][3];
     uint64_t s = 17;
     for (int i = 0; i < 8; ++i)
@@ -217,10 +220,11 @@ static void test_tets_node_ele_inverse_matches_forward(void **state) {
         fprintf(f, "%d %d %d %d %d\n", i + 1, T[i][0] + 1, T[i][1] + 1, T[i][2] + 1, T[i][3] + 1);
     fclose(f);
     char json[2048];
-    snprintf(json, sizeof json,
-             "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
-             "\"deformed\":\"%s\"}]}",
-             tmp("c.node"), tmp("c.ele"), tmp("d.node"));
+    snprintf(
+        json, sizeof json,
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
+        "\"deformed\":\"%s\"}]}",
+        tmp("c.node"), tmp("c.ele"), tmp("d.node"));
     vw_scene scene;
     vw_stack stack;
     tu_build(json, 0.01, &scene, &stack);
@@ -296,7 +300,8 @@ static void test_bad_cages_refused(void **state) {
     }
     for (int t = 0; t < 2 * c.nt; ++t) {
         int o = t < c.nt ? 0 : c.np;
-        fprintf(f, "3 %d %d %d\n", c.t[t % c.nt][0] + o, c.t[t % c.nt][1] + o, c.t[t % c.nt][2] + o);
+        fprintf(f, "3 %d %d %d\n", c.t[t % c.nt][0] + o, c.t[t % c.nt][1] + o,
+                c.t[t % c.nt][2] + o);
     }
     fclose(f);
     expect_refused(cage_scene("tets", tmp("cross.off"), tmp("cross.off")), "self-intersecting");
@@ -305,7 +310,8 @@ static void test_bad_cages_refused(void **state) {
     fprintf(f, "OFF\n4 4 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n3 1 2 3\n3 0 2 3\n");
     fclose(f);
     expect_refused(cage_scene("tets", tmp("flat.off"), tmp("flat.off")), "degenerate cage");
-    expect_refused(cage_scene("tets", tmp("missing.off"), tmp("missing.off")), "missing.off: cannot open");
+    expect_refused(cage_scene("tets", tmp("missing.off"), tmp("missing.off")),
+                   "missing.off: cannot open");
     expect_refused(cage_scene("tets", tmp("rest.node"), tmp("rest.off")), "unknown cage format");
 }
 
@@ -324,15 +330,17 @@ static void test_bad_meshes_refused(void **state) {
     fprintf(f, "1 4 0\n0 0 1 2 3\n");
     fclose(f);
     char json[2048];
-    snprintf(json, sizeof json,
-             "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
-             "\"deformed\":\"%s\"}]}",
-             tmp("four.node"), tmp("bad.ele"), tmp("four.node"));
+    snprintf(
+        json, sizeof json,
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
+        "\"deformed\":\"%s\"}]}",
+        tmp("four.node"), tmp("bad.ele"), tmp("four.node"));
     expect_refused(json, "is not a point of the .node file");
-    snprintf(json, sizeof json,
-             "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
-             "\"deformed\":\"%s\"}]}",
-             tmp("four.node"), tmp("good.ele"), tmp("three.node"));
+    snprintf(
+        json, sizeof json,
+        "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
+        "\"deformed\":\"%s\"}]}",
+        tmp("four.node"), tmp("good.ele"), tmp("three.node"));
     expect_refused(json, "3 points, but the rest mesh");
     expect_refused("{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"cage\":\"a.off\"}]}",
                    "warps[0].deformed_cage: missing");
@@ -350,9 +358,11 @@ static void test_readers_agree(void **state) {
         fprintf(f, "f %d/1 %d/1 %d/1\n", c.t[t][0] + 1, c.t[t][1] + 1, c.t[t][2] + 1);
     fclose(f);
     f = fopen(tmp("c.ply"), "w");
-    fprintf(f, "ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
-               "property float z\nelement face %d\nproperty list uchar int vertex_indices\n"
-               "end_header\n", c.np, c.nt);
+    fprintf(f,
+            "ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+            "property float z\nelement face %d\nproperty list uchar int vertex_indices\n"
+            "end_header\n",
+            c.np, c.nt);
     for (int i = 0; i < c.np; ++i)
         fprintf(f, "%g %g %g\n", c.p[i][0], c.p[i][1], c.p[i][2]);
     for (int t = 0; t < c.nt; ++t)
@@ -363,7 +373,8 @@ static void test_readers_agree(void **state) {
     for (int t = 0; t < c.nt; ++t) {
         fprintf(f, "facet normal 0 0 0\nouter loop\n");
         for (int k = 0; k < 3; ++k)
-            fprintf(f, "vertex %g %g %g\n", c.p[c.t[t][k]][0], c.p[c.t[t][k]][1], c.p[c.t[t][k]][2]);
+            fprintf(f, "vertex %g %g %g\n", c.p[c.t[t][k]][0], c.p[c.t[t][k]][1],
+                    c.p[c.t[t][k]][2]);
         fprintf(f, "endloop\nendfacet\n");
     }
     fprintf(f, "endsolid cube\n");
@@ -400,8 +411,7 @@ static void test_readers_agree(void **state) {
     }
 }
 
-#define WIRE(EXTRA, W)                                                                             \
-    "{\"voxwarp\":1,\"warps\":[{\"type\":\"wires\"" EXTRA ",\"wires\":[" W "]}]}"
+#define WIRE(EXTRA, W) "{\"voxwarp\":1,\"warps\":[{\"type\":\"wires\"" EXTRA ",\"wires\":[" W "]}]}"
 
 /* Forward map of a wires scene at x (the set's own evaluate). */
 static void wire_forward(const char *json, const double x[3], double out[3]) {
@@ -460,9 +470,10 @@ static void test_wire_twist_and_scale(void **state) {
 /* Two wires pulling the same point: Singh–Fiume's |Δ|^m blend. */
 static void test_two_wires_blend(void **state) {
     (void)state;
-    const char *json = WIRE(",\"m\":1",
-                            "{\"reference\":[[0,0,0],[0,0,4]],\"deformed\":[[1,0,0],[1,0,4]],\"radius\":2},"
-                            "{\"reference\":[[0,0,0],[0,0,4]],\"deformed\":[[0,3,0],[0,3,4]],\"radius\":2}");
+    const char *json =
+        WIRE(",\"m\":1",
+             "{\"reference\":[[0,0,0],[0,0,4]],\"deformed\":[[1,0,0],[1,0,4]],\"radius\":2},"
+             "{\"reference\":[[0,0,0],[0,0,4]],\"deformed\":[[0,3,0],[0,3,4]],\"radius\":2}");
     double x[3] = {0, 0, 2}, y[3];
     wire_forward(json, x, y);
     /* Δ1 = (1,0,0), Δ2 = (0,3,0); weights 1 and 3 */
