@@ -183,8 +183,27 @@ static int vw__image_bounds(const vw_fieldset *f, const double lo[3], const doub
     return 0;
 }
 
-static const vw_fieldset_methods vw__methods = {.evaluate = vw__evaluate,
-                                                .image_bounds = vw__image_bounds};
+/* Near a wire the map changes over the radius r (the falloff) and more abruptly across a
+ * bent wire's medial axis (the classic closest point): a ball that reaches a wire's
+ * influence (or its image) and is not small against r is refined without trusting the
+ * check points, which can step over a pulled tip thinner than their spacing. */
+static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
+    const vw__wires *p = f->self;
+    for (int i = 0; i < p->count; ++i) {
+        const vw__wire *w = &p->w[i];
+        if (!(8.0 * radius > w->radius)) continue;
+        int near = 1, near_image = 1;
+        for (int q = 0; q < 3; ++q) {
+            near &= c[q] + radius >= w->lo[q] && c[q] - radius <= w->hi[q];
+            near_image &= c[q] + radius >= w->img_lo[q] && c[q] - radius <= w->img_hi[q];
+        }
+        if (near || near_image) return 1;
+    }
+    return 0;
+}
+
+static const vw_fieldset_methods vw__methods = {
+    .evaluate = vw__evaluate, .near_sharp = vw__near_sharp, .image_bounds = vw__image_bounds};
 
 /* ---- parsing ---------------------------------------------------------------------- */
 
