@@ -23,6 +23,7 @@ typedef struct vw__tets {
     vw_tet_maps maps;
     vw_bvh deformed, rest;
     unsigned char *moved_boundary; /* tetrahedron with a boundary face whose corners move */
+    unsigned long id;              /* unique per parsed mesh (the walk's cache key) */
     int (*neighbour)[4];           /* across the face opposite corner k; -1 on the boundary */
     double (*face_gradient)[4];    /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
     double def_lo[3], def_hi[3];   /* bboxes of the meshes */
@@ -77,12 +78,13 @@ static void vw__bary4(const vw__tets *t, int k, const double p[3], double l[4]) 
  * coordinate finds the next one in a step or two; the BVH answers when the walk leaves
  * the mesh or takes too long. */
 static _Thread_local struct {
-    const vw__tets *owner;
+    unsigned long owner; /* the mesh's id: a freed mesh's address may be reused */
     int tet;
 } vw__last;
+static _Atomic unsigned long vw__next_id = 1;
 
 static int vw__locate_deformed(const vw__tets *t, const double p[3]) {
-    int k = vw__last.owner == t ? vw__last.tet : -1;
+    int k = vw__last.owner == t->id && vw__last.tet < t->mesh.tet_count ? vw__last.tet : -1;
     for (int step = 0; k >= 0 && step < 8 && !t->maps.flat[k]; ++step) {
         double l[4];
         vw__bary4(t, k, p, l);
@@ -93,7 +95,7 @@ static int vw__locate_deformed(const vw__tets *t, const double p[3]) {
         k = t->neighbour[k][worst];
     }
     k = vw__locate_in(t, p, 0);
-    if (k >= 0) vw__last.owner = t, vw__last.tet = k;
+    if (k >= 0) vw__last.owner = t->id, vw__last.tet = k;
     return k;
 }
 
@@ -332,6 +334,7 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
         vw__destroy_params(t);
         return vw_fail(err, 1, "out of memory building the tetrahedral mesh's index");
     }
+    t->id = vw__next_id++;
     *params = t;
     return 0;
 }
