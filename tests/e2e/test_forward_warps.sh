@@ -1,4 +1,4 @@
-# Warps defined forward (ffd, twist, taper), inverted by the engine, checked against their
+# Warps defined forward (ffd, twist, taper, bend), inverted by the engine, checked against their
 # own forward definitions (vw_ref forward-check, written from the contract): a coordinate
 # volume (float grids x, y, z holding world coordinates, reproduced exactly by trilinear
 # sampling) is warped, and at every output voxel y the input point x it sampled must satisfy
@@ -8,7 +8,7 @@
 # "invert": true on a twist undoes the twist; a whole-volume fold is refused.
 source "$VW_SRC/tests/e2e/lib.sh"
 
-"$VW_REF" make-coords coords.vdb --voxel 0.1 --half 2.4
+"$VW_REF" make-coords coords.vdb --voxel 0.1 --half 1.8
 cat > ffd.json <<'JSON'
 {"voxwarp": 1, "warps": [{"type": "ffd", "lattice": {"origin": [-1.5, -1.5, -1.5],
  "u": [3, 0, 0], "v": [0, 3, 0], "w": [0, 0, 3], "count": [3, 3, 3]}, "points": [
@@ -20,16 +20,17 @@ cat > ffd.json <<'JSON'
 JSON
 printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"rate":0.4}]}\n' > twist.json
 printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,0],"axis":[0,0,1],"rate":0.25}]}\n' > taper.json
+printf '{"voxwarp":1,"warps":[{"type":"bend","origin":[0,-0.5,0],"axis":[0,1,0],"toward":[1,0,0],"rate":0.25,"range":[0,1.5]}]}\n' > bend.json
 printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"rate":0.3},{"type":"affine","matrix":[[1,0,0,0.2],[0,1,0,0],[0,0,1,0]]}]}\n' > stack.json
 
-for s in ffd twist taper stack; do
+for s in ffd twist taper bend stack; do
   for mode in exact default; do
     flag=""; limit=0.001
     [ "$mode" = exact ] && flag="--exact"
     [ "$mode" = default ] && limit=0.1
     "$VOXWARP" warp "$s.json" coords.vdb "c_${s}_$mode.vdb" $flag --quiet --stats "s_${s}_$mode.json"
     check "$s ($mode): |F(x) - y| <= $limit voxels at every output voxel" \
-      "$VW_REF" forward-check "$s.json" "c_${s}_$mode.vdb" --voxel 0.1 --max-error "$limit"
+      "$VW_REF" forward-check "$s.json" "c_${s}_$mode.vdb" --voxel 0.1 --half 1.8 --max-error "$limit"
   done
 done
 check "--stats reports the inversion (solves, unresolved, folded, residual)" \
@@ -42,7 +43,7 @@ printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,0],"axis":[0,0,1],"r
 check "a steep taper: output voxels without a preimage are counted and left inactive" \
   python3 -c 'import json,sys; s=json.load(open("s_steep.json"))["inverse"]; sys.exit(0 if s["unresolved_voxels"]>0 else 1)'
 check "a steep taper: the voxels that do map satisfy F(x) = y" \
-  "$VW_REF" forward-check steep.json c_steep.vdb --voxel 0.1 --max-error 0.1
+  "$VW_REF" forward-check steep.json c_steep.vdb --voxel 0.1 --half 1.8 --max-error 0.1
 
 # an FFD made from an affine map of its rest lattice is that affine map (inside the lattice)
 python3 - <<'PY'
@@ -73,7 +74,7 @@ printf '{"voxwarp":1,"warps":[{"type":"twist","origin":[0,0,0],"axis":[0,1,0],"r
 "$VOXWARP" warp roundtrip.json coords.vdb c_round.vdb --exact --quiet
 printf '{"voxwarp":1,"warps":[]}\n' > none.json
 check "a twist followed by its inverse is the identity on the coordinates (1e-3 voxels)" \
-  "$VW_REF" forward-check none.json c_round.vdb --voxel 0.1 --max-error 0.001
+  "$VW_REF" forward-check none.json c_round.vdb --voxel 0.1 --half 1.8 --max-error 0.001
 
 printf '{"voxwarp":1,"warps":[{"type":"taper","origin":[0,0,-10],"axis":[0,0,1],"rate":-0.2}]}\n' > folds.json
 expect_error "a taper that folds the whole volume is refused, naming its rate" 2 \
