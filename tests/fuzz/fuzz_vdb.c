@@ -1,14 +1,15 @@
-/* libFuzzer target: the input bytes as a .vdb file -> vw_file_open; if it opens, every
- * grid's description is read, a small affine warp runs through vw_warp_file and the result
- * is written with vw_file_write (atomically, to a scratch folder of this process).
+/* libFuzzer target through the public library (include/voxwarp.h): the input bytes as a
+ * .vdb file image -> voxwarp_volume_open_memory (no file: the harness used to write every
+ * input to disk first, ~40 inputs/s); if it opens, every grid's description is read, a
+ * small affine warp runs through voxwarp_warp and, for one input in VW_FUZZ_WRITE_EVERY
+ * (default 16), the result is written with voxwarp_volume_write (atomically, to a scratch
+ * folder of this process).
  *
- * Checked beyond "no crash, no sanitizer report": every failure reports exactly one
- * non-empty line, and vw_file_write leaves no temporary file behind.
+ * Checked beyond "no crash, no sanitizer report": every failure returns a result code and
+ * exactly one non-empty line, and a write leaves no temporary file behind.
  * VW_FUZZ_KNOWN=region (see fuzz_scene.c) skips the warp of grids with active voxels beyond
  * index +-5e8, which hang in vw_output_region's inverted box (docs/reliability.md). */
-#include "engine/warp.h"
-#include "scene/scene.h"
-#include "vw_volume.h"
+#include "voxwarp.h"
 
 #include <dirent.h>
 #include <stdint.h>
@@ -17,28 +18,30 @@
 #include <string.h>
 #include <unistd.h>
 
-static char vw__dir[64], vw__in[96], vw__out[96];
+static char vw__dir[64], vw__out[96];
 static int vw__skip_far;
-static vw_scene vw__scene;
+static long vw__write_every = 16, vw__count;
+static voxwarp_scene_t vw__scene;
 
 static void vw__cleanup(void) {
-    unlink(vw__in);
     unlink(vw__out);
     rmdir(vw__dir);
+    voxwarp_scene_free(vw__scene);
 }
 
-static void vw__check_message(const char *msg, const char *what) {
-    size_t n = strnlen(msg, VW_ERROR_MAX);
-    if (n == 0 || n >= VW_ERROR_MAX || memchr(msg, '\n', n)) {
-        fprintf(stderr, "fuzz_vdb: %s: bad error message \"%.*s\"\n", what, (int)n, msg);
+static void vw__check_failure(voxwarp_result_t r, const char *what) {
+    const char *msg = voxwarp_last_message();
+    size_t n = strnlen(msg, 512);
+    if (r == VOXWARP_OK || n == 0 || n >= 512 || memchr(msg, '\n', n)) {
+        fprintf(stderr, "fuzz_vdb: %s: bad failure report (result %d) \"%.*s\"\n", what, (int)r,
+                (int)n, msg);
         abort();
     }
 }
 
 static void vw__check_no_temporaries(void) {
     DIR *d = opendir(vw__dir);
-    if (!d)
-        return;
+    if (!d) return;
     struct dirent *e;
     while ((e = readdir(d)))
         if (strstr(e->d_name, ".vwtmp.")) {
@@ -55,68 +58,64 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
         perror("fuzz_vdb: mkdtemp");
         abort();
     }
-    snprintf(vw__in, sizeof vw__in, "%s/in.vdb", vw__dir);
     snprintf(vw__out, sizeof vw__out, "%s/out.vdb", vw__dir);
     atexit(vw__cleanup);
     const char *known = getenv("VW_FUZZ_KNOWN");
     vw__skip_far = known && strstr(known, "region") != NULL;
+    const char *every = getenv("VW_FUZZ_WRITE_EVERY");
+    if (every && atol(every) > 0) vw__write_every = atol(every);
     /* a rotation about z by 30 degrees, a fractional translation */
     static const char scene[] =
         "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
         "[[0.8660254, -0.5, 0, 0.0123], [0.5, 0.8660254, 0, -0.031], [0, 0, 1, 0.047]]}]}";
-    vw_error err = {0};
-    if (vw_scene_parse(scene, "fuzz_vdb scene", 0.0, &vw__scene, &err)) {
-        fprintf(stderr, "fuzz_vdb: %s\n", err.message);
+    if (voxwarp_scene_parse(scene, "fuzz_vdb scene", &vw__scene)) {
+        fprintf(stderr, "fuzz_vdb: %s\n", voxwarp_last_message());
         abort();
     }
     return 0;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-    FILE *f = fopen(vw__in, "wb");
-    if (!f)
-        abort();
-    if (size && fwrite(data, 1, size, f) != size)
-        abort();
-    fclose(f);
-
-    vw_file *in = NULL;
-    char msg[VW_ERROR_MAX] = "";
-    if (vw_file_open(vw__in, &in, msg, sizeof msg)) {
-        vw__check_message(msg, "vw_file_open");
+    voxwarp_volume_t in = NULL;
+    voxwarp_result_t r = voxwarp_volume_open_memory(data, size, "fuzz.vdb", &in);
+    if (r) {
+        vw__check_failure(r, "voxwarp_volume_open_memory");
         return 0;
     }
     uint64_t sink = 0;
     int far = 0;
-    for (int i = 0; i < vw_file_grid_count(in); ++i) {
-        const vw_grid_info *g = vw_file_grid(in, i);
-        for (int a = 0; a < 3 && !g->empty; ++a)
-            far |= g->active_bbox.min[a] < -500000000 || g->active_bbox.max[a] > 500000000;
-        sink += strlen(g->name) + strlen(g->type_name) + (uint64_t)g->components + g->active_voxels;
-        if (g->nano_data && g->nano_bytes >= 4)
-            sink += ((const uint8_t *)g->nano_data)[g->nano_bytes - 1];
+    for (int i = 0; i < voxwarp_volume_grid_count(in); ++i) {
+        voxwarp_grid_info_t g = {.struct_size = sizeof g};
+        if (voxwarp_volume_grid_info(in, i, &g)) abort();
+        for (int a = 0; a < 3 && !g.empty; ++a)
+            far |= g.active_min[a] < -500000000 || g.active_max[a] > 500000000;
+        sink += strlen(g.name) + strlen(g.type_name) + (uint64_t)g.kind + g.active_voxels;
     }
     (void)sink;
     if (far && vw__skip_far) {
-        vw_file_close(in);
+        voxwarp_volume_close(in);
         return 0;
     }
 
-    vw_warp_opts o = vw_warp_opts_default();
+    voxwarp_warp_options_t o;
+    voxwarp_warp_options_init(&o);
     o.threads = 1;
-    o.max_voxels = 2000000;         /* keep each run short: larger grids are refused */
+    o.max_voxels = 2000000; /* keep each run short: larger grids are refused */
     o.max_memory = 256u << 20;
-    vw_warp_result r;
-    vw_error err = {0};
-    if (vw_warp_file(in, &vw__scene, &o, &r, &err)) {
-        vw__check_message(err.message, "vw_warp_file");
-    } else {
-        if (vw_file_write(vw__out, in, r.outs, r.count, msg, sizeof msg))
-            vw__check_message(msg, "vw_file_write");
-        vw_warp_result_free(&r);
+    voxwarp_volume_t out = NULL;
+    voxwarp_stats_t stats = {.struct_size = sizeof stats};
+    r = voxwarp_warp(vw__scene, in, &o, &out, &stats);
+    voxwarp_volume_close(in); /* the result keeps what it needs */
+    if (r) {
+        vw__check_failure(r, "voxwarp_warp");
+        return 0;
+    }
+    if (++vw__count % vw__write_every == 0) {
+        r = voxwarp_volume_write(out, vw__out);
+        if (r) vw__check_failure(r, "voxwarp_volume_write");
         vw__check_no_temporaries();
         unlink(vw__out);
     }
-    vw_file_close(in);
+    voxwarp_volume_close(out);
     return 0;
 }

@@ -1,6 +1,6 @@
-/* cage_save.h - --save-tets: the tetrahedral meshes of a scene's cage warps, written out. */
-#ifndef VW_CAGE_SAVE_H
-#define VW_CAGE_SAVE_H
+/* save_tets.h - --save-tets: the tetrahedral meshes of a scene's cage warps, written out. */
+#ifndef VW_SAVE_TETS_H
+#define VW_SAVE_TETS_H
 
 #include "core/error.h"
 #include "scene/scene.h"

@@ -2,7 +2,7 @@
  * in TetGen's formats: PREFIX-rest.node, PREFIX-rest.ele, PREFIX-deformed.node and
  * PREFIX-deformed.ele (the same tetrahedra), with "-K" after PREFIX (K the warp's index in
  * "warps") when the scene has more than one cage warp. Each file is written atomically. */
-#include "warps/cage_save.h"
+#include "cli/save_tets.h"
 
 #include "core/temp_file.h"
 #include "warps/cage_source.h"
