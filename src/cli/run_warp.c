@@ -1,8 +1,10 @@
 /* One warp from file to file for warp, demo and batch: the library's pipeline
- * (src/lib/pipeline.c) with the command's progress bar, notes, --stats and --preview. */
+ * (src/lib/pipeline.c) with the command's progress bar, notes, --stats and --preview (the
+ * scene's features drawn over the pictures). */
 #include "cli/cli.h"
 
 #include "cli/run.h"
+#include "cli/scene_lines.h"
 #include "preview/preview.h"
 #include "cli/save_tets.h"
 #include "vw_volume.h"
@@ -15,9 +17,10 @@ static void vw__note(void *user, const char *line) {
     vw_cli_note(*(const int *)user, "%s", line);
 }
 
-/* Input and output side by side, looking along z (the output is read back). */
-static int vw__preview(const char *in_path, const char *out_path, const char *picture,
-                       vw_error *err) {
+/* Input and output side by side, looking along z (the output is read back), the scene's
+ * features drawn over them, at least VW_CLI_PICTURE_MIN pixels wide. */
+static int vw__preview(const vw_scene *scene, const char *in_path, const vw_warp_opts *warp_opts,
+                       int preview_up, const char *out_path, const char *picture, vw_error *err) {
     vw_file *in = NULL, *out = NULL;
     char msg[VW_ERROR_MAX];
     if (vw_file_open(in_path, &in, msg, sizeof msg) ||
@@ -28,7 +31,17 @@ static int vw__preview(const char *in_path, const char *out_path, const char *pi
     size_t n = strlen(picture);
     int png = n > 4 && strcmp(picture + n - 4, ".png") == 0;
     vw_preview_opts po = vw_preview_opts_default();
+    po.size = -VW_CLI_PICTURE_MIN;
+    if (preview_up >= 0) po.up = preview_up, po.axis = preview_up == 2 ? 1 : 2;
+    vw_scene_lines lines;
+    const vw_grid_info *g = vw_file_grid_count(in) ? vw_file_grid(in, 0) : NULL;
+    vw_scene_box box;
+    vw_warp_box(in, warp_opts, &box);
+    int have_lines =
+        vw_scene_lines_build(scene, &box, g ? 3.0 * g->voxel_size[0] : 0.05, &lines) == 0;
+    if (have_lines) vw_scene_lines_attach(&lines, &po);
     int rc = vw_preview_pair(in, out, &po, png ? NULL : picture, png ? picture : NULL, err);
+    if (have_lines) vw_scene_lines_free(&lines);
     vw_file_close(out);
     vw_file_close(in);
     return rc;
@@ -48,6 +61,7 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     wo.cancel = &vw_cli_interrupted;
     wo.progress = vw_progress_update;
     wo.progress_user = &bar;
+    wo.note_user = (void *)&o->quiet;
     const char *extra[2];
     int n_extra = 0;
     if (o->stats_path) extra[n_extra++] = o->stats_path;
@@ -63,7 +77,8 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     if (res) return err->code;
     int rc = 0;
     if (o->stats_path) rc = vw_cli_write_stats(o->stats_path, &stats, &t, err);
-    if (!rc && o->preview_path) rc = vw__preview(in_path, out_path, o->preview_path, err);
+    if (!rc && o->preview_path)
+        rc = vw__preview(scene, in_path, &o->warp, o->preview_up, out_path, o->preview_path, err);
     if (!rc && o->save_tets) rc = vw_cage_save(scene, o->save_tets, err);
     return rc;
 }

@@ -32,7 +32,8 @@ voxwarp_result_t vw_pipeline_write(const char *out_path, const vw_file *in, cons
                                    const vw_warp_opts *o, vw_error *err);
 
 /* Hands the notes about the grids of `in` to hooks->note. */
-void vw_pipeline_notes(const vw_file *in, const vw_pipeline_hooks *hooks);
+/* Notes on stderr-worthy choices: grids copied through, vec3 grids turned or not and why. */
+void vw_pipeline_notes(const vw_file *in, const vw_warp_opts *o, const vw_pipeline_hooks *hooks);
 /* Monotonic seconds. */
 double vw_pipeline_now(void);
 

@@ -184,10 +184,60 @@ CoordBBox outputBox(const CoordBBox& activeBox, const IndexMap& map, int pad, co
     return CoordBBox(Coord::floor(mn) - Coord(p), Coord::floor(mx) + Coord(p + 1));
 }
 
-// Evaluates every voxel of `box`: invTransform, then Sampler::sample (an output voxel is
-// active iff the sampler's stencil holds an active input voxel, tiles included).
+// The contract's activity: some voxel of the sampler's stencil that carries a non-zero
+// interpolation weight is active (tiles included). Per axis, with f = x - floor(x): the box
+// stencil floor(x) + {0, 1} weighs (1 - f, f); the quadratic one floor(x) + {-1, 0, 1}
+// weighs (f(f-1)/2, 1 - f^2, f(f+1)/2); so at f = 0 only floor(x) weighs.
+template<typename Sampler, typename AccT>
+bool weighedActive(const AccT& acc, const Vec3d& x)
+{
+    if constexpr (std::is_same<Sampler, openvdb::tools::PointSampler>::value) {
+        return acc.isValueOn(Coord::round(x));
+    } else {
+        const bool quad = std::is_same<Sampler, openvdb::tools::QuadraticSampler>::value;
+        const Coord i0 = Coord::floor(x);
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            const bool frac = x[a] - double(i0[a]) > 0.0;
+            lo[a] = quad && frac ? -1 : 0;
+            hi[a] = frac ? 1 : 0;
+        }
+        for (int i = lo[0]; i <= hi[0]; ++i)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int k = lo[2]; k <= hi[2]; ++k)
+                    if (acc.isValueOn(i0.offsetBy(i, j, k))) return true;
+        return false;
+    }
+}
+
+// Issue 13: a quadratic sample of a fog (a float grid that is not a level set) is clamped to
+// the range of the stencil voxels that carry a weight, so it never overshoots (negative
+// densities). OpenVDB's QuadraticSampler does not clamp.
+template<typename Sampler, typename AccT, typename ValueT>
+void clampFog(const AccT& acc, const Vec3d& x, ValueT& v)
+{
+    if constexpr (std::is_same<Sampler, openvdb::tools::QuadraticSampler>::value &&
+                  std::is_floating_point<ValueT>::value) {
+        const Coord i0 = Coord::floor(x);
+        double lo = 1e300, hi = -1e300;
+        int a0[3];
+        for (int a = 0; a < 3; ++a) a0[a] = x[a] - double(i0[a]) > 0.0 ? -1 : 0;
+        for (int i = a0[0]; i <= -a0[0]; ++i)
+            for (int j = a0[1]; j <= -a0[1]; ++j)
+                for (int k = a0[2]; k <= -a0[2]; ++k) {
+                    const double w = double(acc.getValue(i0.offsetBy(i, j, k)));
+                    lo = std::min(lo, w), hi = std::max(hi, w);
+                }
+        v = ValueT(std::min(std::max(double(v), lo), hi));
+    } else {
+        (void)acc, (void)x, (void)v;
+    }
+}
+
+// Evaluates every voxel of `box`: invTransform, then Sampler::sample for the value; active
+// as weighedActive says.
 template<typename Sampler, typename GridT>
-void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBBox& box)
+void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBBox& box, bool clamp)
 {
     using TreeT = typename GridT::TreeType;
     using LeafT = typename TreeT::LeafNodeType;
@@ -199,6 +249,7 @@ void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBB
         for (int y = o0.y(); y <= o1.y(); y += LeafT::DIM)
             for (int z = o0.z(); z <= o1.z(); z += LeafT::DIM) origins.emplace_back(x, y, z);
     std::vector<LeafT*> leaves(origins.size(), nullptr);
+    const bool fog = clamp && in.getGridClass() != openvdb::GRID_LEVEL_SET;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size()), [&](const tbb::blocked_range<size_t>& r) {
         typename GridT::ConstAccessor acc = in.getConstAccessor();
         for (size_t i = r.begin(); i != r.end(); ++i) {
@@ -208,7 +259,10 @@ void evaluateBox(const GridT& in, GridT& out, const IndexMap& map, const CoordBB
                 const Coord ijk = leaf->offsetToGlobalCoord(n);
                 if (!box.isInside(ijk)) continue;
                 ValueT v;
-                if (Sampler::sample(acc, map.invTransform(ijk.asVec3d()), v)) {
+                const Vec3d x = map.invTransform(ijk.asVec3d());
+                Sampler::sample(acc, x, v);
+                if (fog) clampFog<Sampler>(acc, x, v);
+                if (weighedActive<Sampler>(acc, x)) {
                     leaf->setValueOn(n, v);
                     keep = true;
                 } else if (!openvdb::math::isExactlyEqual(v, bg)) {
@@ -240,7 +294,7 @@ void viaResampler(const GridT& in, GridT& out, const IndexMap& map, int pad)
 
 struct ResampleOpts {
     std::string sampler = "linear", method = "box";
-    bool literal = false, rebuild = false, snap = true;
+    bool literal = false, rebuild = false, snap = true, clamp = true;
     int pad = 2;
     bool haveBox = false;
     CoordBBox box;
@@ -256,7 +310,8 @@ typename GridT::Ptr resampleGrid(const GridT& in, const Scene& scene, const Resa
     if (o.method == "resampler") {
         viaResampler<Sampler>(in, *out, map, o.pad);
     } else {
-        evaluateBox<Sampler>(in, *out, map, o.haveBox ? o.box : outputBox(active, map, o.pad, in.getName()));
+        evaluateBox<Sampler>(in, *out, map, o.haveBox ? o.box : outputBox(active, map, o.pad, in.getName()),
+                             o.clamp);
         if (in.getGridClass() == openvdb::GRID_LEVEL_SET) { // as GridResampler does
             openvdb::tools::pruneLevelSet(out->tree());
             openvdb::tools::signedFloodFill(out->tree());
@@ -337,12 +392,12 @@ int cmdTransform(int argc, char** argv)
 
 int cmdResample(int argc, char** argv)
 {
-    Args A(argc, argv, 2, {"literal", "levelset-rebuild", "no-snap"});
-    A.allow({"sampler", "grid", "method", "pad", "bbox", "literal", "levelset-rebuild", "no-snap"});
+    Args A(argc, argv, 2, {"literal", "levelset-rebuild", "no-snap", "no-clamp"});
+    A.allow({"sampler", "grid", "method", "pad", "bbox", "literal", "levelset-rebuild", "no-snap", "no-clamp"});
     if (A.pos.size() != 3)
         usage("usage: vw_ref resample SCENE.json IN.vdb OUT.vdb [--sampler point|linear|quadratic] "
               "[--grid NAME]... [--literal] [--method box|resampler] [--pad N] "
-              "[--bbox i0,j0,k0,i1,j1,k1] [--levelset-rebuild] [--no-snap]");
+              "[--bbox i0,j0,k0,i1,j1,k1] [--levelset-rebuild] [--no-snap] [--no-clamp]");
     ResampleOpts o;
     o.sampler = A.get("sampler", "linear");
     if (o.sampler != "point" && o.sampler != "linear" && o.sampler != "quadratic")
@@ -352,6 +407,7 @@ int cmdResample(int argc, char** argv)
     o.literal = A.has("literal");
     o.rebuild = A.has("levelset-rebuild");
     o.snap = !A.has("no-snap");
+    o.clamp = !A.has("no-clamp");
     o.pad = int(A.getInt("pad", 2));
     if (o.pad < 0) usage("--pad must be >= 0");
     if (A.has("bbox")) {
