@@ -11,14 +11,15 @@
 
 static void vw__preview_help(void) {
     printf("usage: voxwarp preview IN.vdb OUT.exr [--grid NAME] [--axis x|y|z] [--up x|y|z]\n"
-           "                       [--size N] [--slice INDEX] [--png] [--density-scale S]\n\n"
+           "                       [--size N] [--slice INDEX] [--png] [--density-scale S] [--quiet]\n\n"
            "Renders a grid orthographically along an axis: fog as emission-absorption, level\n"
            "sets shaded, vec3 grids by magnitude; --slice writes one slice of raw values.\n"
            "--png also writes OUT.png beside the EXR (or OUT itself if it ends in .png).\n\n"
            "  --axis A     look along index axis A (default z; y with --up z)\n"
            "  --up A       the axis shown upwards (Blender and Houdini scenes: --up z or y)\n"
            "  --size N     the picture's longer side in pixels (default: one pixel per voxel,\n"
-           "               scaled up to at least 512)\n");
+           "               scaled up to at least 512)\n"
+           "  --quiet      taken as by every command (preview prints nothing but errors)\n");
 }
 
 int vw_cli_parse_axis(const char *text, int *axis, vw_error *err) {
@@ -57,6 +58,8 @@ int vw_cmd_preview(int argc, char **argv) {
         long n;
         if (strcmp(a, "--png") == 0) {
             png = 1;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            /* nothing to silence: preview writes no progress and no notes */
         } else if (strcmp(a, "--grid") == 0) {
             o.grid = argv[++i];
         } else if (strcmp(a, "--axis") == 0) {

@@ -32,7 +32,7 @@ mA=$(centre A.vdb | awk '{print $4}')
 check "t = 1/4: the ball is a quarter of the way" near "$(centre m_0002.vdb)" -0.5 0.125 0 "$mA"
 check "t = 1/2: the ball is half-way, (P+Q)/2" near "$(centre m_0003.vdb)" 0 0.25 0 "$mA"
 check "t = 3/4: three quarters" near "$(centre m_0004.vdb)" 0.5 0.375 0 "$mA"
-check "no temporaries are left" test "$(ls -a | grep -c vwtmp)" -eq 0
+check "nothing but the frames is written" test "$(ls -a | grep -c vwtmp)" -eq 0
 
 # A with itself and identity features: every frame is A
 cat > id.json <<'EOF'
@@ -105,7 +105,8 @@ check "skip: frame 3 is B" "$VW_REF" compare skip_3.vdb fog.vdb --tol 0
 cat > affine.json <<'EOF'
 {"voxwarp": 1, "warps": [{"type": "affine", "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}
 EOF
-expect_error "a morph needs a features warp" 2 "a morph needs a features warp" "u_1.vdb" "$VOXWARP" morph affine.json A.vdb B.vdb 'u_#.vdb' --frames 3
+expect_error "a features-only time control refuses an affine warp" 2 "time-control per-feature needs exactly one features warp" "u_1.vdb" \
+  "$VOXWARP" morph affine.json A.vdb B.vdb 'u_#.vdb' --frames 3 --time-control per-feature
 expect_error "--frames is required" 2 "--frames N is required" "" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb'
 expect_error "OUT needs a token" 2 "has no frame token" "" "$VOXWARP" morph pq.json A.vdb B.vdb u.vdb --frames 3
 expect_error "unknown schedule" 2 'unknown schedule "cubic"' "" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb' --frames 3 --blend density=cubic
@@ -113,6 +114,102 @@ expect_error "unknown time control" 2 "--time-control: expected" "" "$VOXWARP" m
 expect_error "opacity is for fog" 2 'grid "surface" is a level set' "u_1.vdb" "$VOXWARP" morph pq.json LA.vdb LB.vdb 'u_#.vdb' --frames 3 --blend opacity
 expect_error "no such grid for --blend" 2 '--blend nope=...: no float or vec3 grid named "nope"' "u_1.vdb" "$VOXWARP" morph pq.json A.vdb B.vdb 'u_#.vdb' --frames 3 --blend nope=linear
 expect_error "a missing input" 1 "nothere.vdb" "u_1.vdb" "$VOXWARP" morph pq.json A.vdb nothere.vdb 'u_#.vdb' --frames 3
+# any warp class with an interpolate: an affine morph turns. B is A turned by 90 degrees
+# about z, grown 1.5x and moved (by OpenVDB's GridTransformer); half-way, both sides land
+# on A turned by 45 degrees, grown 1.25x and moved half as far (the composition method),
+# which GridTransformer makes from A directly.
+"$VW_REF" make smooth-fog S.vdb --radius 0.8 --voxel 0.05
+affine_scene turn.json "[[0,-1.5,0,1.0],[1.5,0,0,0.5],[0,0,1.5,0]]"
+affine_scene half.json "[[0.88388348,-0.88388348,0,0.5],[0.88388348,0.88388348,0,0.25],[0,0,1.25,0]]"
+"$VW_REF" transform turn.json S.vdb SB.vdb
+"$VW_REF" transform half.json S.vdb half_ref.vdb
+"$VOXWARP" morph turn.json S.vdb SB.vdb 'af_#.vdb' --frames 3 --quiet
+check "affine morph: frame 1 is A" "$VW_REF" compare af_1.vdb S.vdb --tol 0
+check "affine morph: frame 3 is B" "$VW_REF" compare af_3.vdb SB.vdb --tol 0
+# (B's side is A resampled twice, so its support grows by about a voxel: the activity
+# differs on the boundary layer; the values agree within 0.02 and the mass within 0.5%. A
+# plain blend of the matrices would shrink the ball to 0.9x instead and fail both.)
+check "affine morph: half-way is A turned 45 degrees, grown 1.25x (OpenVDB)" \
+  "$VW_REF" compare af_2.vdb half_ref.vdb --tol 0.02 --max-mismatch 6000
+info af_2.vdb
+info half_ref.vdb
+check "affine morph: half-way holds the mass of A turned and grown (within 0.5%)" python3 -c "
+import json, sys
+m = [json.load(open(f + '.json'))['grids'][0]['mass'] for f in ('af_2.vdb', 'half_ref.vdb')]
+sys.exit(0 if abs(m[0] - m[1]) <= 0.005 * m[1] else 1)"
+# pairing grids whose names differ: --pair A_GRID=B_GRID
+"$VW_REF" make multi mB.vdb --center 1,0.5,0
+expect_error "an unpaired grid suggests --pair" 2 'grid "temperature" is in mB.vdb but not in A.vdb: choose --pair' "pr_1.vdb" \
+  "$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --missing vel=skip
+expect_error "--pair names a grid that is not there" 2 '--pair density=nope: no float or vec3 grid named "nope" in mB.vdb' "pr_1.vdb" \
+  "$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --pair density=nope
+"$VOXWARP" morph pq.json A.vdb mB.vdb 'pr_#.vdb' --frames 3 --pair density=temperature \
+  --missing density=skip --missing vel=skip --quiet
+info pr_3.vdb
+info mB.vdb
+check "--pair: the last frame's density holds B's temperature" python3 -c "
+import json, sys
+f = {g['name']: g for g in json.load(open('pr_3.vdb.json'))['grids']}
+b = {g['name']: g for g in json.load(open('mB.vdb.json'))['grids']}
+sys.exit(0 if abs(f['density']['mass'] - b['temperature']['mass']) <= 1e-3 * b['temperature']['mass'] else 1)"
+
+# --shard, --resume, --stats
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --shard 1/2 --quiet
+check "--shard 1/2 takes frames 1 and 3" test "$(ls sh_*.vdb | tr '\n' ' ')" = "sh_1.vdb sh_3.vdb "
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --shard 2/2 --stats 'st_#.json' --quiet
+check "--shard 2/2 takes frame 2" test -s sh_2.vdb
+check "--stats writes the frame's statistics" python3 -c "
+import json, sys
+s = json.load(open('st_2.json'))
+sys.exit(0 if s['voxels_active_out'] > 0 and s['mapping_evaluations'] > 0 and s['seconds']['total'] > 0 else 1)"
+check "--stats only for the frames run" test ! -e st_1.json
+rm sh_2.vdb
+cp -p sh_1.vdb sh_1.keep
+"$VOXWARP" morph pq.json A.vdb B.vdb 'sh_#.vdb' --frames 3 --resume 2>resume.txt
+check "--resume morphs only the missing frame" grep -q "1 frames written, 2 already there" resume.txt
+check "--resume leaves finished frames alone" cmp -s sh_1.vdb sh_1.keep
+check "--resume: the frame made again is t = 1/2 (frame 3 of 5 above)" "$VW_REF" compare sh_2.vdb m_0003.vdb --tol 0
+check "preview takes --quiet" "$VOXWARP" preview sh_2.vdb sh_2.exr --quiet
+
+# an FFD morphs too: its control points go from the rest lattice to the scene's; B (A
+# warped by the FFD) has no reverse FFD, so B's side undoes it with "invert" (Newton)
+# (a class without interpolate is refused by name: tests/unit/test_interpolate.c)
+python3 - <<'PY'
+import json
+pts = []
+for i in range(2):
+    for j in range(2):
+        for k in range(2):
+            p = [-1.2 + 2.4 * i, -1.2 + 2.4 * j, -1.2 + 2.4 * k]
+            if i == 1: p[0] += 0.6; p[1] += 0.3 * j
+            pts.append(p)
+json.dump({"voxwarp": 1, "warps": [{"type": "ffd", "basis": "bernstein", "lattice": {
+    "origin": [-1.2, -1.2, -1.2], "u": [2.4, 0, 0], "v": [0, 2.4, 0], "w": [0, 0, 2.4],
+    "count": [2, 2, 2]}, "points": pts}]}, open('ffd.json', 'w'))
+PY
+"$VOXWARP" warp ffd.json S.vdb SF.vdb --quiet
+"$VOXWARP" morph ffd.json S.vdb SF.vdb 'ffd_#.vdb' --frames 3 --quiet
+check "ffd morph: frame 1 is A" "$VW_REF" compare ffd_1.vdb S.vdb --tol 0
+check "ffd morph: frame 3 is B" "$VW_REF" compare ffd_3.vdb SF.vdb --tol 0
+info ffd_2.vdb
+info SF.vdb
+info S.vdb
+check "ffd morph: the half-way frame's mass lies between A's and B's" python3 -c "
+import json, sys
+a, m, b = (json.load(open(f + '.json'))['grids'][0]['mass'] for f in ('S.vdb', 'ffd_2.vdb', 'SF.vdb'))
+sys.exit(0 if min(a, b) < m < max(a, b) else 1)"
+cat > twist.json <<'EOF2'
+{"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.5}]}
+EOF2
+# a twist interpolates its rate; its reverse is the twist by -R (B's side, one warp)
+"$VOXWARP" warp twist.json S.vdb ST.vdb --quiet
+"$VOXWARP" morph twist.json S.vdb ST.vdb 'tw_#.vdb' --frames 3 --quiet
+check "twist morph: frame 1 is A" "$VW_REF" compare tw_1.vdb S.vdb --tol 0
+check "twist morph: frame 3 is B" "$VW_REF" compare tw_3.vdb ST.vdb --tol 0
+printf '{"voxwarp": 1, "warps": [{"type": "twist", "origin": [0, 0, 0], "axis": [0, 0, 1], "rate": 0.25}]}\n' > half_twist.json
+"$VOXWARP" warp half_twist.json S.vdb SH.vdb --quiet
+check "twist morph: half-way is the twist at half the rate" "$VW_REF" compare tw_2.vdb SH.vdb --tol 0.02 --max-mismatch 6000
+
 check "N = 1 writes A to a plain name" "$VOXWARP" morph pq.json A.vdb B.vdb one.vdb --frames 1 --quiet
 check "N = 1: the frame is A" "$VW_REF" compare one.vdb A.vdb --tol 0
 finish
