@@ -49,7 +49,6 @@ find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
 find_path(NANOVDB_INCLUDE_DIR nanovdb/PNanoVDB.h REQUIRED)
 find_library(JANSSON_LIBRARY jansson REQUIRED)
 find_path(JANSSON_INCLUDE_DIR jansson.h REQUIRED)
-find_library(TET_LIBRARY tet REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
 
 # ---- volume/: the only C++ of the engine, behind vw_volume.h -------------------------
@@ -93,6 +92,7 @@ vw_layer(warps STATIC vw_core vw_jansson)
 # the field warp reads its map through the volume layer; PRIVATE, so the scene layer above
 # still cannot include vw_volume.h
 target_link_libraries(vw_warps PRIVATE vw_volume)
+add_subdirectory(src/cage) # tetrahedral cages for the warps layer (TetGen optional)
 vw_layer(scene STATIC vw_warps vw_core vw_jansson)
 vw_layer(engine STATIC vw_core vw_volume vw_scene Threads::Threads)
 vw_layer(sequence STATIC vw_engine vw_scene vw_warps)

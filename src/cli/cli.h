@@ -73,8 +73,9 @@ typedef struct vw_common_opts {
     vw_vector_type vector_types[16];
     int quiet;
     const char *stats_path;
-    const char *preview_path; /* warp --preview: input and output side by side */
-    int preview_up;           /* --preview-up: the axis up in that picture (-1: z view) */
+    const char *preview_path;       /* warp --preview: input and output side by side */
+    int preview_up;                 /* --preview-up: the axis up in that picture (-1: z view) */
+    const char *save_tets;          /* --save-tets PREFIX: the cage warps' tetrahedral meshes */
     vw_out_transform_spec out_spec; /* --voxel-size, --like (warp.out_transform uses it) */
     const char *like_path;
 } vw_common_opts;

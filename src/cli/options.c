@@ -71,6 +71,8 @@ const char vw_common_opts_help[] =
     "  --stats FILE.json  write run statistics\n"
     "  --preview P.exr    a picture of input and output side by side (P.png: a PNG)\n"
     "  --preview-up A     that picture seen from the side with axis A up (z: Blender)\n"
+    "  --save-tets PREFIX write the cage warps' rest and deformed tetrahedral meshes\n"
+    "                     (PREFIX-rest.node/.ele, PREFIX-deformed.node/.ele)\n"
     "  --quiet            no progress output or notes\n";
 
 /* Each distinct note once per run (a morph warps the same file twice per frame). */
@@ -144,7 +146,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
                 strcmp(a, "--stats") == 0 || strcmp(a, "--preview") == 0 ||
                 strcmp(a, "--exclude-grid") == 0 || strcmp(a, "--vector-type") == 0 ||
                 strcmp(a, "--preview-up") == 0 || strcmp(a, "--voxel-size") == 0 ||
-                strcmp(a, "--like") == 0 || strcmp(a, "--levelset-finish") == 0;
+                strcmp(a, "--like") == 0 || strcmp(a, "--levelset-finish") == 0 ||
+                strcmp(a, "--save-tets") == 0;
     if (!takes) return 0;
     if (!(v = vw__value(argc, argv, i, err))) return -1;
     if ((strcmp(a, "--like") == 0 && o->out_spec.voxel_size > 0.0) ||
@@ -219,6 +222,8 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
         o->warp.out_transform = vw_out_transform_apply;
     } else if (strcmp(a, "--preview") == 0) {
         o->preview_path = v;
+    } else if (strcmp(a, "--save-tets") == 0) {
+        o->save_tets = v;
     } else {
         o->stats_path = v;
     }

@@ -6,6 +6,7 @@
 #include "cli/run.h"
 #include "cli/scene_lines.h"
 #include "preview/preview.h"
+#include "cli/save_tets.h"
 #include "vw_volume.h"
 
 #include <signal.h>
@@ -48,6 +49,12 @@ static int vw__preview(const vw_scene *scene, const char *in_path, const vw_warp
 
 int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *out_path,
                       const vw_common_opts *o, vw_error *err) {
+    if (o->save_tets) { /* a prefix that names no folder we can write to fails here */
+        char names[4][4096];
+        if (vw_cage_save_paths(scene, o->save_tets, 0, names) < 0)
+            return vw_fail(err, 2, "--save-tets: the scene has no \"tets\" or \"mesh\" warp");
+        if (vw_cli_check_output(names[0], err)) return err->code;
+    }
     vw_progress bar;
     vw_progress_init(&bar, "warping", o->quiet);
     vw_warp_opts wo = o->warp;
@@ -72,5 +79,6 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     if (o->stats_path) rc = vw_cli_write_stats(o->stats_path, &stats, &t, err);
     if (!rc && o->preview_path)
         rc = vw__preview(scene, in_path, &o->warp, o->preview_up, out_path, o->preview_path, err);
+    if (!rc && o->save_tets) rc = vw_cage_save(scene, o->save_tets, err);
     return rc;
 }

@@ -11,6 +11,9 @@ extern const vw_warp_class vw_warp_ffd;      /* warps/ffd.c: free-form deformati
 extern const vw_warp_class vw_warp_twist;    /* warps/barr_twist.c: Barr 1984 */
 extern const vw_warp_class vw_warp_taper;    /* warps/barr_taper.c */
 extern const vw_warp_class vw_warp_bend;     /* warps/barr_bend.c */
+extern const vw_warp_class vw_warp_tets;     /* warps/tets.c: piecewise affine over a cage */
+extern const vw_warp_class vw_warp_mesh;     /* warps/mesh_warp.c: the paper's §6 mesh warp */
+extern const vw_warp_class vw_warp_wires;    /* warps/wires.c: Singh–Fiume wires (§4.5, §5.3) */
 extern const vw_warp_class vw_warp_field;    /* warps/field.c: a map from `voxwarp map` */
 
 /* The class named `name`, or NULL. */
