@@ -55,7 +55,8 @@ int vw_cage_source_read(const json_t *json, const char *path, const char *const 
         if (json_object_get(json, "deformed_cage") || json_object_get(json, "tetgen"))
             return vw_json_fail(err, path,
                                 "\"deformed_cage\" and \"tetgen\" go with \"cage\", not \"mesh\"");
-        vw_json_scene_relative(a, sizeof a, s1), vw_json_scene_relative(b, sizeof b, s2), vw_json_scene_relative(d, sizeof d, s3);
+        vw_json_scene_relative(a, sizeof a, s1), vw_json_scene_relative(b, sizeof b, s2),
+            vw_json_scene_relative(d, sizeof d, s3);
         rc = vw_tetmesh_read(mesh, a, b, d, msg, sizeof msg);
         return rc ? vw__cage_error(rc, msg, err) : 0;
     }
