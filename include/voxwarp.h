@@ -218,9 +218,9 @@ VOXWARP_API voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const cha
  * (docs/command-line.md, "voxwarp map"), written atomically to map_path; a scene
  * {"type": "field", "file": map_path} applies it. opts->brick_count must be 0. */
 VOXWARP_API voxwarp_result_t voxwarp_map_files(voxwarp_scene_t scene, const char *in_path,
-                                              const char *map_path,
-                                              const voxwarp_warp_options_t *opts,
-                                              voxwarp_stats_t *stats);
+                                               const char *map_path,
+                                               const voxwarp_warp_options_t *opts,
+                                               voxwarp_stats_t *stats);
 /* The statistics as the JSON object `--stats` writes; *json is freed with voxwarp_free. */
 VOXWARP_API voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json);
 

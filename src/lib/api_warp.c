@@ -153,9 +153,8 @@ voxwarp_result_t voxwarp_warp_files(voxwarp_scene_t scene, const char *in_path,
     return vw__files("voxwarp_warp_files", scene, in_path, out_path, opts, stats, 0);
 }
 
-voxwarp_result_t voxwarp_map_files(voxwarp_scene_t scene, const char *in_path,
-                                   const char *map_path, const voxwarp_warp_options_t *opts,
-                                   voxwarp_stats_t *stats) {
+voxwarp_result_t voxwarp_map_files(voxwarp_scene_t scene, const char *in_path, const char *map_path,
+                                   const voxwarp_warp_options_t *opts, voxwarp_stats_t *stats) {
     return vw__files("voxwarp_map_files", scene, in_path, map_path, opts, stats, 1);
 }
 
