@@ -94,10 +94,14 @@ int vw_affine_invert(const vw_affine *a, vw_affine *inverse) {
     return 0;
 }
 
+void vw_mat34_apply(const double m[3][4], const double p[3], double out[3]) {
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[r][0] * p[0] + m[r][1] * p[1] + m[r][2] * p[2] + m[r][3];
+}
+
 void vw_affine_apply(const vw_affine *a, const double p[3], double out[3]) {
     double t[3];
-    for (int r = 0; r < 3; ++r)
-        t[r] = a->m[r][0] * p[0] + a->m[r][1] * p[1] + a->m[r][2] * p[2] + a->m[r][3];
+    vw_mat34_apply(a->m, p, t);
     memcpy(out, t, sizeof t);
 }
 

@@ -28,5 +28,7 @@ double vw_mat3_det(const double m[3][3]);
 int vw_mat3_invert(const double m[3][3], double out[3][3]);
 void vw_mat3_mul(const double a[3][3], const double b[3][3], double out[3][3]);
 void vw_mat3_apply(const double m[3][3], const double v[3], double out[3]);
+/* out = m [p, 1] for a bare 3x4 matrix (a grid's index_to_world); out may not alias p. */
+void vw_mat34_apply(const double m[3][4], const double p[3], double out[3]);
 
 #endif

@@ -1,11 +1,8 @@
 #include "engine/displacement_map.h"
 
-#include <math.h>
+#include "core/affine.h"
 
-static void vw__apply(const double m[3][4], const double p[3], double out[3]) {
-    for (int a = 0; a < 3; ++a)
-        out[a] = m[a][0] * p[0] + m[a][1] * p[1] + m[a][2] * p[2] + m[a][3];
-}
+#include <math.h>
 
 void vw_displacement_leaf(const vw_lattice *l, const vw_mapping *m, int lx, int ly, int lz,
                           const int32_t block[3], const double in_i2w[3][4],
@@ -28,8 +25,8 @@ void vw_displacement_leaf(const vw_lattice *l, const vw_mapping *m, int lx, int 
                 if (!(isfinite(pos[0]) && isfinite(pos[1]) && isfinite(pos[2])))
                     continue; /* no preimage */
                 double from[3], to[3];
-                vw__apply(in_i2w, pos, from);
-                vw__apply(out_i2w, yi, to);
+                vw_mat34_apply(in_i2w, pos, from);
+                vw_mat34_apply(out_i2w, yi, to);
                 for (int a = 0; a < 3; ++a)
                     v[a] = (float)(from[a] - to[a]);
             }

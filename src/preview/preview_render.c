@@ -3,6 +3,7 @@
 #include "preview/preview.h"
 #include "preview/preview_post.h"
 
+#include "core/affine.h"
 #include "core/nano_reader.h"
 
 #include <math.h>
@@ -178,11 +179,6 @@ static void vw__compose(const double w2i[3][4], const double i2w[3][4], double o
     }
 }
 
-static void vw__apply(const double m[3][4], const double p[3], double out[3]) {
-    for (int r = 0; r < 3; ++r)
-        out[r] = m[r][0] * p[0] + m[r][1] * p[1] + m[r][2] * p[2] + m[r][3];
-}
-
 /* The map from the index space of `view` to that of `g`. */
 static void vw__make_map(const vw_grid_info *view, const vw_grid_info *g, vw__map *map) {
     memset(map, 0, sizeof *map);
@@ -225,7 +221,7 @@ static vw_ibox vw__bbox_in(const vw_grid_info *view, const vw_grid_info *g) {
         double p[3], q[3];
         for (int a = 0; a < 3; ++a)
             p[a] = (corner >> a & 1) ? g->active_bbox.max[a] + 0.5 : g->active_bbox.min[a] - 0.5;
-        vw__apply((const double(*)[4])to_view.m, p, q);
+        vw_mat34_apply((const double(*)[4])to_view.m, p, q);
         for (int a = 0; a < 3; ++a) {
             lo[a] = fmin(lo[a], q[a]);
             hi[a] = fmax(hi[a], q[a]);
@@ -278,7 +274,7 @@ static int vw__sample(const vw__src *s, vw_nano_reader *r, const int32_t p[3], f
         return vw_nano_get(r, p[0] + s->map.off[0], p[1] + s->map.off[1], p[2] + s->map.off[2],
                            out);
     double pd[3] = {p[0], p[1], p[2]}, q[3];
-    vw__apply(s->map.m, pd, q);
+    vw_mat34_apply(s->map.m, pd, q);
     int32_t g[3];
     for (int a = 0; a < 3; ++a) {
         double v = floor(q[a] + 0.5);

@@ -41,11 +41,6 @@ static _Thread_local struct {
     vw_nano_reader reader;
 } vw__tl;
 
-static void vw__apply(const double m[3][4], const double p[3], double out[3]) {
-    for (int a = 0; a < 3; ++a)
-        out[a] = m[a][0] * p[0] + m[a][1] * p[1] + m[a][2] * p[2] + m[a][3];
-}
-
 /* Is the map known over the trilinear stencil of x: are its 8 voxels in the map's leaves
  * or active tiles? `voxwarp map` stores the displacement at every voxel of its leaves,
  * active or not, so a stencil inside them interpolates the map's own D; beyond them the
@@ -93,7 +88,7 @@ static void vw__evaluate(const vw_fieldset *f, const double y[3], double out[3])
     }
     double x[3];
     float v[3];
-    vw__apply(d->info->world_to_index, y, x);
+    vw_mat34_apply(d->info->world_to_index, y, x);
     vw__snap(x);
     if (!vw__known(&vw__tl.reader, x)) { /* no preimage here (or "outside": "identity") */
         for (int a = 0; a < 3; ++a)
@@ -103,8 +98,8 @@ static void vw__evaluate(const vw_fieldset *f, const double y[3], double out[3])
     vw_sample(&vw__tl.reader, VW_SAMPLER_LINEAR, x, v);
     for (int a = 0; a < 3; ++a)
         out[a] = y[a] + d->scale * (double)v[a];
-    vw__apply(d->info->world_to_index, out, x);
-    if (vw__snap(x)) vw__apply(d->info->index_to_world, x, out);
+    vw_mat34_apply(d->info->world_to_index, out, x);
+    if (vw__snap(x)) vw_mat34_apply(d->info->index_to_world, x, out);
 }
 
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
@@ -217,7 +212,7 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
         for (int a = 0; a < 3; ++a)
             p[a] = (c >> a) & 1 ? d->info->active_bbox.max[a] + 1.0
                                 : d->info->active_bbox.min[a] - 1.0;
-        vw__apply(d->info->index_to_world, p, w);
+        vw_mat34_apply(d->info->index_to_world, p, w);
         for (int a = 0; a < 3; ++a)
             d->lo[a] = fmin(d->lo[a], w[a]), d->hi[a] = fmax(d->hi[a], w[a]);
     }
