@@ -25,28 +25,12 @@ int vw_cmd_map(int argc, char **argv) {
     vw_common_opts o;
     vw_common_opts_init(&o);
     const char *pos[3];
-    int npos = 0;
-    vw_error err = {0};
-    for (int i = 1; i < argc; ++i) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            vw__map_help(stdout);
-            return VW_EXIT_OK;
-        }
-        int r = vw_common_opts_parse(&o, argc, argv, &i, &err);
-        if (r < 0) return vw_cli_report(&err);
-        if (r == 1) continue;
-        if ((r = vw_cli_take_positional("map", "SCENE.json IN.vdb MAP.vdb", argv[i], pos, &npos,
-                                        3)))
-            return r;
-    }
-    if (vw_cli_check_positional("map", "SCENE.json IN.vdb MAP.vdb", npos, 3)) return VW_EXIT_USAGE;
+    int r = vw_cli_parse_scene_in_out("map", "SCENE.json IN.vdb MAP.vdb", argc, argv, vw__map_help,
+                                      NULL, &o, pos);
+    if (r >= 0) return r;
     if (o.preview_path)
         return vw_cli_fail(VW_EXIT_USAGE, "map: --preview does not apply (the map is no volume "
                                           "to look at; preview the warp instead)");
     o.warp.map = 1;
-    vw_scene scene;
-    if (vw_scene_read(pos[0], o.warp.frame, &scene, &err)) return vw_cli_report(&err);
-    int rc = vw_cli_warp_scene(&scene, pos[1], pos[2], &o, &err);
-    vw_scene_free(&scene);
-    return rc ? vw_cli_report(&err) : VW_EXIT_OK;
+    return vw_cli_run_scene_file(pos[0], pos[1], pos[2], &o);
 }

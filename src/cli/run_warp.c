@@ -82,3 +82,38 @@ int vw_cli_warp_scene(const vw_scene *scene, const char *in_path, const char *ou
     if (!rc && o->save_tets) rc = vw_cage_save(scene, o->save_tets, err);
     return rc;
 }
+
+int vw_cli_parse_scene_in_out(const char *cmd, const char *usage, int argc, char **argv,
+                              void (*help)(FILE *),
+                              int (*own)(vw_common_opts *o, int argc, char **argv, int *i),
+                              vw_common_opts *o, const char *pos[3]) {
+    int npos = 0;
+    vw_error err = {0};
+    for (int i = 1; i < argc; ++i) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            help(stdout);
+            return VW_EXIT_OK;
+        }
+        int r = own ? own(o, argc, argv, &i) : -1;
+        if (r >= 0) {
+            if (r) return r;
+            continue;
+        }
+        r = vw_common_opts_parse(o, argc, argv, &i, &err);
+        if (r < 0) return vw_cli_report(&err);
+        if (r == 1) continue;
+        if ((r = vw_cli_take_positional(cmd, usage, argv[i], pos, &npos, 3))) return r;
+    }
+    if (vw_cli_check_positional(cmd, usage, npos, 3)) return VW_EXIT_USAGE;
+    return -1;
+}
+
+int vw_cli_run_scene_file(const char *scene_path, const char *in_path, const char *out_path,
+                          const vw_common_opts *o) {
+    vw_error err = {0};
+    vw_scene scene;
+    if (vw_scene_read(scene_path, o->warp.frame, &scene, &err)) return vw_cli_report(&err);
+    int rc = vw_cli_warp_scene(&scene, in_path, out_path, o, &err);
+    vw_scene_free(&scene);
+    return rc ? vw_cli_report(&err) : VW_EXIT_OK;
+}
