@@ -239,18 +239,23 @@ def _new_stats():
 
 # ---- functions ---------------------------------------------------------------------------
 
+def _run_files(fn, scene, in_path, out_path, options):
+    """warp and map: one call of voxwarp_warp_files or voxwarp_map_files, stats as a dict."""
+    s = _Scene(scene)
+    o = _Options(**options)
+    stats = _new_stats()
+    result = fn(s._h, _path(in_path), _path(out_path), _c.byref(o.c), _c.byref(stats))
+    o.warn()
+    _check(result)
+    return _stats_dict(stats)
+
+
 def warp(scene, in_path, out_path, **options):
     """Warps the file in_path by `scene` (a path or a dict) into out_path (atomically) and
     returns the --stats dictionary. Options (as the command's): grids=[names], exact,
     tolerance, sampler ("point" | "linear" | "quadratic"), threads, vectors ("transform" |
     "sample"), conserve_mass, frame, max_voxels, max_memory (bytes), brick=(K, N)."""
-    s = _Scene(scene)
-    o = _Options(**options)
-    stats = _new_stats()
-    result = _warp_files(s._h, _path(in_path), _path(out_path), _c.byref(o.c), _c.byref(stats))
-    o.warn()
-    _check(result)
-    return _stats_dict(stats)
+    return _run_files(_warp_files, scene, in_path, out_path, options)
 
 
 def map(scene, in_path, map_path, **options):
@@ -258,13 +263,7 @@ def map(scene, in_path, map_path, **options):
     map`): D(y) - y in world units over the warp's output voxels. A scene
     {"type": "field", "file": map_path} applies it. Options as for warp (no brick); returns
     the --stats dictionary."""
-    s = _Scene(scene)
-    o = _Options(**options)
-    stats = _new_stats()
-    result = _map_files(s._h, _path(in_path), _path(map_path), _c.byref(o.c), _c.byref(stats))
-    o.warn()
-    _check(result)
-    return _stats_dict(stats)
+    return _run_files(_map_files, scene, in_path, map_path, options)
 
 
 def merge(out_path, parts):
