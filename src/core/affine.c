@@ -99,6 +99,22 @@ void vw_mat34_apply(const double m[3][4], const double p[3], double out[3]) {
         out[r] = m[r][0] * p[0] + m[r][1] * p[1] + m[r][2] * p[2] + m[r][3];
 }
 
+void vw_mat34_compose(const double a[3][4], const double b[3][4], double out[3][4]) {
+    vw_affine x, y;
+    memcpy(x.m, a, sizeof x.m);
+    memcpy(y.m, b, sizeof y.m);
+    vw_affine r = vw_affine_compose(&x, &y);
+    memcpy(out, r.m, sizeof r.m);
+}
+
+int vw_mat34_invert(const double m[3][4], double out[3][4]) {
+    vw_affine x, r;
+    memcpy(x.m, m, sizeof x.m);
+    if (vw_affine_invert(&x, &r)) return -1;
+    memcpy(out, r.m, sizeof r.m);
+    return 0;
+}
+
 void vw_affine_apply(const vw_affine *a, const double p[3], double out[3]) {
     double t[3];
     vw_mat34_apply(a->m, p, t);

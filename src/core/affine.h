@@ -30,5 +30,9 @@ void vw_mat3_mul(const double a[3][3], const double b[3][3], double out[3][3]);
 void vw_mat3_apply(const double m[3][3], const double v[3], double out[3]);
 /* out = m [p, 1] for a bare 3x4 matrix (a grid's index_to_world); out may not alias p. */
 void vw_mat34_apply(const double m[3][4], const double p[3], double out[3]);
+/* The same for composing (a ∘ b: first b, then a) and inverting bare 3x4 matrices
+ * (vw_affine_compose / vw_affine_invert on them; inverting returns -1 when singular). */
+void vw_mat34_compose(const double a[3][4], const double b[3][4], double out[3][4]);
+int vw_mat34_invert(const double m[3][4], double out[3][4]);
 
 #endif

@@ -9,17 +9,17 @@
 #include "engine/out_transform.h"
 #include "engine/region.h"
 
+#include "core/parallel.h"
+
 #include <fnmatch.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
-enum { VW_MAX_GROUP = 64, VW_REGION_ROUNDS = 6 };
+enum { VW_MAX_GROUP = 64, VW_REGION_ROUNDS = 6, VW_MAX_THREADS = 1024 };
 /* The most output blocks one warp searches (8192³ voxels). Every block costs at least its
  * lattice corners, culled or not; a bound looser than this (a feature that moves part of
  * the volume extremely far) is refused in a second rather than searched for hours. */
@@ -59,8 +59,7 @@ typedef struct vw__group {
     int64_t clip_lo[3], clip_hi[3];
     int new_transform;         /* the output has a transform of its own (out_transform) */
     double out_to_world[3][4]; /* the output's index -> world */
-    int64_t lo[3];             /* first block's origin */
-    int64_t nblocks[3];        /* blocks per axis */
+    vw_block_grid blocks;      /* the output blocks this round processes */
     /* A brick: the blocks brick_lo <= b < brick_hi along brick_axis are kept (-1: all). */
     int brick_axis;
     int64_t brick_lo, brick_hi;
@@ -75,9 +74,7 @@ typedef struct vw__shared {
     const vw_warp_opts *opts;
     vw_adaptive_opts aopts;
     int need_jacobian;
-    atomic_uint_fast64_t next_block, done_blocks;
-    atomic_int failed;
-    uint64_t total_blocks;
+    vw_work_queue queue; /* the blocks of g->blocks */
 } vw__shared;
 
 typedef struct vw__worker {
@@ -146,7 +143,7 @@ static void vw__map_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, 
     vw_leaf *leaf = vw_leaf_new(g->map, origin, &values);
     if (!leaf || vw_leaf_list_push(&w->map_leaves, leaf)) {
         if (leaf) vw_leaf_free(leaf);
-        atomic_store(&w->s->failed, 1);
+        vw_work_queue_fail(&w->s->queue);
         return;
     }
     vw_displacement_leaf(&w->lattice, &g->mapping, lx, ly, lz, block, g->info[0]->index_to_world,
@@ -244,14 +241,14 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
         if (!keep) continue;
         w->active += count;
         if (count == 512 && vw_leaf_values_uniform(sampled, nc)) {
-            if (vw_tile_list_push(&w->tiles[q], origin, sampled, nc)) atomic_store(&s->failed, 1);
+            if (vw_tile_list_push(&w->tiles[q], origin, sampled, nc)) vw_work_queue_fail(&s->queue);
             continue;
         }
         float *values;
         vw_leaf *leaf = vw_leaf_new(g->out[q], origin, &values);
         if (!leaf || vw_leaf_list_push(&w->leaves[q], leaf)) {
             if (leaf) vw_leaf_free(leaf);
-            atomic_store(&s->failed, 1);
+            vw_work_queue_fail(&s->queue);
             return;
         }
         for (int n = 0; n < 512; ++n)
@@ -267,7 +264,7 @@ static int vw__brick_block(const vw__group *g, const int64_t b[3], int *keep) {
         g->brick_axis < 0 || (b[g->brick_axis] >= g->brick_lo && b[g->brick_axis] < g->brick_hi);
     if (*keep) return 1;
     for (int a = 0; a < 3; ++a)
-        if (b[a] == 0 || b[a] == g->nblocks[a] - 1) return 1;
+        if (b[a] == 0 || b[a] == g->blocks.count[a] - 1) return 1;
     return 0;
 }
 
@@ -278,22 +275,15 @@ static void *vw__work(void *arg) {
     float *scratch = malloc((size_t)g->count * 512 * 3 * sizeof(float));
     uint64_t(*masks)[8] = malloc((size_t)g->count * sizeof *masks);
     if (!scratch || !masks) {
-        atomic_store(&s->failed, 1);
+        vw_work_queue_fail(&s->queue);
         free(scratch), free(masks);
         return NULL;
     }
     double last = vw__now();
-    for (;;) {
-        if (atomic_load(&s->failed) || (s->opts->cancel && *s->opts->cancel)) break;
-        uint64_t b = atomic_fetch_add(&s->next_block, 1);
-        if (b >= s->total_blocks) break;
-        int64_t bz = (int64_t)(b % (uint64_t)g->nblocks[2]);
-        int64_t by = (int64_t)((b / (uint64_t)g->nblocks[2]) % (uint64_t)g->nblocks[1]);
-        int64_t bx = (int64_t)(b / ((uint64_t)g->nblocks[2] * (uint64_t)g->nblocks[1]));
-        int32_t block[3] = {(int32_t)(g->lo[0] + bx * VW_BLOCK),
-                            (int32_t)(g->lo[1] + by * VW_BLOCK),
-                            (int32_t)(g->lo[2] + bz * VW_BLOCK)};
-        const int64_t bxyz[3] = {bx, by, bz};
+    for (uint64_t b; vw_work_queue_take(&s->queue, &b);) {
+        int64_t bxyz[3], origin[3];
+        vw_block_grid_block(&g->blocks, b, bxyz, origin);
+        int32_t block[3] = {(int32_t)origin[0], (int32_t)origin[1], (int32_t)origin[2]};
         int keep = 1;
         if (!vw__brick_block(g, bxyz, &keep)) {
             /* another brick's block */
@@ -305,9 +295,9 @@ static void *vw__work(void *arg) {
                     for (int lz = 0; lz < VW_BLOCK / 8; ++lz)
                         vw__process_leaf(w, block, lx, ly, lz, scratch, masks, keep);
         }
-        uint64_t done = atomic_fetch_add(&s->done_blocks, 1) + 1;
+        uint64_t done = vw_work_queue_done(&s->queue);
         if (w->id == 0 && s->opts->progress && vw__now() - last > 0.1) {
-            s->opts->progress(s->opts->progress_user, done, s->total_blocks);
+            s->opts->progress(s->opts->progress_user, done, s->queue.total);
             last = vw__now();
         }
     }
@@ -324,8 +314,8 @@ static void vw__digest(uint64_t *h, const void *data, size_t n) { /* FNV-1a */
 }
 
 static void vw__digest_group(uint64_t *h, const vw__group *g) {
-    vw__digest(h, g->lo, sizeof g->lo);
-    vw__digest(h, g->nblocks, sizeof g->nblocks);
+    vw__digest(h, g->blocks.lo, sizeof g->blocks.lo);
+    vw__digest(h, g->blocks.count, sizeof g->blocks.count);
     for (int q = 0; q < g->count; ++q) {
         vw__digest(h, g->info[q]->name, strlen(g->info[q]->name));
         vw__digest(h, &g->info[q]->active_voxels, sizeof g->info[q]->active_voxels);
@@ -334,8 +324,8 @@ static void vw__digest_group(uint64_t *h, const vw__group *g) {
     for (int c = 0; c < 8; ++c) { /* the mapping at the corners of the block range */
         double y[3], x[3];
         for (int a = 0; a < 3; ++a)
-            y[a] = (double)g->lo[a] + ((c >> a) & 1 ? (double)(g->nblocks[a] * VW_BLOCK) : 0.0) +
-                   0.37 * (a + 1);
+            y[a] = (double)g->blocks.lo[a] +
+                   ((c >> a) & 1 ? (double)(g->blocks.count[a] * VW_BLOCK) : 0.0) + 0.37 * (a + 1);
         vw_mapping_eval(&g->mapping, y, x);
         vw__digest(h, x, sizeof x);
     }
@@ -380,8 +370,7 @@ static void vw__group_free(vw__group *g) {
  * active bbox (output index) through act_lo/act_hi. */
 static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *stats,
                          int64_t act_lo[3], int64_t act_hi[3], vw_error *err) {
-    int threads = opts->threads > 0 ? opts->threads : (int)sysconf(_SC_NPROCESSORS_ONLN);
-    if (threads < 1) threads = 1;
+    int threads = vw_thread_count(opts->threads, VW_MAX_THREADS);
     stats->threads = threads;
     vw__shared s;
     memset(&s, 0, sizeof s);
@@ -392,14 +381,10 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         if (g->staggered[q])
             reach = vw_sampler_radius(opts->sampler) + 1; /* the faces' half voxel */
     s.aopts = (vw_adaptive_opts){opts->tolerance, opts->exact, reach, g->occ_ptr, g->count};
-    s.total_blocks = (uint64_t)(g->nblocks[0] * g->nblocks[1] * g->nblocks[2]);
+    vw_work_queue_init(&s.queue, vw_block_grid_total(&g->blocks), opts->cancel);
     vw__worker *ws = calloc((size_t)threads, sizeof *ws);
-    pthread_t *tids = calloc((size_t)threads, sizeof *tids);
-    int rc = 0, started = 0;
-    if (!ws || !tids) {
-        free(ws), free(tids);
-        return vw_fail(err, 1, "out of memory starting %d worker threads", threads);
-    }
+    int rc = 0;
+    if (!ws) return vw_fail(err, 1, "out of memory starting %d worker threads", threads);
     for (int t = 0; t < threads && !rc; ++t) {
         ws[t].s = &s;
         ws[t].id = t;
@@ -410,15 +395,9 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         if (vw_lattice_alloc(&ws[t].lattice))
             rc = vw_fail(err, 1, "out of memory for the sampling lattice");
     }
-    for (int t = 1; t < threads && !rc; ++t) {
-        if (pthread_create(&tids[t], NULL, vw__work, &ws[t])) break;
-        started = t;
-    }
-    if (!rc) vw__work(&ws[0]);
-    for (int t = 1; t <= started; ++t)
-        pthread_join(tids[t], NULL);
-    if (!rc && atomic_load(&s.failed)) rc = vw_fail(err, 1, "out of memory while warping");
-    if (!rc && opts->cancel && *opts->cancel) rc = vw_fail(err, 1, "interrupted");
+    if (!rc) vw_parallel_run(threads, vw__work, ws, sizeof *ws, NULL);
+    if (!rc && vw_work_queue_failed(&s.queue)) rc = vw_fail(err, 1, "out of memory while warping");
+    if (!rc && vw_work_queue_cancelled(&s.queue)) rc = vw_fail(err, 1, "interrupted");
     for (int a = 0; a < 3; ++a)
         act_lo[a] = INT64_MAX, act_hi[a] = INT64_MIN;
     for (int t = 0; t < threads; ++t) {
@@ -460,8 +439,8 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         stats->blocks_culled += w->culled_blocks;
         vw_lattice_free(&w->lattice);
     }
-    stats->blocks += s.total_blocks;
-    free(ws), free(tids);
+    stats->blocks += s.queue.total;
+    free(ws);
     return rc;
 }
 
@@ -469,9 +448,10 @@ static void vw__set_blocks(vw__group *g, const vw_ibox64 *r, const vw_warp_opts 
     for (int a = 0; a < 3; ++a) {
         int64_t lo = r->lo[a] & ~(int64_t)(VW_BLOCK - 1);
         int64_t hi = (r->hi[a] | (VW_BLOCK - 1));
-        g->lo[a] = lo;
-        g->nblocks[a] = (hi - lo + 1) / VW_BLOCK;
+        g->blocks.lo[a] = lo;
+        g->blocks.count[a] = (hi - lo + 1) / VW_BLOCK;
     }
+    g->blocks.edge = VW_BLOCK;
     /* Brick K of N: blocks floor((K-1) n / N) .. floor(K n / N) - 1 of the n along the
      * longest axis (the first of equals). Every task of a split warp sees the same block
      * range in every round, so the bricks tile it exactly. */
@@ -479,8 +459,8 @@ static void vw__set_blocks(vw__group *g, const vw_ibox64 *r, const vw_warp_opts 
     if (o->brick_count > 0) {
         int axis = 0;
         for (int a = 1; a < 3; ++a)
-            if (g->nblocks[a] > g->nblocks[axis]) axis = a;
-        int64_t n = g->nblocks[axis], k = o->brick_index, count = o->brick_count;
+            if (g->blocks.count[a] > g->blocks.count[axis]) axis = a;
+        int64_t n = g->blocks.count[axis], k = o->brick_index, count = o->brick_count;
         g->brick_axis = axis;
         g->brick_lo = (k - 1) * n / count;
         g->brick_hi = k * n / count;
@@ -621,7 +601,9 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
                      first->name, VW_INDEX_LIMIT);
     for (int round = 0; !rc && !all_empty; ++round) {
         vw__set_blocks(g, &region, opts);
-        double blocks = (double)g->nblocks[0] * (double)g->nblocks[1] * (double)g->nblocks[2];
+        /* in double: the product of three counts may not fit 64 bits before the check */
+        double blocks =
+            (double)g->blocks.count[0] * (double)g->blocks.count[1] * (double)g->blocks.count[2];
         if (blocks > VW_MAX_SEARCH_BLOCKS) {
             rc = vw_fail(err, 1,
                          "grid \"%s\": the output could reach index box (%lld, %lld, %lld) to "
@@ -651,7 +633,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
          * the region was too small (a strongly non-linear warp); grow it and redo. */
         int grow = 0;
         for (int a = 0; a < 3 && !rc && lo[a] <= hi[a]; ++a) {
-            int64_t plo = g->lo[a], phi = g->lo[a] + g->nblocks[a] * VW_BLOCK - 1;
+            int64_t plo = g->blocks.lo[a], phi = plo + g->blocks.count[a] * VW_BLOCK - 1;
             int64_t ext = (phi - plo + 1) / 2 + VW_BLOCK, edge = (int64_t)VW_INDEX_LIMIT + margin;
             if (lo[a] <= plo && plo > -edge)
                 region.lo[a] = plo - ext < -edge ? -edge : plo - ext, grow = 1;

@@ -5,9 +5,9 @@
 
 #include "core/affine.h"
 #include "core/nano_reader.h"
+#include "core/parallel.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,7 +38,7 @@ typedef struct vw__job {
     double step[3]; /* world length of one view voxel along each index axis */
     vw_image *img;
     int x_off;
-    int row_first, row_step;
+    vw_work_queue *rows; /* shared by the jobs: the image rows */
 } vw__job;
 
 vw_preview_opts vw_preview_opts_default(void) {
@@ -402,7 +402,8 @@ static void *vw__work(void *arg) {
     const vw_preview_frame *fr = j->fr;
     vw_nano_reader reader;
     vw_nano_reader_init(&reader, &j->src->nano);
-    for (int row = j->row_first; row < fr->height; row += j->row_step) {
+    for (uint64_t r; vw_work_queue_take(j->rows, &r);) {
+        const int row = (int)r;
         float *line = j->img->rgba + ((size_t)row * (size_t)j->img->width + (size_t)j->x_off) * 4u;
         for (int col = 0; col < fr->width; ++col) {
             int32_t p[3];
@@ -426,14 +427,6 @@ static void *vw__work(void *arg) {
     return NULL;
 }
 
-static int vw__threads(int rows) {
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    if (n < 1) n = 1;
-    if (n > 16) n = 16;
-    if (n > rows) n = rows;
-    return (int)(n < 1 ? 1 : n);
-}
-
 /* Renders s into img at columns x_off .. x_off + fr->width - 1. view: the grid whose index
  * space the frame is in (its transform gives the step lengths). */
 static void vw__render(const vw__src *s, const vw_grid_info *view, const vw_preview_frame *fr,
@@ -452,24 +445,14 @@ static void vw__render(const vw__src *s, const vw_grid_info *view, const vw_prev
     }
     base.img = img;
     base.x_off = x_off;
-    int nt = vw__threads(fr->height);
+    vw_work_queue rows;
+    vw_work_queue_init(&rows, (uint64_t)fr->height, NULL);
+    base.rows = &rows;
+    int nt = vw_thread_count(0, fr->height < 16 ? fr->height : 16);
     vw__job jobs[16];
-    pthread_t tids[16];
-    int started[16] = {0};
-    for (int t = 0; t < nt; ++t) {
+    for (int t = 0; t < nt; ++t)
         jobs[t] = base;
-        jobs[t].row_first = t;
-        jobs[t].row_step = nt;
-    }
-    for (int t = 1; t < nt; ++t)
-        started[t] = pthread_create(&tids[t], NULL, vw__work, &jobs[t]) == 0;
-    vw__work(&jobs[0]);
-    for (int t = 1; t < nt; ++t) {
-        if (started[t])
-            pthread_join(tids[t], NULL);
-        else
-            vw__work(&jobs[t]); /* could not start a thread: do its rows here */
-    }
+    vw_parallel_run(nt, vw__work, jobs, sizeof *jobs, NULL);
 }
 
 /* ---- entry points ----------------------------------------------------------------- */

@@ -1,15 +1,16 @@
 /* One grid of a morph frame: A's and B's warped grids blended voxel by voxel into a new
  * output grid (morph.h, docs/morph.md "Blend schedules"). Threads take 64³ blocks of the
- * output from an atomic counter; a block no counting side occupies is skipped. */
+ * output from the shared work queue (core/parallel.h); a block no counting side occupies is
+ * skipped. */
 #include "sequence/morph.h"
 
+#include "core/affine.h"
 #include "core/nano_reader.h"
+#include "core/parallel.h"
 #include "engine/occupancy.h"
 #include "core/sampler.h"
 
 #include <math.h>
-#include <pthread.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -36,10 +37,8 @@ typedef struct vw__blend {
     int nc;
     float background[3];
     vw_out_grid *out;
-    int64_t lo[3], nblocks[3];
-    uint64_t total;
-    atomic_uint_fast64_t next;
-    atomic_int failed;
+    vw_block_grid blocks;
+    vw_work_queue queue; /* the blocks */
     volatile sig_atomic_t *cancel;
 } vw__blend;
 
@@ -50,38 +49,6 @@ typedef struct vw__worker {
     size_t count, cap;
 } vw__worker;
 
-static void vw__map_point(const double m[3][4], const double x[3], double out[3]) {
-    for (int r = 0; r < 3; ++r)
-        out[r] = m[r][0] * x[0] + m[r][1] * x[1] + m[r][2] * x[2] + m[r][3];
-}
-
-static int vw__invert34(const double m[3][4], double out[3][4]) {
-    double L[3][3], Li[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            L[r][c] = m[r][c];
-    if (vw_mat3_invert(L, Li)) return -1;
-    for (int r = 0; r < 3; ++r) {
-        out[r][3] = 0.0;
-        for (int c = 0; c < 3; ++c) {
-            out[r][c] = Li[r][c];
-            out[r][3] -= Li[r][c] * m[c][3];
-        }
-    }
-    return 0;
-}
-
-/* a ∘ b for 3x4 affine maps */
-static void vw__compose34(const double a[3][4], const double b[3][4], double out[3][4]) {
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 4; ++c) {
-            double s = c == 3 ? a[r][3] : 0.0;
-            for (int k = 0; k < 3; ++k)
-                s += a[r][k] * b[k][c];
-            out[r][c] = s;
-        }
-}
-
 /* Could side s hold anything active in the output index box [lo, hi]? */
 static int vw__side_matters(const vw__side *s, const int64_t lo[3], const int64_t hi[3]) {
     if (!s->info || !s->counts) return 0;
@@ -91,7 +58,7 @@ static int vw__side_matters(const vw__side *s, const int64_t lo[3], const int64_
         double x[3] = {(double)((c & 1) ? hi[0] : lo[0]), (double)((c & 2) ? hi[1] : lo[1]),
                        (double)((c & 4) ? hi[2] : lo[2])},
                y[3];
-        vw__map_point(s->from_out, x, y);
+        vw_mat34_apply(s->from_out, x, y);
         for (int a = 0; a < 3; ++a)
             qlo[a] = fmin(qlo[a], y[a]), qhi[a] = fmax(qhi[a], y[a]);
     }
@@ -128,7 +95,7 @@ static int vw__read(vw__worker *w, int k, const int32_t ijk[3], float v[3]) {
     }
     if (s->same) return vw_nano_get(&w->r[k], ijk[0], ijk[1], ijk[2], v);
     double x[3] = {ijk[0], ijk[1], ijk[2]}, y[3];
-    vw__map_point(s->from_out, x, y);
+    vw_mat34_apply(s->from_out, x, y);
     return vw_sample(&w->r[k], w->g->sampler, y, v);
 }
 
@@ -166,7 +133,7 @@ static void vw__blend_leaf(vw__worker *w, const int32_t origin[3]) {
     vw_leaf *leaf = vw_leaf_new(g->out, origin, &dst);
     if (!leaf || vw__push(w, leaf)) {
         if (leaf) vw_leaf_free(leaf);
-        atomic_store(&g->failed, 1);
+        vw_work_queue_fail(&g->queue);
         return;
     }
     memcpy(dst, values, (size_t)512 * nc * sizeof(float));
@@ -176,15 +143,9 @@ static void vw__blend_leaf(vw__worker *w, const int32_t origin[3]) {
 static void *vw__blend_work(void *arg) {
     vw__worker *w = arg;
     vw__blend *g = w->g;
-    for (;;) {
-        if (atomic_load(&g->failed) || (g->cancel && *g->cancel)) break;
-        uint64_t b = atomic_fetch_add(&g->next, 1);
-        if (b >= g->total) break;
-        int64_t bz = (int64_t)(b % (uint64_t)g->nblocks[2]);
-        int64_t by = (int64_t)((b / (uint64_t)g->nblocks[2]) % (uint64_t)g->nblocks[1]);
-        int64_t bx = (int64_t)(b / ((uint64_t)g->nblocks[2] * (uint64_t)g->nblocks[1]));
-        int64_t lo[3] = {g->lo[0] + bx * VW_BLOCK_EDGE, g->lo[1] + by * VW_BLOCK_EDGE,
-                         g->lo[2] + bz * VW_BLOCK_EDGE};
+    for (uint64_t b; vw_work_queue_take(&g->queue, &b);) {
+        int64_t lo[3];
+        vw_block_grid_block(&g->blocks, b, NULL, lo);
         int64_t hi[3] = {lo[0] + VW_BLOCK_EDGE - 1, lo[1] + VW_BLOCK_EDGE - 1,
                          lo[2] + VW_BLOCK_EDGE - 1};
         if (!vw__box_matters(g, lo, hi)) continue;
@@ -209,7 +170,7 @@ static int vw__side_init(vw__side *s, const vw_morph_grid *m, const double out_t
     const vw_grid_info *q = s->info;
     if (!q) return 0;
     s->same = memcmp(q->index_to_world, out_to_world, sizeof q->index_to_world) == 0;
-    vw__compose34(q->world_to_index, out_to_world, s->from_out);
+    vw_mat34_compose(q->world_to_index, out_to_world, s->from_out);
     s->pad = vw_sampler_radius(sampler) + 1;
     if (vw_nano_grid_init(&s->nano, q->nano_data, q->nano_bytes))
         return vw_fail(err, 1, "grid \"%s\": unreadable volume data", m->name);
@@ -218,7 +179,7 @@ static int vw__side_init(vw__side *s, const vw_morph_grid *m, const double out_t
     if (q->empty || !s->counts) return 0;
     /* its active box (one voxel of stencil around it) in output index space */
     double to_out[3][4];
-    vw__compose34(out_from_world, q->index_to_world, to_out);
+    vw_mat34_compose(out_from_world, q->index_to_world, to_out);
     for (int c = 0; c < 8; ++c) {
         const vw_ibox *bb = &q->active_bbox;
         double pad = s->same ? 0.0 : 1.0;
@@ -226,7 +187,7 @@ static int vw__side_init(vw__side *s, const vw_morph_grid *m, const double out_t
                        (c & 2) ? bb->max[1] + pad : bb->min[1] - pad,
                        (c & 4) ? bb->max[2] + pad : bb->min[2] - pad},
                y[3];
-        vw__map_point(to_out, x, y);
+        vw_mat34_apply(to_out, x, y);
         for (int a = 0; a < 3; ++a) {
             if (!(fabs(y[a]) < 1e9))
                 return vw_fail(err, 1,
@@ -241,29 +202,20 @@ static int vw__side_init(vw__side *s, const vw_morph_grid *m, const double out_t
 }
 
 static int vw__run(vw__blend *g, const vw_morph_opts *o, const char *name, vw_error *err) {
-    int threads = o->warp.threads > 0 ? o->warp.threads : (int)sysconf(_SC_NPROCESSORS_ONLN);
-    threads = threads < 1 ? 1 : (threads > 256 ? 256 : threads);
+    int threads = vw_thread_count(o->warp.threads, 256);
     vw__worker *ws = calloc((size_t)threads, sizeof *ws);
-    pthread_t *tids = calloc((size_t)threads, sizeof *tids);
     int rc = 0;
-    if (!ws || !tids) rc = vw_fail(err, 1, "out of memory");
+    if (!ws) rc = vw_fail(err, 1, "out of memory");
     if (!rc) {
-        int started = 0;
         for (int k = 0; k < threads; ++k) {
             ws[k].g = g;
             for (int s = 0; s < 2; ++s)
                 if (g->s[s].info) vw_nano_reader_init(&ws[k].r[s], &g->s[s].nano);
         }
-        for (int k = 1; k < threads; ++k) {
-            if (pthread_create(&tids[k], NULL, vw__blend_work, &ws[k])) break;
-            started = k;
-        }
-        vw__blend_work(&ws[0]);
-        for (int k = 1; k <= started; ++k)
-            pthread_join(tids[k], NULL);
-        if (atomic_load(&g->failed))
+        vw_parallel_run(threads, vw__blend_work, ws, sizeof *ws, NULL);
+        if (vw_work_queue_failed(&g->queue))
             rc = vw_fail(err, 1, "out of memory while blending grid \"%s\"", name);
-        else if (g->cancel && *g->cancel)
+        else if (vw_work_queue_cancelled(&g->queue))
             rc = vw_fail(err, 1, "interrupted");
     }
     for (int k = 0; ws && k < threads; ++k) {
@@ -275,7 +227,7 @@ static int vw__run(vw__blend *g, const vw_morph_opts *o, const char *name, vw_er
         }
         free(ws[k].leaves);
     }
-    free(ws), free(tids);
+    free(ws);
     return rc;
 }
 
@@ -300,7 +252,7 @@ int vw_morph_blend_grid(const vw_morph_grid *m, const vw_file *base, int base_in
     g->s[0].info = a->info, g->s[0].counts = a->weight > 0.0;
     g->s[1].info = b->info, g->s[1].counts = b->weight > 0.0;
     double out_from_world[3][4];
-    if (vw__invert34(out_to_world, out_from_world))
+    if (vw_mat34_invert(out_to_world, out_from_world))
         rc = vw_fail(err, 1, "grid \"%s\": singular output transform", m->name);
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
     for (int s = 0; s < 2 && !rc; ++s)
@@ -313,10 +265,12 @@ int vw_morph_blend_grid(const vw_morph_grid *m, const vw_file *base, int base_in
         rc = vw_fail(err, 1, "grid \"%s\": %s", m->name, msg);
     if (!rc && lo[0] <= hi[0]) {
         for (int k = 0; k < 3; ++k) {
-            g->lo[k] = lo[k] & ~(int64_t)(VW_BLOCK_EDGE - 1);
-            g->nblocks[k] = ((hi[k] | (VW_BLOCK_EDGE - 1)) - g->lo[k] + 1) / VW_BLOCK_EDGE;
+            g->blocks.lo[k] = lo[k] & ~(int64_t)(VW_BLOCK_EDGE - 1);
+            g->blocks.count[k] =
+                ((hi[k] | (VW_BLOCK_EDGE - 1)) - g->blocks.lo[k] + 1) / VW_BLOCK_EDGE;
         }
-        g->total = (uint64_t)(g->nblocks[0] * g->nblocks[1] * g->nblocks[2]);
+        g->blocks.edge = VW_BLOCK_EDGE;
+        vw_work_queue_init(&g->queue, vw_block_grid_total(&g->blocks), g->cancel);
         rc = vw__run(g, o, m->name, err);
     }
     if (!rc) {

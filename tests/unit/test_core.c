@@ -1,8 +1,10 @@
-/* Transformations, scalar·transformation (§3.3), the evaluator of Eq. 3. */
+/* Transformations, scalar·transformation (§3.3), the evaluator of Eq. 3, the shared
+ * scheduler (work queue, block grid). */
 #include "test_util.h"
 
 #include "core/affine.h"
 #include "core/framework.h"
+#include "core/parallel.h"
 #include "core/rotation.h"
 #include "core/scaled_transform.h"
 
@@ -90,8 +92,7 @@ static void test_quat_between(void **state) {
     for (int n = 0; n < 100; ++n) {
         double a[3] = {tu_rand(&s, -1, 1), tu_rand(&s, -1, 1), tu_rand(&s, -1, 1)};
         double b[3] = {tu_rand(&s, -1, 1), tu_rand(&s, -1, 1), tu_rand(&s, -1, 1)};
-        if (n == 0)
-            b[0] = -a[0], b[1] = -a[1], b[2] = -a[2]; /* opposite: a half turn */
+        if (n == 0) b[0] = -a[0], b[1] = -a[1], b[2] = -a[2]; /* opposite: a half turn */
         double R[3][3], ra[3];
         vw_quat_to_matrix(vw_quat_between(a, b), R);
         vw_mat3_apply(R, a, ra);
@@ -101,7 +102,9 @@ static void test_quat_between(void **state) {
             assert_near(ra[k] / la, b[k] / lb, 1e-9);
         /* smallest: the axis is perpendicular to both, so a × b is kept */
         if (n > 0) {
-            double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}, rc[3];
+            double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                           a[0] * b[1] - a[1] * b[0]},
+                   rc[3];
             vw_mat3_apply(R, c, rc);
             for (int k = 0; k < 3; ++k)
                 assert_near(rc[k], c[k], 1e-9);
@@ -125,8 +128,14 @@ static void test_evaluator(void **state) {
     double w1 = 1.0, w3 = 3.0;
     double t1[3] = {4, 0, 0}, t2[3] = {0, 8, 0};
     vw_term terms[2] = {
-        {.transform = vw_affine_translation(t1), .strength = 1.0, .weight_fn = constant_weight, .ctx = &w1},
-        {.transform = vw_affine_translation(t2), .strength = 1.0, .weight_fn = constant_weight, .ctx = &w3},
+        {.transform = vw_affine_translation(t1),
+         .strength = 1.0,
+         .weight_fn = constant_weight,
+         .ctx = &w1},
+        {.transform = vw_affine_translation(t2),
+         .strength = 1.0,
+         .weight_fn = constant_weight,
+         .ctx = &w3},
     };
     vw_fieldset f = {.terms = terms, .count = 2, .method = VW_SCALE_DISPLACEMENT};
     double y[3] = {1, 2, 3}, x[3];
@@ -144,6 +153,94 @@ static void test_evaluator(void **state) {
         assert_near(x[k], y[k], 0.0);
 }
 
+/* ---- the shared scheduler (core/parallel.h) ---- */
+
+typedef struct pq_worker {
+    vw_work_queue *q;
+    atomic_int *seen; /* per item: how many times it was handed out */
+    uint64_t fail_at; /* this worker fails the queue when it takes this item */
+    int taken;
+} pq_worker;
+
+static void *pq_work(void *arg) {
+    pq_worker *w = arg;
+    for (uint64_t i; vw_work_queue_take(w->q, &i);) {
+        atomic_fetch_add(&w->seen[i], 1);
+        w->taken++;
+        if (i == w->fail_at) vw_work_queue_fail(w->q);
+        vw_work_queue_done(w->q);
+    }
+    return NULL;
+}
+
+static void pq_run(uint64_t n, int threads, uint64_t fail_at, volatile sig_atomic_t *cancel,
+                   atomic_int *seen, int *total_taken) {
+    vw_work_queue q;
+    vw_work_queue_init(&q, n, cancel);
+    pq_worker ws[8];
+    for (uint64_t i = 0; i < n; ++i)
+        atomic_init(&seen[i], 0);
+    for (int t = 0; t < threads; ++t)
+        ws[t] = (pq_worker){.q = &q, .seen = seen, .fail_at = fail_at};
+    int missing = -1;
+    vw_parallel_run(threads, pq_work, ws, sizeof *ws, &missing);
+    assert_int_equal(missing, 0);
+    *total_taken = 0;
+    for (int t = 0; t < threads; ++t)
+        *total_taken += ws[t].taken;
+}
+
+static void test_work_queue(void **state) {
+    (void)state;
+    enum { N = 20000 };
+    static atomic_int seen[N];
+    int taken;
+    /* every item exactly once, on 1 and on 8 threads */
+    for (int threads = 1; threads <= 8; threads += 7) {
+        pq_run(N, threads, UINT64_MAX, NULL, seen, &taken);
+        assert_int_equal(taken, N);
+        for (int i = 0; i < N; ++i)
+            assert_int_equal(atomic_load(&seen[i]), 1);
+    }
+    /* a failure stops the others at their next take: items after it are mostly left, none
+     * twice; one thread stops right after the failing item */
+    pq_run(N, 1, 100, NULL, seen, &taken);
+    assert_int_equal(taken, 101);
+    pq_run(N, 8, 100, NULL, seen, &taken);
+    assert_true(taken >= 101 && taken < N);
+    for (int i = 0; i < N; ++i)
+        assert_true(atomic_load(&seen[i]) <= 1);
+    /* a set cancel flag hands out nothing */
+    volatile sig_atomic_t cancel = 1;
+    pq_run(N, 4, UINT64_MAX, &cancel, seen, &taken);
+    assert_int_equal(taken, 0);
+    assert_int_equal(vw_thread_count(3, 2), 2);
+    assert_int_equal(vw_thread_count(-5, 1), 1);
+    assert_true(vw_thread_count(0, 1024) >= 1);
+}
+
+static void test_block_grid(void **state) {
+    (void)state;
+    vw_block_grid g = {.lo = {-64, 0, 32}, .count = {3, 2, 5}, .edge = 32};
+    assert_int_equal(vw_block_grid_total(&g), 30);
+    int hit[3][2][5] = {{{0}}};
+    for (uint64_t b = 0; b < vw_block_grid_total(&g); ++b) {
+        int64_t ijk[3], o[3];
+        vw_block_grid_block(&g, b, ijk, o);
+        for (int a = 0; a < 3; ++a) {
+            assert_true(ijk[a] >= 0 && ijk[a] < g.count[a]);
+            assert_int_equal(o[a], g.lo[a] + ijk[a] * g.edge);
+        }
+        /* z fastest */
+        assert_int_equal((uint64_t)((ijk[0] * 2 + ijk[1]) * 5 + ijk[2]), b);
+        hit[ijk[0]][ijk[1]][ijk[2]]++;
+    }
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 2; ++j)
+            for (int k = 0; k < 5; ++k)
+                assert_int_equal(hit[i][j][k], 1);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_invert_compose),
@@ -151,6 +248,8 @@ int main(void) {
         cmocka_unit_test(test_composition_vs_displacement),
         cmocka_unit_test(test_quat_between),
         cmocka_unit_test(test_evaluator),
+        cmocka_unit_test(test_work_queue),
+        cmocka_unit_test(test_block_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
