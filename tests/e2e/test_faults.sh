@@ -34,12 +34,27 @@ mid=$(python3 -c "import json; s=json.load(open('sig/stats.json'))['seconds']; p
 # background jobs of a non-interactive shell start with SIGINT ignored)
 early=$(python3 -c "import json; s=json.load(open('sig/stats.json'))['seconds']; print(round(max(0.2, 0.5 * s['read']), 3))")
 echo "calibration: $(tr -d ' \n' < sig/stats.json)"
-# interrupt DESCRIPTION DELAY SIGNAL [SECOND_SIGNAL_AFTER]
+# handler_installed PID SIGNAL: waits (up to 10 s) until the process catches SIGNAL
+# (/proc/PID/status SigCgt); 1 if it never does or has exited. Until then the signal
+# would be ignored, so on a loaded machine a fixed delay could land before it.
+handler_installed() {
+  local pid="$1" bit=$(( $(kill -l "$2") - 1 )) i cgt
+  for i in $(seq 1000); do
+    cgt=$(awk '/^SigCgt:/ {print $2}' "/proc/$pid/status" 2>/dev/null) || return 1
+    [ -n "$cgt" ] || return 1
+    if (( (16#$cgt >> bit) & 1 )); then return 0; fi
+    sleep 0.01
+  done
+  return 1
+}
+# interrupt DESCRIPTION DELAY SIGNAL [SECOND_SIGNAL_AFTER]: DELAY counts from the moment
+# voxwarp's handler is in place
 interrupt() {
   local what="$1" delay="$2" sig="$3" again="${4:-}"
   rm -f sig/out.vdb sig/err.txt
   "$VOXWARP" warp rotation.json big.vdb sig/out.vdb --threads 2 --quiet 2>sig/err.txt &
   local pid=$! rc=0
+  handler_installed $pid "$sig" || true
   sleep "$delay"
   if ! kill -0 $pid 2>/dev/null; then
     wait $pid || true
