@@ -1,5 +1,7 @@
 #include "cli/cli.h"
 
+#include "vw_threads.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -178,6 +180,7 @@ int vw_common_opts_parse(vw_common_opts *o, int argc, char **argv, int *i, vw_er
     } else if (strcmp(a, "--threads") == 0) {
         if (vw_cli_parse_int(a, v, 1, 1024, &n, err)) return -1;
         o->warp.threads = (int)n;
+        vw_volume_limit_threads((int)n); /* OpenVDB's and NanoVDB's loops too */
     } else if (strcmp(a, "--levelset-finish") == 0) {
         if (strcmp(v, "renormalize") == 0)
             o->warp.levelset_finish = VW_LEVELSET_RENORMALIZE;
