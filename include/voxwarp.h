@@ -182,7 +182,15 @@ typedef struct voxwarp_warp_options {
      * through unchanged"), one line each. NULL: dropped. */
     void (*note)(void *user, const char *line);
     void *user;
+    /* Read only when struct_size covers them (added after the members above): */
+    /* How a level set becomes a narrow band again after a warp that stretches distances
+     * unevenly (--levelset-finish): VOXWARP_LEVELSET_RENORMALIZE (default, the band
+     * corrected in place) or VOXWARP_LEVELSET_REBUILD (through a mesh). */
+    int levelset_finish;
+    int clip_to_input; /* 1: output voxels only inside the input's active box */
 } voxwarp_warp_options_t;
+
+enum { VOXWARP_LEVELSET_RENORMALIZE = 0, VOXWARP_LEVELSET_REBUILD = 1 };
 
 VOXWARP_API void voxwarp_warp_options_init(voxwarp_warp_options_t *opts);
 

@@ -69,7 +69,7 @@ class _WarpOptions(_c.Structure):
         ("grid_count", _c.c_int), ("frame", _c.c_double), ("max_voxels", _c.c_uint64),
         ("max_memory", _c.c_uint64), ("brick_index", _c.c_int), ("brick_count", _c.c_int),
         ("cancel", _c.POINTER(_c.c_int)), ("progress", _PROGRESS), ("note", _NOTE),
-        ("user", _c.c_void_p),
+        ("user", _c.c_void_p), ("levelset_finish", _c.c_int), ("clip_to_input", _c.c_int),
     ]
 
 
@@ -181,6 +181,7 @@ class _Scene:
 # ---- options -----------------------------------------------------------------------------
 
 _SAMPLERS = {"point": 0, "linear": 1, "quadratic": 2}
+_LEVELSET_FINISH = {"renormalize": 0, "rebuild": 1}
 
 
 class _Options:
@@ -188,13 +189,16 @@ class _Options:
 
     def __init__(self, grids=None, exact=False, tolerance=0.1, sampler="linear", threads=0,
                  vectors="transform", conserve_mass=False, frame=0.0, max_voxels=0,
-                 max_memory=0, brick=None):
+                 max_memory=0, brick=None, levelset_finish="renormalize", clip_to_input=False):
         self.c = _WarpOptions()
         _options_init(_c.byref(self.c))
         if sampler not in _SAMPLERS:
             raise ValueError("sampler: expected point, linear or quadratic, got %r" % (sampler,))
         if vectors not in ("transform", "sample"):
             raise ValueError("vectors: expected transform or sample, got %r" % (vectors,))
+        if levelset_finish not in _LEVELSET_FINISH:
+            raise ValueError("levelset_finish: expected renormalize or rebuild, got %r"
+                             % (levelset_finish,))
         self.c.sampler = _SAMPLERS[sampler]
         self.c.tolerance = float(tolerance)
         self.c.exact = 1 if exact else 0
@@ -204,6 +208,8 @@ class _Options:
         self.c.frame = float(frame)
         self.c.max_voxels = int(max_voxels)
         self.c.max_memory = int(max_memory)
+        self.c.levelset_finish = _LEVELSET_FINISH[levelset_finish]
+        self.c.clip_to_input = 1 if clip_to_input else 0
         if grids is not None:
             if isinstance(grids, str):
                 grids = [grids]
@@ -254,7 +260,8 @@ def warp(scene, in_path, out_path, **options):
     """Warps the file in_path by `scene` (a path or a dict) into out_path (atomically) and
     returns the --stats dictionary. Options (as the command's): grids=[names], exact,
     tolerance, sampler ("point" | "linear" | "quadratic"), threads, vectors ("transform" |
-    "sample"), conserve_mass, frame, max_voxels, max_memory (bytes), brick=(K, N)."""
+    "sample"), conserve_mass, frame, max_voxels, max_memory (bytes), brick=(K, N),
+    levelset_finish ("renormalize" | "rebuild"), clip_to_input."""
     return _run_files(_warp_files, scene, in_path, out_path, options)
 
 

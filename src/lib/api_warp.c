@@ -48,6 +48,12 @@ voxwarp_result_t vw_api_warp_opts(const voxwarp_warp_options_t *opts, vw_warp_op
         return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
                             "brick %d/%d: expected K/N with 1 <= K <= N <= 65536", o->brick_index,
                             o->brick_count);
+    if (o->levelset_finish != VOXWARP_LEVELSET_RENORMALIZE &&
+        o->levelset_finish != VOXWARP_LEVELSET_REBUILD)
+        return vw_api_failf(VOXWARP_ERR_INVALID_ARGUMENT,
+                            "levelset_finish: expected VOXWARP_LEVELSET_RENORMALIZE or "
+                            "VOXWARP_LEVELSET_REBUILD (0, 1), got %d",
+                            o->levelset_finish);
     *wo = vw_warp_opts_default();
     wo->sampler = (vw_sampler_kind)o->sampler;
     wo->tolerance = o->tolerance;
@@ -65,6 +71,9 @@ voxwarp_result_t vw_api_warp_opts(const voxwarp_warp_options_t *opts, vw_warp_op
     wo->cancel = (volatile sig_atomic_t *)o->cancel; /* only read */
     wo->progress = o->progress;
     wo->progress_user = o->user;
+    wo->levelset_finish = o->levelset_finish == VOXWARP_LEVELSET_REBUILD ? VW_LEVELSET_REBUILD
+                                                                         : VW_LEVELSET_RENORMALIZE;
+    wo->clip_to_input = o->clip_to_input != 0;
     return VOXWARP_OK;
 }
 

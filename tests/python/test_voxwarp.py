@@ -120,6 +120,34 @@ def test_options(work):
         assert same_volume(out, ref), py
 
 
+def test_levelset_finish_and_clip_options(work):
+    """The options added after the first release of the struct (read by struct_size):
+    each gives the command's output, and each changes it (so it is not ignored)."""
+    sphere = os.path.join(work, "ls.vdb")
+    subprocess.run([VW_REF, "make", "levelset-sphere", sphere, "--radius", "1.0", "--voxel",
+                    "0.05"], check=True)
+    stretch = {"voxwarp": 1, "warps": [{"type": "affine", "matrix": [
+        [1.3, 0, 0, 0.2], [0, 0.8, 0, 0], [0, 0, 1, 0]]}]}
+    path = os.path.join(work, "stretch.json")
+    with open(path, "w") as f:
+        json.dump(stretch, f)
+    outs = {}
+    for py, args in ((dict(levelset_finish="rebuild"), ["--levelset-finish", "rebuild"]),
+                     (dict(levelset_finish="renormalize"), []),
+                     (dict(clip_to_input=True), ["--clip-to-input"])):
+        ref = os.path.join(work, "lsopt_cli.vdb")
+        out = os.path.join(work, "lsopt_py_%d.vdb" % len(outs))
+        assert cli("warp", path, sphere, ref, "--quiet", *args).returncode == 0
+        voxwarp.warp(stretch, sphere, out, **py)
+        assert same_volume(out, ref), py
+        outs[tuple(py.items())] = out
+    rebuilt, renormalized, clipped = outs.values()
+    assert not same_volume(rebuilt, renormalized)
+    assert not same_volume(clipped, renormalized)
+    with pytest.raises(ValueError):
+        voxwarp.warp(stretch, sphere, os.path.join(work, "x.vdb"), levelset_finish="mesh")
+
+
 def test_notes_are_warnings(work):
     with pytest.warns(voxwarp.NoteWarning, match='grid "flags"'):
         voxwarp.warp(ROTATE, os.path.join(work, "multi.vdb"), os.path.join(work, "n.vdb"))
