@@ -2,9 +2,10 @@
  * band renormalisation (the default) or by a rebuild through a mesh. */
 #include "vw_internal.h"
 
+#include "vw_band_sweep.h"
+
 #include <openvdb/math/Stencils.h>
 #include <openvdb/tools/ChangeBackground.h>
-#include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace {
 
@@ -36,16 +38,22 @@ inline double axis_slope(double lo, double v, double hi) {
 }
 
 /* phi / |grad phi|: the distance to the zero crossing to first order, the zero crossing
- * itself unmoved. Written for the voxels within one voxel of the surface, the rest
- * deactivated: the frozen seeds of the sweep. */
+ * itself unmoved. Kept for the voxels within one voxel of the surface, the rest
+ * deactivated (+-bg by sign): the frozen seeds of the sweep. The corrected values are
+ * gathered first (only the kept ones, a few bytes each) and written after, since each
+ * reads its neighbours' uncorrected values. */
 void keep_corrected_core(FloatGrid &grid) {
     FloatTree &tree = grid.tree();
     const float bg = grid.background();
     const double dx = grid.voxelSize()[0];
-    openvdb::tree::LeafManager<FloatTree> leaves(tree, 1); /* an auxiliary buffer per leaf */
+    openvdb::tree::LeafManager<FloatTree> leaves(tree);
+    struct Kept {
+        openvdb::Index offset;
+        float value;
+    };
+    std::vector<std::vector<Kept>> kept(leaves.leafCount());
     leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t n) {
         openvdb::math::SevenPointStencil<FloatGrid> s(grid);
-        float *out = leaves.getBuffer(n, 1).data();
         for (auto it = leaf.beginValueOn(); it; ++it) {
             s.moveTo(it.getCoord());
             const double v = *it;
@@ -55,14 +63,16 @@ void keep_corrected_core(FloatGrid &grid) {
             /* a stretch beyond 5x either way (a fold, a flat blend) is left to the sweep */
             const double g =
                 std::min(5.0, std::max(0.2, std::sqrt(gx * gx + gy * gy + gz * gz) / dx));
-            out[it.pos()] = float(v / g);
+            const double corrected = v / g;
+            if (std::fabs(corrected) < dx) kept[n].push_back({it.pos(), float(corrected)});
         }
     });
-    leaves.swapLeafBuffer(1);
-    leaves.removeAuxBuffers();
-    leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t) {
+    leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t n) {
         for (auto it = leaf.beginValueOn(); it; ++it)
-            if (std::fabs(*it) >= dx) it.setValueOff(), it.setValue(*it > 0 ? bg : -bg);
+            it.setValueOff(), it.setValue(*it > 0 ? bg : -bg);
+        for (const Kept &k : kept[n])
+            leaf.setValueOn(k.offset, k.value);
+        std::vector<Kept>().swap(kept[n]);
     });
 }
 
@@ -83,8 +93,8 @@ void trim_to_band(FloatTree &tree, float bg) {
 
 /* The resampled band renormalised: a first-order distance correction (phi / |grad phi|)
  * within a voxel of the zero crossing, then the band rebuilt outwards from those frozen
- * values by fast sweeping (OpenVDB's dilateSdf: |grad phi| = 1) to the input's half width,
- * and trimmed to it. The band's width in the output does not depend on how the warp
+ * values by fast sweeping (|grad phi| = 1, in place: vw_band_sweep.cpp) to the input's
+ * half width, and trimmed to it. The band's width in the output does not depend on how the warp
  * stretched the resampled one. */
 void renormalize_band(FloatGrid &grid, float half_width) {
     FloatTree &tree = grid.tree();
@@ -96,10 +106,8 @@ void renormalize_band(FloatGrid &grid, float half_width) {
         openvdb::tools::pruneLevelSet(tree);
         return;
     }
-    const int layers = int(std::ceil(half_width)) + 1;
-    FloatGrid::Ptr swept = openvdb::tools::dilateSdf(grid, layers, openvdb::tools::NN_FACE_EDGE, 1);
-    trim_to_band(swept->tree(), bg);
-    grid.setTree(swept->treePtr());
+    vw::sweep_band_in_place(grid, int(std::ceil(half_width)) + 1);
+    trim_to_band(tree, bg);
 }
 
 } // namespace
