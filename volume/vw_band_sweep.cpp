@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace {
@@ -40,6 +41,7 @@ double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree 
                   double inv_dx, const int s[3]) {
     openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
     const openvdb::Coord o = leaf.origin();
+    const double inf = std::numeric_limits<double>::infinity();
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
         const int x = s[0] > 0 ? i : 7 - i;
@@ -52,13 +54,18 @@ double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree 
                 const float v = leaf.getValue(n);
                 const openvdb::Coord p = o + openvdb::Coord(x, y, z);
                 /* a neighbour inside this leaf is read from it directly (it may have been
-                 * lowered a moment ago), one outside through the tree (another colour) */
+                 * lowered a moment ago), one outside through the tree (another colour);
+                 * one outside the band is no source (its value is only the background) */
                 auto at = [&](int dx, int dy, int dz) {
                     const int nx = x + dx, ny = y + dy, nz = z + dz;
-                    const float w =
-                        (nx | ny | nz) >= 0 && nx < 8 && ny < 8 && nz < 8
-                            ? leaf.getValue(Leaf::coordToOffset(openvdb::Coord(nx, ny, nz)))
-                            : acc.getValue(p.offsetBy(dx, dy, dz));
+                    float w;
+                    if ((nx | ny | nz) >= 0 && nx < 8 && ny < 8 && nz < 8) {
+                        const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx, ny, nz));
+                        if (!leaf.isValueOn(m)) return inf;
+                        w = leaf.getValue(m);
+                    } else if (!acc.probeValue(p.offsetBy(dx, dy, dz), w)) {
+                        return inf;
+                    }
                     return std::fabs(double(w)) * inv_dx;
                 };
                 const double a = std::min(at(-1, 0, 0), at(1, 0, 0));
@@ -88,12 +95,15 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
     openvdb::tools::dilateActiveValues(tree, layers, openvdb::tools::NN_FACE_EDGE,
                                        openvdb::tools::IGNORE_TILES);
     openvdb::tree::LeafManager<FloatTree> leaves(tree);
-    /* the new voxels start at the band's edge, with the sign their inactive value had */
+    /* the new voxels start unreached (the largest float, not the background: a sweep
+     * several layers out finds distances beyond it), with the sign their inactive value
+     * had */
+    const float far = std::numeric_limits<float>::max();
     std::vector<const openvdb::MaskTree::LeafNodeType *> seeds(leaves.leafCount());
     leaves.foreach ([&](Leaf &leaf, size_t n) {
         seeds[n] = frozen.probeConstLeaf(leaf.origin());
         for (auto it = leaf.beginValueOn(); it; ++it)
-            if (!seeds[n] || !seeds[n]->isValueOn(it.pos())) it.setValue(*it < 0.0f ? -bg : bg);
+            if (!seeds[n] || !seeds[n]->isValueOn(it.pos())) it.setValue(*it < 0.0f ? -far : far);
     });
     static const openvdb::MaskTree::LeafNodeType::NodeMaskType none;
     /* leaves of one colour (the parities of their origin / 8) share no face, edge or corner */
@@ -122,6 +132,11 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
         }
         if (moved < 1e-4) break;
     }
+    /* a voxel no seed reached (none within `layers`) leaves the band */
+    leaves.foreach ([&](Leaf &leaf, size_t) {
+        for (auto it = leaf.beginValueOn(); it; ++it)
+            if (std::fabs(*it) == far) it.setValueOff(), it.setValue(*it < 0.0f ? -bg : bg);
+    });
 }
 
 } // namespace vw

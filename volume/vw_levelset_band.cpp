@@ -1,10 +1,11 @@
 /* vw_levelset_band.cpp - narrow bands of two level sets made wide enough for a blend of
  * their distances (morph, Cohen-Or et al. 1998): how far apart the surfaces lie, and a
- * band widened by fast sweeping. */
+ * band widened by fast sweeping (in place, vw_band_sweep.h). */
 #include "vw_internal.h"
 
+#include "vw_band_sweep.h"
+
 #include <openvdb/tools/ChangeBackground.h>
-#include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -66,9 +67,9 @@ extern "C" int vw_out_grid_widen_band(vw_out_grid *g, int layers, char *err, siz
     try {
         FloatGrid &grid = *g->fgrid;
         const float bg = grid.background() + float(layers * grid.voxelSize()[0]);
-        FloatGrid::Ptr wide = openvdb::tools::dilateSdf(grid, layers, openvdb::tools::NN_FACE_EDGE);
-        openvdb::tools::changeLevelSetBackground(wide->tree(), bg);
-        grid.setTree(wide->treePtr());
+        /* the band's values stay; the new layers are swept from them, in place */
+        openvdb::tools::changeLevelSetBackground(grid.tree(), bg);
+        vw::sweep_band_in_place(grid, layers);
         g->background[0] = bg;
         return 0;
     } catch (...) {
