@@ -12,8 +12,8 @@
 #     90% of the near-surface voxels within 0.1 voxel of the rebuild's. The rebuild is the
 #     worse of the two there: after a warp that moves nothing measurable (scale 1.0001) the
 #     renormalised band matches the input on 99% of them, the rebuild on 94%.
-# (No bend: the engine's inverse of a bend is not deterministic across threads today and
-# loses parts of a level set at 1 thread; see /work/wt/notes-12.md.)
+# (No bend here: a bend is a forward warp, whose level-set band and thread independence
+# test_forward_warps.sh checks.)
 source "$(dirname "$0")/lib.sh"
 "$VW_REF" make levelset-sphere sphere.vdb --radius 1 --voxel 0.05 --center 0.013,-0.021,0.007
 cat > affine.json <<'EOF2'
