@@ -5,11 +5,13 @@
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
-#include <tbb/parallel_for.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -82,6 +84,26 @@ double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree 
     return change * inv_dx;
 }
 
+/* f(i) for i = 0 .. count - 1 on plain threads (as many as TBB may use: --threads), each
+ * taking the next index. Not TBB tasks: ThreadSanitizer sees these threads start and join,
+ * so it checks the sweep itself (it cannot see TBB's hand-offs, tests/fuzz/tsan.supp). */
+template <typename F> void for_each_index(size_t count, const F &f) {
+    const size_t allowed =
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    const size_t threads = std::max<size_t>(1, std::min(count, allowed));
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+        for (size_t i; (i = next.fetch_add(1)) < count;)
+            f(i);
+    };
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t)
+        pool.emplace_back(work);
+    work();
+    for (std::thread &t : pool)
+        t.join();
+}
+
 } // namespace
 
 namespace vw {
@@ -100,7 +122,9 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
      * had */
     const float far = std::numeric_limits<float>::max();
     std::vector<const openvdb::MaskTree::LeafNodeType *> seeds(leaves.leafCount());
-    leaves.foreach ([&](Leaf &leaf, size_t n) {
+    /* (every pass over the leaves on the same plain threads: TSan sees them all) */
+    for_each_index(leaves.leafCount(), [&](size_t n) {
+        Leaf &leaf = leaves.leaf(n);
         seeds[n] = frozen.probeConstLeaf(leaf.origin());
         for (auto it = leaf.beginValueOn(); it; ++it)
             if (!seeds[n] || !seeds[n]->isValueOn(it.pos())) it.setValue(*it < 0.0f ? -far : far);
@@ -120,7 +144,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
             const int s[3] = {order & 1 ? -1 : 1, order & 2 ? -1 : 1, order & 4 ? -1 : 1};
             for (const std::vector<size_t> &list : colour) {
                 std::vector<double> change(list.size(), 0.0);
-                tbb::parallel_for(size_t(0), list.size(), [&](size_t i) {
+                for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     change[i] =
                         sweep_leaf(leaves.leaf(n), seeds[n] ? seeds[n]->getValueMask() : none, tree,
@@ -133,8 +157,8 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
         if (moved < 1e-4) break;
     }
     /* a voxel no seed reached (none within `layers`) leaves the band */
-    leaves.foreach ([&](Leaf &leaf, size_t) {
-        for (auto it = leaf.beginValueOn(); it; ++it)
+    for_each_index(leaves.leafCount(), [&](size_t n) {
+        for (auto it = leaves.leaf(n).beginValueOn(); it; ++it)
             if (std::fabs(*it) == far) it.setValueOff(), it.setValue(*it < 0.0f ? -bg : bg);
     });
 }
