@@ -6,9 +6,14 @@ vw_box3 vw_box3_empty(void) {
     return (vw_box3){{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
 }
 
+/* fmin/fmax by comparisons (libm calls are not inlined, and the sampler's culling grows
+ * boxes by every exact point): a NaN p is ignored and a NaN bound replaced, as fmin/fmax
+ * do; only the sign of a zero bound may differ. */
 void vw_box3_grow(vw_box3 *b, const double p[3]) {
-    for (int q = 0; q < 3; ++q)
-        b->lo[q] = fmin(b->lo[q], p[q]), b->hi[q] = fmax(b->hi[q], p[q]);
+    for (int q = 0; q < 3; ++q) {
+        if (p[q] < b->lo[q] || b->lo[q] != b->lo[q]) b->lo[q] = p[q];
+        if (p[q] > b->hi[q] || b->hi[q] != b->hi[q]) b->hi[q] = p[q];
+    }
 }
 
 void vw_box3_grow_affine(vw_box3 *out, const vw_box3 *in, const vw_affine *a) {

@@ -8,8 +8,10 @@
 
 double vw_box_distance2(const double lo[3], const double hi[3], const double p[3]) {
     double d2 = 0.0;
-    for (int q = 0; q < 3; ++q) {
-        double gap = fmax(0.0, fmax(lo[q] - p[q], p[q] - hi[q]));
+    for (int q = 0; q < 3; ++q) { /* fmax(0, fmax(lo − p, p − hi)), without libm calls */
+        double below = lo[q] - p[q], above = p[q] - hi[q];
+        double gap = above > below || below != below ? above : below;
+        if (!(gap > 0.0)) gap = 0.0;
         d2 += gap * gap;
     }
     return d2;

@@ -137,3 +137,8 @@ int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out) {
     *out = vw_affine_scaled(&f->terms[0].transform, f->terms[0].strength, f->method);
     return 1;
 }
+
+int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],
+                            vw_affine *A) {
+    return f->methods && f->methods->affine_over ? f->methods->affine_over(f, lo, hi, A) : 0;
+}

@@ -95,6 +95,16 @@ typedef struct vw_fieldset_methods {
      * inverse ones). Returns 0, or -1 if unknown (the engine then samples the map). */
     int (*image_bounds)(const vw_fieldset *f, const double lo[3], const double hi[3],
                         double out_lo[3], double out_hi[3]);
+    /* 1 and A if the map is exactly affine over the box [lo, hi] (world, the set's own
+     * space): map(p) = A(p) for every p in the box, so the hierarchical sampler fills a
+     * lattice cube there from A without checking it. 0: not affine there, or the set cannot
+     * tell. NULL: never known (the sampler checks its samples). A piecewise-affine set
+     * answers 1 where the box's 8 corners lie in one of its convex pieces (tets). */
+    int (*affine_over)(const vw_fieldset *f, const double lo[3], const double hi[3], vw_affine *A);
+    /* For an inverse-defined set that is the exact inverse of a warp the contract defines
+     * forward (tets): 1 if the forward map folds onto p (p has several preimages; --stats
+     * counts such voxels, and reports the "inverse" object for the set). NULL: never. */
+    int (*folds_at)(const vw_fieldset *f, const double p[3]);
 } vw_fieldset_methods;
 
 struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */
@@ -180,5 +190,8 @@ int vw_fieldset_near_sharp(const vw_fieldset *f, const double centre[3], double 
  * a single term with constant weight, the set's map is affine: writes it and returns 1.
  * (Sets with a whole-set evaluate or transformation fields are never affine here.) */
 int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out);
+/* The set's affine_over (0 without one). */
+int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],
+                            vw_affine *A);
 
 #endif

@@ -10,6 +10,11 @@ int vw_stack_level_solves(const vw_stack_level *l) {
     return (l->fields.direction == VW_DEFINES_FORWARD) != (l->inverted != 0);
 }
 
+int vw_stack_level_defined_forward(const vw_stack_level *l) {
+    const vw_fieldset_methods *m = l->fields.methods;
+    return vw_stack_level_solves(l) || (m && m->folds_at && !l->inverted);
+}
+
 void vw_stack_set_resolution(vw_stack *s, double voxel_size) {
     /* well inside the contract's 1e-3 voxels for --exact */
     s->solve.tolerance = 1e-5 * voxel_size;
@@ -35,6 +40,9 @@ int vw_stack_level_apply(const vw_stack *s, int level, const double p[3], const 
     vw__maybe(&l->to_local, l->local, p, q);
     if (!vw_stack_level_solves(l)) {
         vw_fieldset_evaluate(&l->fields, q, r);
+        const vw_fieldset_methods *m = l->fields.methods;
+        if (e && m && m->folds_at && !l->inverted && m->folds_at(&l->fields, q))
+            e->folded++, e->folded_now = 1;
         vw__maybe(&l->to_world, l->local, r, out);
         return 0;
     }
@@ -109,6 +117,32 @@ int vw_stack_level_near_sharp(const vw_stack *s, int level, const double centre[
     double c[3];
     vw__maybe(&l->to_local, l->local, centre, c);
     return vw_fieldset_near_sharp(&l->fields, c, l->local ? radius / l->local_scale : radius);
+}
+
+int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3], const double hi[3],
+                               vw_affine *A) {
+    const vw_stack_level *l = &s->levels[level];
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    if (l->local) {
+        vw_box3 box = vw_box3_empty();
+        vw_box3_grow_affine(&box, &in, &l->to_local);
+        in = box;
+    }
+    vw_affine a, t;
+    if (vw_fieldset_as_affine(&l->fields, &a)) {
+        if (vw_stack_level_solves(l)) {
+            if (vw_affine_invert(&a, &t)) return 0;
+            a = t;
+        }
+    } else if (vw_stack_level_solves(l) || !vw_fieldset_affine_over(&l->fields, in.lo, in.hi, &a)) {
+        return 0;
+    }
+    if (l->local) {
+        t = vw_affine_compose(&a, &l->to_local);
+        a = vw_affine_compose(&l->to_world, &t);
+    }
+    *A = a;
+    return 1;
 }
 
 /* ---- forward images of boxes (the output region) ----------------------------------- */

@@ -50,6 +50,9 @@ static inline void vw_stack_eval_new_block(vw_stack_eval *e) {
 
 /* 1 if inverse-mapping this level solves F(x) = y. */
 int vw_stack_level_solves(const vw_stack_level *l);
+/* 1 if the level is a warp defined forward: solved, or inverted exactly by its own set
+ * (which then says where it folds, folds_at). --stats reports inversions for these. */
+int vw_stack_level_defined_forward(const vw_stack_level *l);
 /* Sets the inversion's tolerance and finite-difference step from the output voxel size. */
 void vw_stack_set_resolution(vw_stack *s, double voxel_size);
 void vw_stack_eval_init(vw_stack_eval *e);
@@ -65,6 +68,11 @@ int vw_stack_level_apply(const vw_stack *s, int level, const double p[3], const 
 int vw_stack_as_affine(const vw_stack *s, vw_affine *out);
 /* The level's near_sharp for a world ball. */
 int vw_stack_level_near_sharp(const vw_stack *s, int level, const double centre[3], double radius);
+/* 1 and the level's inverse-mapping step as one affine map (world to world) if it is
+ * exactly affine over the world box [lo, hi]: an affine level, or one whose set says so
+ * (vw_fieldset_affine_over; never a level that is solved). 0 otherwise. */
+int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3], const double hi[3],
+                               vw_affine *A);
 /* A world box holding the forward image (input -> output) of [lo, hi] under the level. */
 void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], const double hi[3],
                           double out_lo[3], double out_hi[3]);

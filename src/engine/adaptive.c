@@ -153,7 +153,50 @@ static int vw__cull_before_split(const vw__ctx *c, int i, int j, int k, int s) {
     return vw__misses_input(c, &box, spread);
 }
 
+/* Culls the cube's leaves (8³ sub-cubes) whose corners' images miss the input: the
+ * lattice is exactly affine over each, so its image is the hull of its corners'. */
+static int vw__cull_leaves(vw__ctx *c, int i, int j, int k, int s) {
+    int culled = 0;
+    for (int a = i; a < i + s; a += 8)
+        for (int b = j; b < j + s; b += 8)
+            for (int d = k; d < k + s; d += 8)
+                if (vw__cull(c, a, b, d, 8)) vw__mark_culled(c, a, b, d, 8), ++culled;
+    return culled;
+}
+
+/* A cube over which the mapping is exactly affine (vw_mapping_affine_over: a piecewise
+ * affine warp whose piece holds the whole cube) is filled from that map, with no checks
+ * and no exact evaluations: where the affine fill of a whole block applies to the whole
+ * block, this applies to the cubes of one piece. Returns 0 if the mapping cannot tell. */
+static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
+    if (!c->m->piecewise_affine) return 0;
+    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
+    double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s};
+    vw_affine A;
+    if (!vw_mapping_affine_over(c->m, lo, hi, &A)) return 0;
+    vw_lattice *l = c->l;
+    for (int pass = 0; pass < 2; ++pass) { /* the corners (to cull the cube), then the rest */
+        int step = pass ? 1 : s;
+        for (int a = 0; a <= s; a += step)
+            for (int b = 0; b <= s; b += step)
+                for (int d = 0; d <= s; d += step) {
+                    int n = vw_lattice_index(i + a, j + b, k + d);
+                    if (l->state[n]) continue;
+                    double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
+                    vw_affine_apply(&A, y, l->pos[n]);
+                    l->state[n] = 1;
+                }
+        if (pass == 0 && vw__cull(c, i, j, k, s)) {
+            vw__mark_culled(c, i, j, k, s);
+            return 1;
+        }
+    }
+    if (s > 8) vw__cull_leaves(c, i, j, k, s);
+    return 1;
+}
+
 static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
+    if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
     if (s == 1) {
         if (vw__cull(c, i, j, k, 1)) vw__mark_culled(c, i, j, k, 1);
         return;
@@ -240,12 +283,8 @@ static int vw__fill_affine(vw__ctx *c) {
                 for (int q = 0; q < 3; ++q)
                     p[k][q] = row[q] + k * step[2][q];
         }
-    int culled = 0;
-    for (int i = 0; i < VW_BLOCK; i += 8)
-        for (int j = 0; j < VW_BLOCK; j += 8)
-            for (int k = 0; k < VW_BLOCK; k += 8)
-                if (vw__cull(c, i, j, k, 8)) vw__mark_culled(c, i, j, k, 8), ++culled;
-    return culled == (VW_BLOCK / 8) * (VW_BLOCK / 8) * (VW_BLOCK / 8);
+    return vw__cull_leaves(c, 0, 0, 0, VW_BLOCK) ==
+           (VW_BLOCK / 8) * (VW_BLOCK / 8) * (VW_BLOCK / 8);
 }
 
 int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
@@ -265,6 +304,8 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
         return 0;
     }
     if (m->affine) return vw__fill_affine(&c);
+    if (vw__fill_exactly_affine(&c, 0, 0, 0, VW_BLOCK))
+        return l->culled_voxels - culled_before == (uint64_t)VW_BLOCK * VW_BLOCK * VW_BLOCK;
     for (int a = 0; a < 8; ++a)
         vw__exact(&c, (a & 1) ? VW_BLOCK : 0, (a & 2) ? VW_BLOCK : 0, (a & 4) ? VW_BLOCK : 0);
     vw__refine(&c, 0, 0, 0, VW_BLOCK);

@@ -1,5 +1,7 @@
 #include "engine/mapping.h"
 
+#include "core/box3.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -26,8 +28,11 @@ int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index
     m->world_to_in_index = *world_to_index;
     if (vw_affine_invert(world_to_index, &m->in_index_to_world)) return -1;
     m->world_per_voxel = vw__world_per_voxel_upper(index_to_world);
-    for (int i = 0; i < stack->count; ++i)
+    for (int i = 0; i < stack->count; ++i) {
+        const vw_fieldset *f = &stack->levels[i].fields;
         m->solves |= vw_stack_level_solves(&stack->levels[i]);
+        m->piecewise_affine |= f->methods && f->methods->affine_over;
+    }
     vw_affine world;
     if (vw_stack_as_affine(stack, &world)) {
         vw_affine t = vw_affine_compose(&world, index_to_world);
@@ -69,4 +74,24 @@ int vw_mapping_near_sharp(const vw_mapping *m, const double centre[3], double ra
         if (i > 0 && vw_stack_level_apply(s, i, p, NULL, p, NULL)) return 1; /* no preimage */
     }
     return 0;
+}
+
+int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double hi[3],
+                           vw_affine *A) {
+    if (!m->piecewise_affine) return 0;
+    const vw_stack *s = m->stack;
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
+    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    vw_affine total = m->out_index_to_world, a;
+    for (int i = s->count - 1; i >= 0; --i) {
+        if (!vw_stack_level_affine_over(s, i, box.lo, box.hi, &a)) return 0;
+        total = vw_affine_compose(&a, &total);
+        if (i > 0) { /* the next level sees the image of the box */
+            vw_box3 next = vw_box3_empty();
+            vw_box3_grow_affine(&next, &box, &a);
+            box = next;
+        }
+    }
+    *A = vw_affine_compose(&m->world_to_in_index, &total);
+    return 1;
 }

@@ -17,6 +17,7 @@ typedef struct vw_mapping {
     vw_affine composite;    /* output index -> input index */
     int solves;             /* some level is inverted by Newton (a warp defined forward) */
     double world_per_voxel; /* an upper bound of the output's voxel stretch (world) */
+    int piecewise_affine;   /* some level's set has affine_over (vw_mapping_affine_over) */
 } vw_mapping;
 
 int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index_to_world,
@@ -33,5 +34,11 @@ int vw_mapping_eval_ex(const vw_mapping *m, const double y[3], const double *hin
  * ball (centre, radius) of output index space: each warp's near_sharp, asked in its own
  * space (the outermost exactly; inner ones at the centre mapped through the outer ones). */
 int vw_mapping_near_sharp(const vw_mapping *m, const double centre[3], double radius);
+/* 1 and A (output index -> input index) if the mapping is exactly affine over the box
+ * [lo, hi] of output index space: every level is, over the bbox of the image of the box
+ * under the levels before it (vw_stack_level_affine_over). 0 when it is not or no level
+ * can tell (always 0 unless m->piecewise_affine). */
+int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double hi[3],
+                           vw_affine *A);
 
 #endif

@@ -584,7 +584,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         return vw_fail(err, 1, "out of memory");
     }
     for (int i = 0; i < stack.count; ++i)
-        stats->has_forward |= vw_stack_level_solves(&stack.levels[i]);
+        stats->has_forward |= vw_stack_level_defined_forward(&stack.levels[i]);
     /* a new voxel size changes the band's width in voxels: rebuild it */
     g->band_scale = g->new_transform ? 0.0 : vw_band_scale(&g->mapping);
     for (int q = 0; q < g->count; ++q)

@@ -10,6 +10,7 @@
 #include "core/bvh.h"
 #include "core/vec3.h"
 #include "warps/cage_source.h"
+#include "warps/tet_grid.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -22,11 +23,19 @@ typedef struct vw__tets {
     vw_tetmesh mesh; /* first: vw_cage_mesh_of */
     vw_tet_maps maps;
     vw_bvh deformed, rest;
-    unsigned char *moved_boundary; /* tetrahedron with a boundary face whose corners move */
-    unsigned long id;              /* unique per parsed mesh (the walk's cache key) */
-    int (*neighbour)[4];           /* across the face opposite corner k; -1 on the boundary */
-    double (*face_gradient)[4];    /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
-    double def_lo[3], def_hi[3];   /* bboxes of the meshes */
+    vw_tet_grid deformed_grid, rest_grid; /* the same boxes in buckets (point location) */
+    vw_bvh sharp_deformed, sharp_rest;    /* the flat and inverted tetrahedra alone */
+    unsigned char *inverted; /* deformed tetrahedron of negative volume: the mesh folds */
+    int inverted_count;
+    vw_bvh folds;          /* the inverted tetrahedra alone (deformed), */
+    int *fold_tet;         /* their numbers in the mesh */
+    int (*moved_faces)[3]; /* the boundary faces (no other tetrahedron shares them) whose */
+    int moved_face_count;  /* corners move, */
+    vw_bvh faces_deformed, faces_rest; /* over their deformed and rest boxes */
+    unsigned long id;                  /* unique per parsed mesh (the walk's cache key) */
+    int (*neighbour)[4];               /* across the face opposite corner k; -1 on the boundary */
+    double (*face_gradient)[4];        /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
+    double def_lo[3], def_hi[3];       /* bboxes of the meshes */
     double rest_lo[3], rest_hi[3];
 } vw__tets;
 
@@ -50,6 +59,8 @@ typedef struct vw__locate {
     int use_rest;
 } vw__locate;
 
+static int vw__visit_fold(void *user, int prim);
+
 static int vw__visit_locate(void *user, int prim) {
     const vw__locate *l = user;
     if (l->use_rest) return vw__inside(l->t->maps.rest_bary[prim], l->p) ? prim + 1 : 0;
@@ -57,9 +68,25 @@ static int vw__visit_locate(void *user, int prim) {
     return vw__inside(l->t->maps.def_bary[prim], l->p) ? prim + 1 : 0;
 }
 
+/* an inverted tetrahedron (the folds BVH numbers them in order) holding p */
+static int vw__visit_fold(void *user, int prim) {
+    const vw__locate *l = user;
+    return vw__inside(l->t->maps.def_bary[l->t->fold_tet[prim]], l->p);
+}
+
+/* A bucket longer than this is searched through the BVH instead. */
+#define VW_TET_BUCKET_MAX 64
+
 /* the deformed (use_rest 0) or rest tetrahedron holding p, or -1 */
 static int vw__locate_in(const vw__tets *t, const double p[3], int use_rest) {
     vw__locate l = {t, p, use_rest};
+    const int *list;
+    int n = vw_tet_grid_bucket(use_rest ? &t->rest_grid : &t->deformed_grid, p, &list);
+    if (n >= 0 && n <= VW_TET_BUCKET_MAX) {
+        for (int i = 0; i < n; ++i)
+            if (vw__visit_locate(&l, list[i])) return list[i];
+        return -1;
+    }
     return vw_bvh_query_point(use_rest ? &t->rest : &t->deformed, p, vw__visit_locate, &l) - 1;
 }
 
@@ -91,7 +118,10 @@ static int vw__locate_deformed(const vw__tets *t, const double p[3]) {
         int worst = 0;
         for (int c = 1; c < 4; ++c)
             if (l[c] < l[worst]) worst = c;
-        if (l[worst] >= -VW_TET_EPS) return k;
+        if (l[worst] >= -VW_TET_EPS) {
+            vw__last.tet = k;
+            return k;
+        }
         k = t->neighbour[k][worst];
     }
     k = vw__locate_in(t, p, 0);
@@ -125,20 +155,43 @@ static void vw__jacobian(const vw_fieldset *f, const double y[3], double J[3][3]
 
 /* Sharp where the ball may hold the boundary of a cage that moves there: the map jumps to
  * the identity, or to "nothing maps here", a discontinuity the sampler's check points can
- * miss. The faces between tetrahedra are kinks (the map stays continuous): the check
- * points measure their interpolation error, about |ΔA| h / 4 over a cube of side h, and
- * refine where it exceeds the tolerance, so they are not flagged here (flagging them made
- * every cube near a face exact: 2.5x the evaluations on a twisted 10 000-tetrahedron cage,
- * notes-11.md). */
-static int vw__visit_boundary(void *user, int prim) {
-    const vw__tets *t = user;
-    return t->moved_boundary[prim] || t->maps.flat[prim];
+ * miss; and where it may meet a flat or inverted tetrahedron (a fold: the preimage found
+ * jumps between the tetrahedra that overlap there). The faces between tetrahedra are kinks
+ * (the map stays continuous): the check points measure their interpolation error, about
+ * |ΔA| h / 4 over a cube of side h, and refine where it exceeds the tolerance, so they are
+ * not flagged here (flagging them made every cube near a face exact: 2.5x the evaluations
+ * on a twisted 10 000-tetrahedron cage, notes-11.md). The boundary is tested face by face
+ * (the ball against the face's plane within its box), not by the boxes of the tetrahedra
+ * behind it: those reach a tetrahedron's depth into the cage, and every cube there near
+ * the volume was evaluated voxel by voxel. */
+typedef struct vw__ball {
+    const vw__tets *t;
+    const double (*p)[3]; /* the faces' points: deformed or rest */
+    const double *c;
+    double r;
+} vw__ball;
+
+static int vw__visit_face(void *user, int prim) {
+    const vw__ball *b = user;
+    const int *v = b->t->moved_faces[prim];
+    const double *a = b->p[v[0]];
+    double e1[3], e2[3], d[3], n[3];
+    for (int q = 0; q < 3; ++q)
+        e1[q] = b->p[v[1]][q] - a[q], e2[q] = b->p[v[2]][q] - a[q], d[q] = b->c[q] - a[q];
+    vw_cross(e1, e2, n);
+    double dist = vw_dot(n, d); /* the ball meets the face's box (the BVH said so) */
+    return dist * dist <= b->r * b->r * vw_dot(n, n);
+}
+
+static int vw__visit_sharp(void *user, int prim) {
+    (void)user, (void)prim;
+    return 1;
 }
 
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
     int k = vw__locate_deformed(t, c);
-    if (k >= 0 && !t->moved_boundary[k]) { /* a ball inside one tetrahedron: affine */
+    if (k >= 0 && !t->inverted_count) { /* a ball inside one tetrahedron: affine */
         double l[4];
         vw__bary4(t, k, c, l);
         int inside = 1;
@@ -146,9 +199,12 @@ static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
             inside &= l[q] >= r * t->face_gradient[k][q];
         if (inside) return 0;
     }
-    void *u = (void *)t;
-    return vw_bvh_query_ball(&t->deformed, c, r, vw__visit_boundary, u) ||
-           vw_bvh_query_ball(&t->rest, c, r, vw__visit_boundary, u);
+    vw__ball bd = {t, (const double(*)[3])t->mesh.deformed, c, r};
+    vw__ball br = {t, (const double(*)[3])t->mesh.rest, c, r};
+    return vw_bvh_query_ball(&t->faces_deformed, c, r, vw__visit_face, &bd) ||
+           vw_bvh_query_ball(&t->faces_rest, c, r, vw__visit_face, &br) ||
+           vw_bvh_query_ball(&t->sharp_deformed, c, r, vw__visit_sharp, NULL) ||
+           vw_bvh_query_ball(&t->sharp_rest, c, r, vw__visit_sharp, NULL);
 }
 
 /* F of a box: the box itself (outside the rest mesh F is the identity) and the deformed
@@ -185,7 +241,50 @@ static int vw__image_bounds(const vw_fieldset *f, const double lo[3], const doub
     return 0;
 }
 
+/* Exactly affine over a box whose 8 corners lie in one deformed tetrahedron (it is
+ * convex, so it holds the whole box; its map there is to_rest), or over a box that meets
+ * neither mesh's bbox (the identity). */
+static int vw__affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],
+                           vw_affine *A) {
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    int off_deformed = 0, off_rest = 0;
+    for (int q = 0; q < 3; ++q) {
+        off_deformed |= lo[q] > t->def_hi[q] || hi[q] < t->def_lo[q];
+        off_rest |= lo[q] > t->rest_hi[q] || hi[q] < t->rest_lo[q];
+    }
+    if (off_deformed && off_rest) {
+        *A = vw_affine_identity();
+        return 1;
+    }
+    double c[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+    if (t->inverted_count) { /* a fold: the voxels are evaluated one by one, and counted */
+        double r2 = 0.0;
+        for (int q = 0; q < 3; ++q)
+            r2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
+        if (vw_bvh_query_ball(&t->folds, c, sqrt(r2), vw__visit_sharp, NULL)) return 0;
+    }
+    int k = vw__locate_deformed(t, c);
+    if (k < 0) return 0;
+    for (int n = 0; n < 8; ++n) {
+        double p[3] = {(n & 1) ? hi[0] : lo[0], (n & 2) ? hi[1] : lo[1], (n & 4) ? hi[2] : lo[2]};
+        if (!vw__inside(t->maps.def_bary[k], p)) return 0;
+    }
+    memcpy(A->m, t->maps.to_rest[k], sizeof A->m);
+    return 1;
+}
+
+/* Where an inverted deformed tetrahedron covers p, so do at least two others (its
+ * neighbours fold over it): p has several preimages. */
+static int vw__folds_at(const vw_fieldset *f, const double p[3]) {
+    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    if (!t->inverted_count) return 0;
+    vw__locate l = {t, p, 0};
+    return vw_bvh_query_point(&t->folds, p, vw__visit_fold, &l) != 0;
+}
+
 static const vw_fieldset_methods vw__methods = {
+    .affine_over = vw__affine_over,
+    .folds_at = vw__folds_at,
     .evaluate = vw__evaluate,
     .jacobian = vw__jacobian,
     .near_sharp = vw__near_sharp,
@@ -199,7 +298,16 @@ static void vw__destroy_params(void *params) {
     vw_tet_maps_free(&t->maps);
     vw_bvh_free(&t->deformed);
     vw_bvh_free(&t->rest);
-    free(t->moved_boundary);
+    vw_tet_grid_free(&t->deformed_grid);
+    vw_tet_grid_free(&t->rest_grid);
+    vw_bvh_free(&t->sharp_deformed);
+    vw_bvh_free(&t->sharp_rest);
+    vw_bvh_free(&t->folds);
+    free(t->inverted);
+    free(t->fold_tet);
+    free(t->moved_faces);
+    vw_bvh_free(&t->faces_deformed);
+    vw_bvh_free(&t->faces_rest);
     free(t->neighbour);
     free(t->face_gradient);
     free(t);
@@ -225,16 +333,36 @@ static void vw__sort3(int v[3]) {
             }
 }
 
-/* Marks the tetrahedra with a boundary face (a face no other tetrahedron shares) whose
- * corners move by more than `tol`. */
+/* The boxes of the moved faces over points p, and their BVH. */
+static int vw__face_bvh(vw__tets *t, const double (*p)[3], vw_bvh *b) {
+    size_t n = (size_t)(t->moved_face_count ? t->moved_face_count : 1);
+    double(*lo)[3] = malloc(n * sizeof *lo), (*hi)[3] = malloc(n * sizeof *hi);
+    int rc = -1;
+    if (lo && hi) {
+        for (int i = 0; i < t->moved_face_count; ++i)
+            for (int q = 0; q < 3; ++q) {
+                lo[i][q] = INFINITY, hi[i][q] = -INFINITY;
+                for (int c = 0; c < 3; ++c) {
+                    double v = p[t->moved_faces[i][c]][q];
+                    lo[i][q] = fmin(lo[i][q], v), hi[i][q] = fmax(hi[i][q], v);
+                }
+            }
+        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, t->moved_face_count);
+    }
+    free(lo), free(hi);
+    return rc;
+}
+
+/* The neighbours across every face, and the boundary faces (a face no other tetrahedron
+ * shares) whose corners move by more than `tol`, with their BVHs. */
 static int vw__mark_boundary(vw__tets *t, double tol) {
     const vw_tetmesh *m = &t->mesh;
     size_t nf = 4 * (size_t)m->tet_count;
     vw__face *f = malloc((nf ? nf : 1) * sizeof *f);
     size_t nt = (size_t)(m->tet_count ? m->tet_count : 1);
-    t->moved_boundary = calloc(nt, 1);
+    t->moved_faces = malloc((nf ? nf : 1) * sizeof *t->moved_faces);
     t->neighbour = malloc(nt * sizeof *t->neighbour);
-    if (!f || !t->moved_boundary || !t->neighbour) {
+    if (!f || !t->moved_faces || !t->neighbour) {
         free(f);
         return -1;
     }
@@ -262,12 +390,15 @@ static int vw__mark_boundary(vw__tets *t, double tol) {
                 const double *a = m->rest[f[i].v[k]], *b = m->deformed[f[i].v[k]];
                 moved |= fabs(a[0] - b[0]) + fabs(a[1] - b[1]) + fabs(a[2] - b[2]) > tol;
             }
-            if (moved) t->moved_boundary[f[i].tet] = 1;
+            if (moved) memcpy(t->moved_faces[t->moved_face_count++], f[i].v, sizeof f[i].v);
         }
         i = j;
     }
     free(f);
-    return 0;
+    return vw__face_bvh(t, (const double(*)[3])m->deformed, &t->faces_deformed) ||
+                   vw__face_bvh(t, (const double(*)[3])m->rest, &t->faces_rest)
+               ? -1
+               : 0;
 }
 
 /* |∇λ_k| per deformed tetrahedron: the rows of its barycentric map (k = 1..3) and minus
@@ -290,27 +421,66 @@ static int vw__face_gradients(vw__tets *t) {
     return 0;
 }
 
-static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], vw_bvh *b, double lo_all[3],
-                           double hi_all[3]) {
+/* The BVH over the boxes of the tetrahedra (points p) whose `only` flag is set (all of
+ * them when only is NULL), and the bbox of those. */
+static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], const unsigned char *only,
+                           vw_bvh *b, double lo_all[3], double hi_all[3]) {
     size_t n = (size_t)(m->tet_count ? m->tet_count : 1);
     double(*lo)[3] = malloc(n * sizeof *lo), (*hi)[3] = malloc(n * sizeof *hi);
-    int rc = -1;
+    int rc = -1, count = 0;
     for (int q = 0; q < 3; ++q)
         lo_all[q] = INFINITY, hi_all[q] = -INFINITY;
     if (lo && hi) {
-        for (int i = 0; i < m->tet_count; ++i)
+        for (int i = 0; i < m->tet_count; ++i) {
+            if (only && !only[i]) continue;
             for (int q = 0; q < 3; ++q) {
-                lo[i][q] = INFINITY, hi[i][q] = -INFINITY;
+                lo[count][q] = INFINITY, hi[count][q] = -INFINITY;
                 for (int c = 0; c < 4; ++c) {
                     double v = p[m->tets[i][c]][q];
-                    lo[i][q] = fmin(lo[i][q], v), hi[i][q] = fmax(hi[i][q], v);
+                    lo[count][q] = fmin(lo[count][q], v), hi[count][q] = fmax(hi[count][q], v);
                 }
-                lo_all[q] = fmin(lo_all[q], lo[i][q]), hi_all[q] = fmax(hi_all[q], hi[i][q]);
+                lo_all[q] = fmin(lo_all[q], lo[count][q]);
+                hi_all[q] = fmax(hi_all[q], hi[count][q]);
             }
-        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, m->tet_count);
+            ++count;
+        }
+        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, count);
     }
     free(lo), free(hi);
     return rc;
+}
+
+/* The tetrahedra near_sharp looks for, flat or inverted when deformed, and the inverted
+ * ones on their own (folds_at). */
+static int vw__build_sharp(vw__tets *t) {
+    size_t n = (size_t)(t->mesh.tet_count ? t->mesh.tet_count : 1);
+    unsigned char *sharp = malloc(n);
+    t->inverted = calloc(n, 1);
+    t->fold_tet = malloc(n * sizeof *t->fold_tet);
+    if (!sharp || !t->inverted || !t->fold_tet) {
+        free(sharp);
+        return -1;
+    }
+    for (int i = 0; i < t->mesh.tet_count; ++i) {
+        double L[3][3];
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                L[r][c] = t->maps.to_rest[i][r][c];
+        /* the rest tetrahedra are positively oriented: to_rest reverses orientation iff the
+         * deformed one is */
+        if (!t->maps.flat[i] && vw_mat3_det(L) < 0)
+            t->inverted[i] = 1, t->fold_tet[t->inverted_count++] = i;
+        sharp[i] = t->maps.flat[i] || t->inverted[i];
+    }
+    double lo[3], hi[3];
+    int rc = vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, sharp,
+                             &t->sharp_deformed, lo, hi) ||
+             vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.rest, sharp, &t->sharp_rest, lo,
+                             hi) ||
+             vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, t->inverted, &t->folds,
+                             lo, hi);
+    free(sharp);
+    return rc ? -1 : 0;
 }
 
 static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
@@ -326,11 +496,16 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
         for (int q = 0; q < 3; ++q)
             size = fmax(size, fabs(t->mesh.rest[i][q]));
     if (vw_tet_maps_build(&t->mesh, &t->maps) ||
-        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, &t->deformed, t->def_lo,
-                        t->def_hi) ||
-        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.rest, &t->rest, t->rest_lo,
+        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, NULL, &t->deformed,
+                        t->def_lo, t->def_hi) ||
+        vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.rest, NULL, &t->rest, t->rest_lo,
                         t->rest_hi) ||
-        vw__mark_boundary(t, 1e-12 * fmax(size, 1.0)) || vw__face_gradients(t)) {
+        vw_tet_grid_build(&t->deformed_grid, (const double(*)[3])t->deformed.prim_lo,
+                          (const double(*)[3])t->deformed.prim_hi, t->deformed.prim_count) ||
+        vw_tet_grid_build(&t->rest_grid, (const double(*)[3])t->rest.prim_lo,
+                          (const double(*)[3])t->rest.prim_hi, t->rest.prim_count) ||
+        vw__mark_boundary(t, 1e-12 * fmax(size, 1.0)) || vw__face_gradients(t) ||
+        vw__build_sharp(t)) {
         vw__destroy_params(t);
         return vw_fail(err, 1, "out of memory building the tetrahedral mesh's index");
     }

@@ -3,7 +3,85 @@
 # (values within 1e-4, vw_ref compare), an undeformed cage the input itself, --save-tets
 # writes meshes that give the same warp again through the .node/.ele path, and bad cages
 # are refused with one line, exit 2 and nothing written.
+#
+# First (no TetGen needed): a coordinate volume (vw_ref make-coords: float grids x, y, z of
+# world coordinates) warped by a twisted structured .node/.ele mesh and checked against the
+# contract's forward map written independently in vw_ref (forward-check, ref_tets.cpp):
+# |F(x) − y| <= 1e-3 voxels with --exact, within the tolerance by default; a mesh with
+# inverted tetrahedra (a fold) counts exactly the output voxels inside them (--stats).
 source "$(dirname "$0")/lib.sh"
+"$VW_REF" make-coords coords.vdb --voxel 0.1 --half 1.8
+python3 - <<'PY'
+# about [-1.5, 1.5]^3 in 4^3 cubes, each split in 6 tetrahedra along its diagonal (Kuhn); the
+# deformed points twisted about z (0.35 rad per unit) and bent (x += 0.08 z^2): not affine.
+# fold: the same mesh with its centre point pushed past its neighbours (inverted tets).
+import itertools, math
+n, h = 4, 0.75
+idx = lambda i, j, k: (i * (n + 1) + j) * (n + 1) + k
+o = (-1.4877, -1.4929, -1.4963)  # off the voxel lattice: no voxel centre on a face
+P = [(o[0] + h * i, o[1] + h * j, o[2] + h * k) for i in range(n + 1) for j in range(n + 1) for k in range(n + 1)]
+T = []
+for i, j, k in itertools.product(range(n), repeat=3):
+    for perm in itertools.permutations(range(3)):
+        c = [i, j, k]; t = [idx(*c)]
+        for a in perm:
+            c[a] += 1; t.append(idx(*c))
+        T.append(t)
+def twist(p):
+    x, y, z = p; a = 0.35 * z
+    return (x * math.cos(a) - y * math.sin(a) + 0.08 * z * z, x * math.sin(a) + y * math.cos(a), z)
+def node(name, pts):
+    with open(name, "w") as f:
+        f.write("%d 3 0 0\n" % len(pts))
+        for i, p in enumerate(pts): f.write("%d %.17g %.17g %.17g\n" % ((i,) + tuple(p)))
+with open("grid.ele", "w") as f:
+    f.write("%d 4 0\n" % len(T))
+    for i, t in enumerate(T): f.write("%d %d %d %d %d\n" % ((i,) + tuple(t)))
+node("grid.node", P)
+node("twisted.node", [twist(p) for p in P])
+F = list(P); F[idx(2, 2, 2)] = (1.13, 0.23, 0.17)  # past its neighbours at x = 0.76: those tets invert
+node("fold.node", F)
+# the output voxels (the coordinate volume's lattice, voxel 0.1, [-1.8, 1.8]^3) whose
+# centres lie in an inverted deformed tetrahedron
+def det(a, b, c):
+    return a[0]*(b[1]*c[2]-b[2]*c[1]) - a[1]*(b[0]*c[2]-b[2]*c[0]) + a[2]*(b[0]*c[1]-b[1]*c[0])
+sub = lambda a, b: tuple(a[q] - b[q] for q in range(3))
+inv, folded = 0, set()
+for t in T:
+    r = [P[v] for v in t]; d = [F[v] for v in t]
+    sr = det(sub(r[1], r[0]), sub(r[2], r[0]), sub(r[3], r[0]))
+    sd = det(sub(d[1], d[0]), sub(d[2], d[0]), sub(d[3], d[0]))
+    if sr * sd >= 0: continue
+    inv += 1
+    lo = [math.floor(min(p[q] for p in d) / 0.1) for q in range(3)]
+    hi = [math.ceil(max(p[q] for p in d) / 0.1) for q in range(3)]
+    for v in itertools.product(*[range(lo[q], hi[q] + 1) for q in range(3)]):
+        y = tuple(0.1 * v[q] for q in range(3)); e = sub(y, d[0])
+        e1, e2, e3 = sub(d[1], d[0]), sub(d[2], d[0]), sub(d[3], d[0])
+        l1, l2, l3 = det(e, e2, e3) / sd, det(e1, e, e3) / sd, det(e1, e2, e) / sd
+        if min(l1, l2, l3, 1 - l1 - l2 - l3) >= 0 and max(abs(q) for q in v) <= 18: folded.add(v)
+assert inv > 0
+open("fold_expected.txt", "w").write("%d %d\n" % (inv, len(folded)))
+PY
+mesh_scene() { printf '{"voxwarp": 1, "warps": [{"type": "tets", "mesh": {"node": "grid.node", "ele": "grid.ele"}, "deformed": "%s"}]}\n' "$2" > "$1"; }
+mesh_scene twisted.json twisted.node
+mesh_scene fold.json fold.node
+for mode in exact default; do
+  flag=""; limit=0.001
+  [ "$mode" = exact ] && flag="--exact"
+  [ "$mode" = default ] && limit=0.1
+  "$VOXWARP" warp twisted.json coords.vdb "c_twisted_$mode.vdb" $flag --quiet --stats "s_twisted_$mode.json"
+  check "tets, twisted .node/.ele mesh ($mode): |F(x) - y| <= $limit voxels at every output voxel" \
+    "$VW_REF" forward-check twisted.json "c_twisted_$mode.vdb" --voxel 0.1 --half 1.8 --max-error "$limit"
+  "$VOXWARP" warp fold.json coords.vdb "c_fold_$mode.vdb" $flag --quiet --stats "s_fold_$mode.json"
+  check "tets, a folded mesh ($mode): --stats counts the voxels in its inverted tetrahedra" \
+    python3 -c 'import json,sys; s=json.load(open(sys.argv[1]))["inverse"]; n=int(open("fold_expected.txt").read().split()[1]); print("folded", s["folded_voxels"], "expected", n); sys.exit(0 if s["folded_voxels"]==n and s["solves"]==0 else 1)' "s_fold_$mode.json"
+done
+check "tets, twisted mesh: no fold reported" \
+  python3 -c 'import json,sys; s=json.load(open("s_twisted_exact.json"))["inverse"]; sys.exit(0 if s["folded_voxels"]==0 else 1)'
+check "tets, default mode evaluates less than --exact" \
+  python3 -c 'import json,sys; a=json.load(open("s_twisted_default.json")); b=json.load(open("s_twisted_exact.json")); print(a["mapping_evaluations"], b["mapping_evaluations"]); sys.exit(0 if 4*a["mapping_evaluations"]<b["mapping_evaluations"] else 1)'
+
 "$VW_REF" make smooth-fog fog.vdb --radius 1.3 --voxel 0.08
 python3 - <<'PY'
 # the cube [-2, 2]^3, a 2x2 grid of quads per face; rest, affine and open copies

@@ -9,7 +9,8 @@ add_executable(vw_ref
   ref_compare.cpp
   ref_levelset.cpp
   ref_match.cpp
-  ref_forward.cpp)
+  ref_forward.cpp
+  ref_tets.cpp)
 set_target_properties(vw_ref PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_include_directories(vw_ref PRIVATE ${OPENVDB_INCLUDE_DIR} ${JANSSON_INCLUDE_DIR})
 # OpenVDB 10's headers use deprecated declarations; the rest must be warning-free.

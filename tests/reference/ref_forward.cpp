@@ -8,10 +8,12 @@
 //       for every active voxel y of the warped x/y/z grids whose stencil lay inside the
 //       cube (`inside` = 1) and whose sampled input point x lies at least M voxels inside: |F(x) − y| in voxels, where F is the
 //       scene's forward map (warps[0] first); prints max and count, fails above E.
-// Written from the contract alone: ffd (bernstein), twist, taper, affine; bend from its
-// definition in docs/math.md.
+//       --tets PREFIX: the meshes of a tets warp given as a surface cage (--save-tets).
+// Written from the contract alone: ffd (bernstein), twist, taper, affine, tets (ref_tets.cpp);
+// bend from its definition in docs/math.md.
 #include "ref_common.h"
 #include "ref_mapping.h"
+#include "ref_tets.h"
 
 #include <jansson.h>
 #include <openvdb/openvdb.h>
@@ -131,7 +133,29 @@ Map affineMap(const json_t* w)
     };
 }
 
-Map loadForward(const std::string& path)
+// A path of the scene file, relative to its folder.
+std::string besideScene(const std::string& scene, const json_t* j)
+{
+    if (!json_is_string(j)) usage(scene + ": expected a file name");
+    const std::string f = json_string_value(j);
+    const size_t slash = scene.rfind('/');
+    return f.empty() || f[0] == '/' || slash == std::string::npos ? f : scene.substr(0, slash + 1) + f;
+}
+
+// tets: its "mesh"/"deformed" files, or for a surface cage (which TetGen meshes) the meshes
+// voxwarp's --save-tets wrote: PREFIX-rest.node, PREFIX-rest.ele, PREFIX-deformed.node.
+Map tetsMap(const std::string& path, const json_t* w, const std::string& tetsPrefix)
+{
+    if (const json_t* mesh = json_object_get(w, "mesh"))
+        return tetsForwardMap(besideScene(path, json_object_get(mesh, "node")),
+                              besideScene(path, json_object_get(mesh, "ele")),
+                              besideScene(path, json_object_get(w, "deformed")));
+    if (tetsPrefix.empty()) usage(path + ": a tets cage needs --tets PREFIX (voxwarp --save-tets)");
+    return tetsForwardMap(tetsPrefix + "-rest.node", tetsPrefix + "-rest.ele",
+                          tetsPrefix + "-deformed.node");
+}
+
+Map loadForward(const std::string& path, const std::string& tetsPrefix = "")
 {
     json_error_t e;
     json_t* root = json_load_file(path.c_str(), 0, &e);
@@ -154,6 +178,8 @@ Map loadForward(const std::string& path)
             maps.push_back(bendMap(w));
         } else if (type == "affine") {
             maps.push_back(affineMap(w));
+        } else if (type == "tets") {
+            maps.push_back(tetsMap(path, w, tetsPrefix));
         } else {
             usage(path + ": forward-check does not know warp type " + type);
         }
@@ -196,13 +222,13 @@ int cmdMakeCoords(int argc, char** argv)
 int cmdForwardCheck(int argc, char** argv)
 {
     Args A(argc, argv, 2, {});
-    A.allow({"voxel", "max-error", "margin", "half"});
+    A.allow({"voxel", "max-error", "margin", "half", "tets"});
     if (A.pos.size() != 2)
         usage("usage: vw_ref forward-check SCENE.json WARPED.vdb --voxel V [--max-error E] "
-              "[--margin M] [--half H]");
+              "[--margin M] [--half H] [--tets PREFIX]");
     const double v = A.getDouble("voxel", 0.1), maxErr = A.getDouble("max-error", 1e-3),
                  margin = A.getDouble("margin", 2.0), H = A.getDouble("half", 2.4);
-    const Map F = loadForward(A.pos[0]);
+    const Map F = loadForward(A.pos[0], A.get("tets", ""));
     VdbFile f = readVdb(A.pos[1]);
     openvdb::FloatGrid::Ptr g[4];
     for (auto& base : f.grids)

@@ -102,6 +102,7 @@ static const char* kUsage =
     "  resample-to IN.vdb OUT.vdb (--voxel-size S | --like REF.vdb)   (tools::resampleToMatch)\n"
     "  make-coords OUT.vdb [--voxel V] [--half H]\n"
     "  forward-check SCENE.json WARPED.vdb --voxel V [--max-error E] [--margin M] [--half H]\n"
+    "                [--tets PREFIX]\n"
     "  map-check SCENE.json MAP.vdb --voxel V [--grid NAME] [--max-error E] [--forward]\n";
 
 int main(int argc, char** argv)
