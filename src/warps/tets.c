@@ -37,10 +37,14 @@ typedef struct vw__tets {
     double (*face_gradient)[4];        /* |∇λ_k| in the deformed mesh (distance = λ_k / it) */
     double def_lo[3], def_hi[3];       /* bboxes of the meshes */
     double rest_lo[3], rest_hi[3];
+    double kink; /* K: any two linear parts of D (the tetrahedra's, the identity) differ by <= K */
 } vw__tets;
 
 typedef struct vw__fields {
     const vw__tets *t;
+    /* A ball of radius at most this (world) may be interpolated across the faces between
+     * tetrahedra (near_sharp); larger ones that cross a face are sharp. */
+    double kink_radius;
 } vw__fields;
 
 static int vw__inside(const double B[3][4], const double p[3]) {
@@ -155,15 +159,17 @@ static void vw__jacobian(const vw_fieldset *f, const double y[3], double J[3][3]
 
 /* Sharp where the ball may hold the boundary of a cage that moves there: the map jumps to
  * the identity, or to "nothing maps here", a discontinuity the sampler's check points can
- * miss; and where it may meet a flat or inverted tetrahedron (a fold: the preimage found
- * jumps between the tetrahedra that overlap there). The faces between tetrahedra are kinks
- * (the map stays continuous): the check points measure their interpolation error, about
- * |ΔA| h / 4 over a cube of side h, and refine where it exceeds the tolerance, so they are
- * not flagged here (flagging them made every cube near a face exact: 2.5x the evaluations
- * on a twisted 10 000-tetrahedron cage, notes-11.md). The boundary is tested face by face
- * (the ball against the face's plane within its box), not by the boxes of the tetrahedra
- * behind it: those reach a tetrahedron's depth into the cage, and every cube there near
- * the volume was evaluated voxel by voxel. */
+ * miss; where it may meet a flat or inverted tetrahedron (a fold: the preimage found
+ * jumps between the tetrahedra that overlap there); and where it crosses the faces between
+ * tetrahedra (kinks: the map stays continuous) unless they are too weak to matter: the
+ * 27-point checks do not bound a kink's error (a kink plane can pass between the check
+ * points: 0.16 voxels against a 0.1 tolerance on the benchmark's twisted cage), but every
+ * linear part of D lies within K/2 of one matrix, so D minus that linear map is
+ * (K/2)-Lipschitz and the trilinear interpolant of a cube of diagonal d is off by at most
+ * K d / 2: a ball of radius r, whose half-size cubes are interpolated, is safe when
+ * K r / 2 <= the tolerance (kink_radius). The boundary is tested face by face (the ball
+ * against the face's plane within its box), not by the boxes of the tetrahedra behind it,
+ * which reach a tetrahedron's depth into the cage. */
 typedef struct vw__ball {
     const vw__tets *t;
     const double (*p)[3]; /* the faces' points: deformed or rest */
@@ -189,7 +195,8 @@ static int vw__visit_sharp(void *user, int prim) {
 }
 
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
-    const vw__tets *t = ((const vw__fields *)f->self)->t;
+    const vw__fields *fs = f->self;
+    const vw__tets *t = fs->t;
     int k = vw__locate_deformed(t, c);
     if (k >= 0 && !t->inverted_count) { /* a ball inside one tetrahedron: affine */
         double l[4];
@@ -199,6 +206,10 @@ static int vw__near_sharp(const vw_fieldset *f, const double c[3], double r) {
             inside &= l[q] >= r * t->face_gradient[k][q];
         if (inside) return 0;
     }
+    if (k < 0 && !vw_bvh_query_ball(&t->deformed, c, r, vw__visit_sharp, NULL) &&
+        !vw_bvh_query_ball(&t->rest, c, r, vw__visit_sharp, NULL))
+        return 0;                      /* off both meshes: the identity */
+    if (r > fs->kink_radius) return 1; /* faces between tetrahedra: kinks too strong here */
     vw__ball bd = {t, (const double(*)[3])t->mesh.deformed, c, r};
     vw__ball br = {t, (const double(*)[3])t->mesh.rest, c, r};
     return vw_bvh_query_ball(&t->faces_deformed, c, r, vw__visit_face, &bd) ||
@@ -450,6 +461,34 @@ static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], const unsi
     return rc;
 }
 
+/* K = 2 max ‖L − Ā‖ (Frobenius, ≥ the spectral norm) over the linear parts L of D: the
+ * tetrahedra's and, outside the mesh, the identity; Ā their mean. Any two differ by <= K. */
+static double vw__kink_bound(const vw__tets *t) {
+    double mean[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, far = 0.0;
+    int n = 1;
+    for (int i = 0; i < t->mesh.tet_count; ++i)
+        if (!t->maps.flat[i]) {
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c)
+                    mean[r][c] += t->maps.to_rest[i][r][c];
+            ++n;
+        }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            mean[r][c] /= n;
+    for (int i = -1; i < t->mesh.tet_count; ++i) {
+        if (i >= 0 && t->maps.flat[i]) continue;
+        double d2 = 0.0;
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) {
+                double v = (i < 0 ? (double)(r == c) : t->maps.to_rest[i][r][c]) - mean[r][c];
+                d2 += v * v;
+            }
+        far = fmax(far, sqrt(d2));
+    }
+    return 2.0 * far;
+}
+
 /* The tetrahedra near_sharp looks for, flat or inverted when deformed, and the inverted
  * ones on their own (folds_at). */
 static int vw__build_sharp(vw__tets *t) {
@@ -472,6 +511,7 @@ static int vw__build_sharp(vw__tets *t) {
             t->inverted[i] = 1, t->fold_tet[t->inverted_count++] = i;
         sharp[i] = t->maps.flat[i] || t->inverted[i];
     }
+    t->kink = vw__kink_bound(t);
     double lo[3], hi[3];
     int rc = vw__build_boxes(&t->mesh, (const double(*)[3])t->mesh.deformed, sharp,
                              &t->sharp_deformed, lo, hi) ||
@@ -519,7 +559,9 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
     vw__fields *f = calloc(1, sizeof *f);
     if (!f) return vw_fail(err, 1, "out of memory");
     f->t = params;
-    (void)ctx;
+    /* the sampler's tolerance (world): four times what the fields may cost themselves */
+    double tol = VW_CTX_HAS(ctx, tolerance) && ctx->tolerance > 0 ? 4.0 * ctx->tolerance : 0.0;
+    f->kink_radius = f->t->kink > 0 ? 2.0 * tol / f->t->kink : INFINITY;
     *out = (vw_fieldset){.count = 0,
                          .method = VW_SCALE_DISPLACEMENT,
                          .storage = f,

@@ -3,17 +3,24 @@
 //
 //   vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--inputs fog,levelset]
 //            [--reps N] [--verify] [--no-memory] [--no-error] [--keep] [--dir DIR]
-//            [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--wait-quiet S]
+//            [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages]
+//            [--wait-quiet S]
 //
 // Inputs are made here with OpenVDB's own tools (a fog sphere with interior active tiles
 // and a narrow-band level set sphere of the same extent), written to a temporary folder and
 // opened through vw_file_open, so voxwarp reads them via its normal NanoVDB path; OpenVDB's
 // side samples the same grids in memory. Only the warp itself is timed on both sides.
 //
+// Cages (issue 11): "tets 10k", a twisted box cage around the fog sphere meshed by TetGen to
+// about 10 000 tetrahedra, against voxwarp's own affine throughput on the same input (there
+// is no OpenVDB counterpart); and the cage build (TetGen + harmonic solve) for a
+// 1 016-vertex box surface, timed through vw_cage_build.
+//
 // Exit status: 0 done (targets are reported, PASS or MISS); 1 an error, or the default
 // mode broke its error bound; with --strict also 1 when a speed or memory target is missed.
 
 extern "C" {
+#include "cage/tetmesh.h"
 #include "engine/adaptive.h"
 #include "engine/mapping.h"
 #include "engine/occupancy.h"
@@ -58,6 +65,7 @@ extern "C" {
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 using openvdb::Coord;
@@ -259,6 +267,7 @@ struct Config {
     double minRepSeconds = 2.0;
     bool verify = false, memory = true, error = true, keep = false, strict = false;
     bool openvdb = true, exact = true, affine = true; // --voxwarp-only: skip OpenVDB and --exact runs (profiling)
+    bool cages = true; // --no-cages: skip the tets case and the cage build
     double waitQuiet = 0; // seconds to wait for a 1-minute load average below 0.5
     std::string dir;
 };
@@ -304,6 +313,7 @@ struct Case {
     bool affine = false;
     int features = 0;
     bool smooth = false; // a = R/4 instead of 4 voxels
+    bool cage = false;   // tets: no OpenVDB side
     openvdb::Mat4d fwdWorldRow; // affine: forward world map, OpenVDB row-vector convention
     vwref::Scene ref;           // features: the reference mapping
     vw_scene scene{};
@@ -375,6 +385,91 @@ void writeText(const std::string& path, const std::string& text)
     std::ofstream f(path);
     f << text;
     if (!f) die("%s: cannot write", path.c_str());
+}
+
+// A closed box surface (.off) of half side `half` about `centre`, each face an n x n grid of
+// quads split in two (6 n^2 + 2 vertices), twisted about the z axis through the centre by
+// `twist` radians per half side (0: the rest cage; the same vertices in the same order).
+std::string boxCage(int n, double half, const Vec3d& centre, double twist)
+{
+    std::vector<Vec3d> pts;
+    std::map<std::tuple<int, int, int>, int> index;
+    std::string faces;
+    int tris = 0;
+    auto point = [&](int i, int j, int k) {
+        const auto key = std::make_tuple(i, j, k);
+        auto it = index.find(key);
+        if (it != index.end()) return it->second;
+        const Vec3d u(double(i) / n * 2 - 1, double(j) / n * 2 - 1, double(k) / n * 2 - 1);
+        const double a = twist * u[2];
+        const Vec3d p(u[0] * std::cos(a) - u[1] * std::sin(a), u[0] * std::sin(a) + u[1] * std::cos(a), u[2]);
+        pts.push_back(centre + p * half);
+        return index[key] = int(pts.size()) - 1;
+    };
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side <= n; side += n)
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    int v[4];
+                    const int d[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+                    for (int c = 0; c < 4; ++c) {
+                        int g[3];
+                        g[axis] = side, g[(axis + 1) % 3] = i + d[c][0], g[(axis + 2) % 3] = j + d[c][1];
+                        v[c] = point(g[0], g[1], g[2]);
+                    }
+                    faces += fmt("3 %d %d %d\n3 %d %d %d\n", v[0], v[1], v[2], v[0], v[2], v[3]);
+                    tris += 2;
+                }
+    std::string off = fmt("OFF\n%zu %d 0\n", pts.size(), tris);
+    for (const Vec3d& p : pts) off += fmt("%.17g %.17g %.17g\n", p[0], p[1], p[2]);
+    return off + faces;
+}
+
+// The tets case: the fog sphere in a box 1.083 R on a side's half (the margin of a 2.6 box
+// around a 2.4 sphere), 6 quads per face edge (218 vertices), twisted by 0.35 rad at the top
+// and bottom, meshed with a volume bound for about 10 000 tetrahedra.
+std::string tetsScene(const Config& c, const std::string& dir)
+{
+    const double half = 1.083 * c.radiusVoxels * c.voxel;
+    writeText(dir + "/cage-rest.off", boxCage(6, half, c.centre, 0.0));
+    writeText(dir + "/cage-twisted.off", boxCage(6, half, c.centre, 0.35));
+    const double vol = std::pow(2 * half, 3) / 10000.0;
+    return fmt("{\"voxwarp\": 1, \"warps\": [{\"type\": \"tets\", \"cage\": \"cage-rest.off\", "
+               "\"deformed_cage\": \"cage-twisted.off\", \"tetgen\": \"pq1.414a%.9gYQz\"}]}\n",
+               vol);
+}
+
+// The cage build alone (TetGen + harmonic solve) for a 1 016-vertex box surface (13 quads per
+// face edge), twisted: best of three, CPU seconds of this process. tets = 0: no TetGen.
+struct CageBuild {
+    double seconds = 1e300, cpu = 0;
+    int vertices = 0, points = 0, tets = 0;
+    std::string error;
+};
+
+CageBuild measureCageBuild(const Config& c, const std::string& dir)
+{
+    const std::string a = dir + "/build-rest.off", b = dir + "/build-twisted.off";
+    writeText(a, boxCage(13, 1.0, Vec3d(0.0), 0.0));
+    writeText(b, boxCage(13, 1.0, Vec3d(0.0), 0.35));
+    CageBuild r;
+    r.vertices = 6 * 13 * 13 + 2;
+    for (int k = 0; k < 3; ++k) {
+        vw_tetmesh m{};
+        char msg[512];
+        const double t0 = now(), c0 = cpuSeconds();
+        const int rc = vw_cage_build(&m, a.c_str(), b.c_str(), nullptr, msg, sizeof msg);
+        const double t = now() - t0, cpu = cpuSeconds() - c0;
+        if (rc) {
+            r.error = msg;
+            return r;
+        }
+        if (t < r.seconds) r.seconds = t, r.cpu = cpu;
+        r.points = m.point_count, r.tets = m.tet_count;
+        vw_tetmesh_free(&m);
+    }
+    if (!c.keep) std::remove(a.c_str()), std::remove(b.c_str());
+    return r;
 }
 
 // ------------------------------------------------------------------ OpenVDB's side
@@ -711,9 +806,14 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
                         double x[3];
                         vw_mapping_eval(&m, y, x);
                         const double* p = l.pos[vw_lattice_index(i, j, k)];
-                        const double e = std::sqrt((p[0] - x[0]) * (p[0] - x[0]) +
-                                                   (p[1] - x[1]) * (p[1] - x[1]) +
-                                                   (p[2] - x[2]) * (p[2] - x[2]));
+                        // no preimage (NaN, a cage's or a taper's) must be no preimage in both
+                        const bool nanP = std::isnan(p[0] + p[1] + p[2]),
+                                   nanX = std::isnan(x[0] + x[1] + x[2]);
+                        if (nanP && nanX) continue;
+                        const double e = nanP != nanX ? HUGE_VAL
+                                                      : std::sqrt((p[0] - x[0]) * (p[0] - x[0]) +
+                                                                  (p[1] - x[1]) * (p[1] - x[1]) +
+                                                                  (p[2] - x[2]) * (p[2] - x[2]));
                         if (e > s.maxError) {
                             s.maxError = e;
                             for (int a = 0; a < 3; ++a) s.worst[a] = int32_t(y[a]);
@@ -903,6 +1003,7 @@ int main(int argc, char** argv)
         else if (a == "--voxwarp-only") cfg.openvdb = cfg.exact = false;
         else if (a == "--no-affine") cfg.affine = false;
         else if (a == "--no-features") cfg.features.clear(), cfg.smooth.clear();
+        else if (a == "--no-cages") cfg.cages = false;
         else if (a == "--smooth") cfg.smooth = parseInts(value(), "smooth feature");
         else if (a == "--no-memory") cfg.memory = false;
         else if (a == "--no-error") cfg.error = false;
@@ -913,7 +1014,7 @@ int main(int argc, char** argv)
         else if (a == "--help" || a == "-h") {
             std::printf("usage: vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--smooth 16] "
                         "[--inputs fog,levelset] [--reps N] [--verify] [--no-memory] "
-                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--wait-quiet SECONDS]\n");
+                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--wait-quiet SECONDS]\n");
             return 0;
         } else die("unknown option %s (try --help)", a.c_str());
     }
@@ -1005,10 +1106,31 @@ int main(int argc, char** argv)
             c.ref = vwref::loadScene(c.scenePath);
             cases.push_back(std::move(c));
         }
+    CageBuild cageBuild;
+    if (cfg.cages) {
+        cageBuild = measureCageBuild(cfg, dir);
+        if (cageBuild.error.empty()) {
+            Case c;
+            c.name = "tets 10k";
+            c.cage = true;
+            c.scenePath = dir + "/tets.json";
+            writeText(c.scenePath, tetsScene(cfg, dir));
+            cases.push_back(std::move(c));
+        }
+    }
     for (Case& c : cases) {
         vw_error err;
         if (vw_scene_read(c.scenePath.c_str(), 0.0, &c.scene, &err)) die("%s", err.message);
     }
+    if (cfg.cages && !cageBuild.error.empty())
+        std::printf("- cages skipped: %s\n", cageBuild.error.c_str());
+    else if (cfg.cages)
+        std::printf("- cages: tets 10k = a box of half side 1.083 R about the centre, 6 quads per "
+                    "face edge (218 vertices), twisted about z by 0.35 rad at top and bottom, TetGen "
+                    "pq1.414aVYQz with V = volume / 10 000 (fog input only, no OpenVDB side); cage "
+                    "build = vw_cage_build on a twisted 13-quad box (%d vertices): %d points, %d "
+                    "tetrahedra, best of 3\n",
+                    cageBuild.vertices, cageBuild.points, cageBuild.tets);
     std::printf("- scenes: affine = 20 deg about (1,2,3) + scale 1.05 about the centre + "
                 "(0.137, -0.291, 0.423) voxels; features N = N/2 points + N/2 segments, "
                 "moves <= 3 voxels, segments turned <= 4 deg, a = 4 voxels, b = 2; smooth N = "
@@ -1028,6 +1150,7 @@ int main(int argc, char** argv)
     bool errorBoundBroken = false;
     for (const Input& in : inputs) {
         for (const Case& c : cases) {
+            if (c.cage && in.name != "fog") continue; // a fog is what the target names
             const std::string key = in.name + "|" + c.name;
             std::vector<Row> caseRows;
             for (int t : cfg.threads) {
@@ -1037,14 +1160,14 @@ int main(int argc, char** argv)
                 r.def = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, false, ""); });
                 if (cfg.exact)
                     r.exact = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, true, ""); });
-                if (cfg.openvdb)
+                if (cfg.openvdb && !c.cage)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
                 r.vwWhole = bestOf<WholeRun>(
                     cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
-                if (cfg.openvdb)
+                if (cfg.openvdb && !c.cage)
                     r.ovdbWhole = bestOf<WholeRun>(
                         cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
-                if (cfg.openvdb && !c.affine && t == 1) {
+                if (cfg.openvdb && !c.affine && !c.cage && t == 1) {
                     const EngineMapping em(in, c);
                     r.ovdbEngineEval = bestOf<OvdbRun>(
                         cfg, [&] { return runOpenVdb(in, c, t, nullptr, &em.m); });
@@ -1064,7 +1187,7 @@ int main(int argc, char** argv)
                 if (!cfg.verify) r.ovdb.out.reset();
                 caseRows.push_back(std::move(r));
             }
-            if (cfg.verify && cfg.openvdb) {
+            if (cfg.verify && cfg.openvdb && !c.cage) {
                 // voxwarp's outputs through vw_file_write, read back with OpenVDB
                 const std::string stem = dir + "/out_" + in.name + "_" + std::to_string(c.features) + (c.smooth ? "s" : "");
                 const std::string pd = stem + "_default.vdb", pe = stem + "_exact.vdb";
@@ -1128,10 +1251,11 @@ int main(int argc, char** argv)
         const double ex = mvps(r.exact.stats.voxels_active_out, r.exact.seconds);
         const double ov = mvps(r.ovdb.active, r.ovdb.seconds);
         const double epv = act ? double(r.def.stats.mapping_evaluations) / double(act) : 0;
+        auto x = [ov](double v) { return ov > 0 ? fmt("%.1fx", v / ov) : std::string("-"); };
         std::printf("| %s | %s | %d | %" PRIu64 " | %" PRIu64 " | %.2f | %.2f | %.2f | %.3f | "
-                    "%.1fx | %.1fx | %.1fx | %.5f | %.0f |\n",
+                    "%s | %s | %s | %.5f | %.0f |\n",
                     r.input.c_str(), r.kase.c_str(), r.threads, act, r.ovdb.active, vww, vw, ex, ov,
-                    vw / ov, vww / ov, ex / ov, epv, epv > 0 ? 1.0 / epv : 0.0);
+                    x(vw).c_str(), x(vww).c_str(), x(ex).c_str(), epv, epv > 0 ? 1.0 / epv : 0.0);
     }
 
     // ---- table 2: seconds
@@ -1229,6 +1353,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|--:|---|--:|---|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const ErrorStats& e = errors[in.name + "|" + c.name];
                 uint64_t act = 0;
                 for (const Row& r : rows)
@@ -1253,6 +1378,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const Row* a = byKey[in.name + "|" + c.name + "|1"];
                 const Row* b = byKey[in.name + "|" + c.name + "|2"];
                 if (!a || !b) continue;
@@ -1278,6 +1404,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const MemResult& m = memory[in.name + "|" + c.name];
                 if (!m.ok) {
                     std::printf("| %s | %s | (failed) |||||||||\n", in.name.c_str(), c.name.c_str());
@@ -1347,9 +1474,34 @@ int main(int argc, char** argv)
                            fmt("%.2fx", r.ovdb.seconds / r.def.seconds),
                            r.ovdb.seconds / r.def.seconds >= 1.5});
     }
+    for (int t : cfg.threads) { // issue 11: the cage warp against the engine's own affine path
+        const Row* a = byKey["fog|affine|" + std::to_string(t)];
+        const Row* k = byKey["fog|tets 10k|" + std::to_string(t)];
+        if (!a || !k) continue;
+        const double aff = mvps(a->def.stats.voxels_active_out, a->def.seconds);
+        const double tets = mvps(k->def.stats.voxels_active_out, k->def.seconds);
+        const double selfW = mvps(k->def.stats.voxels_active_out, k->def.warp()) /
+                             mvps(a->def.stats.voxels_active_out, a->def.warp());
+        const double perCpu = mvps(k->def.stats.voxels_active_out, k->def.cpu) /
+                              mvps(a->def.stats.voxels_active_out, a->def.cpu);
+        targets.push_back({fmt("fog %dt: tets 10k >= 0.5x own affine throughput", t),
+                           fmt("%.2fx (warp only %.2fx; per CPU-second %.2fx; %.2f exact evaluations "
+                               "per active voxel)",
+                               tets / aff, selfW, perCpu,
+                               double(k->def.stats.mapping_evaluations) /
+                                   double(std::max<uint64_t>(k->def.stats.voxels_active_out, 1))),
+                           tets / aff >= 0.5});
+    }
+    if (cfg.cages && cageBuild.error.empty())
+        targets.push_back({fmt("cage build (TetGen + harmonic solve), %d-vertex surface < 1 s",
+                               cageBuild.vertices),
+                           fmt("%.3f s wall, %.3f s CPU (%d points, %d tetrahedra)", cageBuild.seconds,
+                               cageBuild.cpu, cageBuild.points, cageBuild.tets),
+                           cageBuild.seconds < 1.0});
     if (cfg.error)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const ErrorStats& e = errors[in.name + "|" + c.name];
                 uint64_t act = 0;
                 for (const Row& r : rows)
@@ -1366,6 +1518,7 @@ int main(int argc, char** argv)
     if (haveScaling)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const Row* a = byKey[in.name + "|" + c.name + "|1"];
                 const Row* b = byKey[in.name + "|" + c.name + "|2"];
                 if (!a || !b) continue;
@@ -1377,6 +1530,7 @@ int main(int argc, char** argv)
     if (cfg.memory)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
+                if (c.cage && in.name != "fog") continue;
                 const MemResult& m = memory[in.name + "|" + c.name];
                 if (!m.ok) continue;
                 const double io = double(m.in + m.out) / 1024.0;
