@@ -121,7 +121,10 @@ cage tets_rest.json tets rest.off rest.off
 rc=0
 "$VOXWARP" warp tets_affine.json fog.vdb tets.vdb --quiet --save-tets saved 2>err.txt || rc=$?
 if [ $rc -ne 0 ] && grep -q "built without TetGen" err.txt; then
-  echo "voxwarp built without TetGen: surface cages skipped"; exit 77
+  # VOXWARP_TETGEN=OFF: the .node/.ele checks above are what this build can do
+  check "without TetGen a surface cage is refused in one line" grep -q '^voxwarp: .*rest.off: .*without TetGen' err.txt
+  echo "voxwarp built without TetGen: the surface-cage checks below are skipped"
+  finish; exit
 fi
 check "tets warp ran" test $rc -eq 0
 "$VOXWARP" warp affine.json fog.vdb affine.vdb --quiet
