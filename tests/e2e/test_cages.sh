@@ -108,6 +108,9 @@ def write(name, P, T):
         for p in P: f.write("%.17g %.17g %.17g\n" % tuple(p))
         for t in T: f.write("3 %d %d %d\n" % t)
 write("rest.off", pts, tris)
+import math
+tw = lambda p: [p[0] * math.cos(0.3 * p[2]) - p[1] * math.sin(0.3 * p[2]), p[0] * math.sin(0.3 * p[2]) + p[1] * math.cos(0.3 * p[2]), p[2]]
+write("twisted.off", [tw(p) for p in pts], tris)
 write("affine.off", [aff(p) for p in pts], tris)
 write("open.off", pts, tris[1:])
 write("fewer.off", pts[:-1], [t for t in tris if max(t) < len(pts) - 1])
@@ -138,6 +141,12 @@ check "an undeformed cage returns the input" "$VW_REF" compare same.vdb fog.vdb 
 for f in saved-rest.node saved-rest.ele saved-deformed.node saved-deformed.ele; do
   check "--save-tets wrote $f" test -s $f
 done
+# a twisted surface cage meshed by TetGen, on the coordinate volume, against the meshes it
+# used (--save-tets) read by vw_ref's own forward map
+cage tets_twisted.json tets rest.off twisted.off
+"$VOXWARP" warp tets_twisted.json coords.vdb c_cage.vdb --exact --quiet --save-tets tw
+check "tets, a twisted TetGen cage (exact): |F(x) - y| <= 0.001 voxels at every output voxel" \
+  "$VW_REF" forward-check tets_twisted.json c_cage.vdb --voxel 0.1 --half 1.8 --max-error 0.001 --tets tw
 printf '{"voxwarp": 1, "warps": [{"type": "tets", "mesh": {"node": "saved-rest.node", "ele": "saved-rest.ele"}, "deformed": "saved-deformed.node"}]}\n' > saved.json
 "$VOXWARP" warp saved.json fog.vdb saved.vdb --quiet
 check "the saved meshes give the same warp" "$VW_REF" compare saved.vdb tets.vdb --tol 0
