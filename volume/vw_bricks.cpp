@@ -23,7 +23,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <istream>
 #include <iterator>
 #include <map>
 
@@ -68,19 +67,12 @@ std::string read_part(const std::string &path, Part &part, int &code) {
     static const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
     if (image.size() < 8 || std::memcmp(image.data(), magic, 8) != 0) return "not a VDB file";
     try {
-        vw::validate_vdb_image(image.data(), image.size());
-        vw::MemoryStreamBuf buf(image.data(), image.size());
-        std::istream in(&buf);
-        in.exceptions(std::ios_base::failbit | std::ios_base::badbit);
-        openvdb::io::Stream stream(in, /*delayLoad=*/false);
-        part.grids = stream.getGrids();
-        part.meta = stream.getMetadata();
+        vw::ReadResult r = vw::read_vdb_image(image.data(), image.size());
+        part.grids = r.grids;
+        part.meta = r.meta;
     } catch (...) {
-        return "truncated or corrupt VDB file (" + vw::describe_current_exception() + ")";
+        return vw::describe_read_failure();
     }
-    if (!part.grids || !part.meta) return "no grids could be read";
-    for (const auto &g : *part.grids)
-        if (!g) return "empty grid entry";
     code = 2;
     auto tag = part.meta->getMetadata<openvdb::StringMetadata>(kBrick);
     char extra = 0;

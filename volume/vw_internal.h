@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <streambuf>
 #include <string>
 #include <vector>
@@ -78,16 +79,33 @@ class MemoryStreamBuf : public std::streambuf {
 
 /* ---- vw_read.cpp ---- */
 
+/* Every grid and the file metadata of a .vdb file image, read fully (the image may go). */
+struct ReadResult {
+    openvdb::GridPtrVecPtr grids;
+    openvdb::MetaMap::Ptr meta;
+};
+/* validate_vdb_image, then io::Stream over the image; throws on any failure. */
+ReadResult read_vdb_image(const char *data, size_t size);
+/* Why read_vdb_image threw, as one line: "corrupt VDB file: <what>" for what the
+ * validator found, "truncated or corrupt VDB file (<OpenVDB's message>)", or "out of
+ * memory while reading the VDB file". Call from a catch block. */
+std::string describe_read_failure();
+
 /* The input-side view of a grid: its vw_grid_info and, for float and vec3 grids, the
  * NanoVDB copy (whose tree it may drop when the grid is its only owner). */
 std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid);
 
 /* ---- vw_validate.cpp ---- */
 
+/* What validate_vdb_image found wrong, e.g. "a compressed block of node values at byte
+ * 587 claims 8660386050 bytes, the file has 13345 after it". */
+struct CorruptVdb : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
 /* Walks a .vdb file image the way OpenVDB 10 reads it and checks the length fields that
  * OpenVDB trusts (node value chunks, strings, metadata, counts), so that a corrupt file
- * cannot make it overrun a buffer or allocate absurdly. Throws std::runtime_error naming
- * the first problem. Formats or grid types it does not model are left to OpenVDB. */
+ * cannot make it overrun a buffer or allocate absurdly. Throws CorruptVdb naming the
+ * first problem. Formats or grid types it does not model are left to OpenVDB. */
 void validate_vdb_image(const char *data, size_t size);
 
 /* ---- vw_common.cpp ---- */

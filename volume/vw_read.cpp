@@ -66,33 +66,6 @@ bool has_vdb_magic(const char *data) {
     return std::memcmp(data, magic, sizeof magic) == 0;
 }
 
-struct ReadResult {
-    openvdb::GridPtrVecPtr grids;
-    openvdb::MetaMap::Ptr meta;
-};
-
-/* io::Stream reads every grid fully and in file order (io::File::getGrids() returns them
- * sorted by name); the bounded stream with exceptions stops it at the first short read. */
-ReadResult read_all_grids(const char *data, size_t size) {
-    vw::validate_vdb_image(data, size);
-    vw::MemoryStreamBuf buf(data, size);
-    std::istream is(&buf);
-    is.exceptions(std::ios_base::failbit | std::ios_base::badbit);
-    ReadResult r;
-    try {
-        openvdb::io::Stream stream(is, /*delayLoad=*/false);
-        r.grids = stream.getGrids();
-        r.meta = stream.getMetadata();
-    } catch (const std::ios_base::failure &) {
-        OPENVDB_THROW(openvdb::IoError, "unexpected end of file");
-    }
-    if (!r.grids || !r.meta) OPENVDB_THROW(openvdb::IoError, "no grids could be read");
-    for (const auto &g : *r.grids) {
-        if (!g) OPENVDB_THROW(openvdb::IoError, "empty grid entry");
-    }
-    return r;
-}
-
 /* The writer records each grid's compression as "file_compression" metadata; the
  * archive-wide flags are the union of those (options that do not apply to a grid class
  * are dropped per grid again when writing). Falls back to OpenVDB's default. */
@@ -214,6 +187,42 @@ void attach_nanovdb(InputGrid &in) {
 
 } // namespace
 
+/* io::Stream reads every grid fully and in file order (io::File::getGrids() returns them
+ * sorted by name); the bounded stream with exceptions stops it at the first short read. */
+vw::ReadResult vw::read_vdb_image(const char *data, size_t size) {
+    vw::validate_vdb_image(data, size);
+    vw::MemoryStreamBuf buf(data, size);
+    std::istream is(&buf);
+    is.exceptions(std::ios_base::failbit | std::ios_base::badbit);
+    ReadResult r;
+    try {
+        openvdb::io::Stream stream(is, /*delayLoad=*/false);
+        r.grids = stream.getGrids();
+        r.meta = stream.getMetadata();
+    } catch (const std::ios_base::failure &) {
+        OPENVDB_THROW(openvdb::IoError, "unexpected end of file");
+    }
+    if (!r.grids || !r.meta) OPENVDB_THROW(openvdb::IoError, "no grids could be read");
+    for (const auto &g : *r.grids) {
+        if (!g) OPENVDB_THROW(openvdb::IoError, "empty grid entry");
+    }
+    return r;
+}
+
+std::string vw::describe_read_failure() {
+    try {
+        throw;
+    } catch (const vw::CorruptVdb &e) {
+        return "corrupt VDB file: " + vw::describe_current_exception();
+    } catch (const std::bad_alloc &) {
+        /* the validator bounds what a file can make OpenVDB allocate; this is a file
+         * larger than the memory the process may use */
+        return "out of memory while reading the VDB file";
+    } catch (...) {
+        return "truncated or corrupt VDB file (" + vw::describe_current_exception() + ")";
+    }
+}
+
 std::unique_ptr<vw::InputGrid> vw::make_input_grid(const openvdb::GridBase::Ptr &grid) {
     auto in = std::make_unique<vw::InputGrid>();
     in->grid = grid;
@@ -246,12 +255,11 @@ int fail(char *err, size_t errlen, const std::string &path, const std::string &w
 int open_image(const char *data, size_t size, const std::string &p, vw_file **out, char *err,
                size_t errlen) {
     if (size < 8 || !has_vdb_magic(data)) return fail(err, errlen, p, "not a VDB file");
-    ReadResult r;
+    vw::ReadResult r;
     try {
-        r = read_all_grids(data, size);
+        r = vw::read_vdb_image(data, size);
     } catch (...) {
-        return fail(err, errlen, p,
-                    "truncated or corrupt VDB file (" + vw::describe_current_exception() + ")");
+        return fail(err, errlen, p, vw::describe_read_failure());
     }
     auto f = std::make_unique<vw_file>();
     f->path = p;

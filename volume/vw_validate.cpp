@@ -9,7 +9,13 @@
  * It models the file format of OpenVDB 2 and later (versions 222 and up; OpenVDB 10 reads
  * newer versions as its own 224, and so does this walk) and refuses older files, and it
  * models the standard Tree4 value types; other grids are skipped using the descriptor's
- * end offset, and when that is impossible the rest of the file is left to OpenVDB. */
+ * end offset, and when that is impossible the rest of the file is left to OpenVDB.
+ *
+ * Whether a grid's values are stored as half floats is decided as OpenVDB decides it:
+ * by the grid's "is_saved_as_half_float" metadata (GridBase::saveFloatAsHalf, read after
+ * readMeta has replaced all metadata), not by the "_HalfFloat" suffix of its type name.
+ * When the two disagreed (a mutated metadata name), this walk and OpenVDB parted ways and
+ * OpenVDB took eight bytes of node masks for a Blosc chunk size (8.66 GB, issue 14). */
 #include "vw_internal.h"
 
 #include <openvdb/io/DelayedLoadMetadata.h>
@@ -31,9 +37,7 @@ constexpr uint32_t kFirstModelledVersion = openvdb::OPENVDB_FILE_VERSION_NODE_MA
 constexpr size_t kLeafMaskBytes = 64; /* NodeMask<3> */
 constexpr size_t kBloscHeaderBytes = 16;
 
-struct Corrupt : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
+using Corrupt = vw::CorruptVdb;
 
 /* Bounds-checked little-endian reader over the file image. */
 class Cursor {
@@ -46,7 +50,19 @@ class Cursor {
     const char *here() const { return data_ + pos_; }
 
     void need(uint64_t n, const char *what) const {
-        if (n > left()) throw Corrupt(std::string("unexpected end of file in ") + what);
+        if (n > left()) {
+            throw Corrupt("unexpected end of file in " + std::string(what) + " at byte " +
+                          std::to_string(pos_) + " (" + std::to_string(n) +
+                          " bytes needed, the file has " + std::to_string(left()) + ")");
+        }
+    }
+    /* A length field read at byte `at` claims n bytes that must follow it. */
+    void claimed(uint64_t n, size_t at, const char *what) const {
+        if (n > left()) {
+            throw Corrupt(std::string(what) + " at byte " + std::to_string(at) + " claims " +
+                          std::to_string(n) + " bytes, the file has " + std::to_string(left()) +
+                          " after it");
+        }
     }
     template <typename T> T get(const char *what) {
         need(sizeof(T), what);
@@ -169,6 +185,7 @@ void check_chunk(Cursor &c, uint32_t compression, uint64_t bytes, bool decode) {
         return;
     }
     const char *chunk = c.here();
+    const size_t at = c.pos();
     const int64_t n = c.get<int64_t>("node values");
     if (n <= 0) {
         const uint64_t raw = 0 - uint64_t(n);
@@ -176,7 +193,7 @@ void check_chunk(Cursor &c, uint32_t compression, uint64_t bytes, bool decode) {
         c.skip(raw, "node values");
         return;
     }
-    c.need(uint64_t(n), "compressed node values");
+    c.claimed(uint64_t(n), at, "a compressed block of node values");
     if (compression & COMPRESS_BLOSC) check_blosc_header(c.here(), uint64_t(n), bytes);
     if (decode) decode_chunk(chunk, sizeof n + size_t(n), compression, bytes);
     c.skip(uint64_t(n), "compressed node values");
@@ -320,16 +337,43 @@ uint64_t check_delayed_load(Cursor c, uint32_t num_bytes) {
     return parsed > num_bytes ? parsed : num_bytes;
 }
 
+/* Metadata::asBool of a value read the way MetaMap::readMeta reads it (a registered
+ * type's own reader, else UnknownMetadata) from `entry`, its size field (already
+ * checked), with `left` bytes of the file from there on. */
+bool metadata_as_bool(const char *entry, size_t left, const std::string &type) {
+    const openvdb::Metadata::Ptr m = openvdb::Metadata::isRegisteredType(type)
+                                         ? openvdb::Metadata::createMetadata(type)
+                                         : std::make_shared<openvdb::UnknownMetadata>(type);
+    vw::MemoryStreamBuf buf(entry, left);
+    std::istream is(&buf);
+    is.exceptions(std::ios_base::failbit | std::ios_base::badbit);
+    try {
+        m->read(is);
+    } catch (const std::bad_alloc &) {
+        throw;
+    } catch (...) {
+        throw Corrupt("bad \"" + std::string(openvdb::GridBase::META_SAVE_HALF_FLOAT) +
+                      "\" metadata");
+    }
+    return m->asBool();
+}
+
 /* MetaMap::readMeta. Registered fixed-size types read exactly sizeof(T) whatever the
- * stored size says, so any other size would desynchronise OpenVDB from this walk. */
-void check_metadata(Cursor &c) {
+ * stored size says, so any other size would desynchronise OpenVDB from this walk.
+ * If `half` is given, it is set as GridBase::saveFloatAsHalf would be after this read:
+ * the last "is_saved_as_half_float" entry's truth value, false without one. */
+void check_metadata(Cursor &c, bool *half = nullptr) {
+    if (half) *half = false;
     const uint32_t count = c.get<uint32_t>("metadata");
     c.need(uint64_t(count) * 12, "metadata"); /* name, type and size fields at least */
     for (uint32_t i = 0; i < count; ++i) {
-        c.str("metadata name");
+        const std::string name = c.str("metadata name");
         const std::string type = c.str("metadata type");
+        const size_t at = c.pos();
+        const char *entry = c.here();
+        const size_t entry_left = c.left();
         const uint32_t size = c.get<uint32_t>("metadata");
-        c.need(size, "metadata value");
+        c.claimed(size, at, "a metadata value");
         if (type == openvdb::io::DelayedLoadMetadata::staticTypeName()) {
             c.skip(check_delayed_load(c, size), "metadata value");
         } else if (type == openvdb::StringMetadata::staticTypeName() ||
@@ -340,6 +384,9 @@ void check_metadata(Cursor &c) {
                 throw Corrupt("metadata value of the wrong size");
             }
             c.skip(size, "metadata value");
+        }
+        if (half && name == openvdb::GridBase::META_SAVE_HALF_FLOAT) {
+            *half = metadata_as_bool(entry, entry_left, type);
         }
     }
 }
@@ -409,10 +456,11 @@ bool check_grid(Cursor &c, const FileHeader &h) {
     c.str("grid name");
     std::string type = c.str("grid type");
     GridModel g;
+    /* The suffix only names the tree type here; the values' format comes from the
+     * metadata (check_metadata below). */
     static const std::string kHalf = "_HalfFloat";
     if (type.size() > kHalf.size() &&
         type.compare(type.size() - kHalf.size(), kHalf.size(), kHalf) == 0) {
-        g.half = true;
         type.resize(type.size() - kHalf.size());
     }
     const bool instance = !c.str("instance parent").empty();
@@ -428,7 +476,7 @@ bool check_grid(Cursor &c, const FileHeader &h) {
         if (uint64_t(end_pos) > c.size()) throw Corrupt("unexpected end of file in grid data");
     }
     g.compression = c.get<uint32_t>("grid");
-    check_metadata(c);
+    check_metadata(c, &g.half);
     check_transform(c, h.library, h.version);
     if (!instance) {
         if (!tree_model(type, g.tree)) {

@@ -27,6 +27,18 @@ expect_error "missing arguments" 2 "expected SCENE.json IN.vdb OUT.vdb" "" "$VOX
 expect_error "unknown grid" 2 "no grid named \"smoke\"" out.vdb "$VOXWARP" warp ok.json in.vdb out.vdb --grid smoke
 expect_error "unknown command" 2 "unknown command" "" "$VOXWARP" frobnicate
 expect_error "output limit" 1 "more than --max-voxels 1000" out.vdb "$VOXWARP" warp ok.json in.vdb out.vdb --max-voxels 1000
+# A mutated half-float file (a fuzz finding) whose Blosc block size, read where OpenVDB
+# reads it, claims 8.66 GB: refused by the validator before OpenVDB allocates it, also
+# under a 2 GB address-space limit (where the allocation used to fail as "out of memory").
+alloc8g="$VW_SRC/tests/fuzz/regressions/vdb/half-blosc-alloc-8g.vdb"
+claim="half-blosc-alloc-8g.vdb: corrupt VDB file: .* claims 8660386050 bytes, the file has [0-9]* after it"
+expect_error "a Blosc block larger than the file" 1 "$claim" out.vdb "$VOXWARP" warp ok.json "$alloc8g" out.vdb
+limited() { (ulimit -v 2097152 && exec "$@"); }
+if limited "$VOXWARP" --version >/dev/null 2>&1; then
+  expect_error "... under ulimit -v 2 GB" 1 "$claim" out.vdb limited "$VOXWARP" warp ok.json "$alloc8g" out.vdb
+else # a sanitizer build reserves more address space than that at startup
+  echo "skipped: the 2 GB address-space check (this voxwarp does not start under ulimit -v)"
+fi
 "$VW_REF" make frustum frustum.vdb
 expect_error "frustum transform refused" 1 "frustum (non-linear) transform" out.vdb "$VOXWARP" warp ok.json frustum.vdb out.vdb
 # bit flips in the middle of the file: never a crash (status 0 or 1), never a partial output

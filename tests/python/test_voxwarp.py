@@ -185,7 +185,7 @@ def test_volume_from_memory(work):
     out.write(os.path.join(work, "mem.vdb"))
     voxwarp.warp(ROTATE, fog, os.path.join(work, "file.vdb"))
     assert same_volume(os.path.join(work, "mem.vdb"), os.path.join(work, "file.vdb"))
-    with pytest.raises(voxwarp.Error, match="^truncated: truncated or corrupt VDB file"):
+    with pytest.raises(voxwarp.Error, match="^truncated: corrupt VDB file: unexpected end of file"):
         voxwarp.Volume.from_bytes(data[: len(data) // 2], "truncated")
     with pytest.raises(voxwarp.Error, match="^junk: not a VDB file"):
         voxwarp.Volume.from_bytes(b"hello", "junk")
