@@ -77,10 +77,19 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
     const char *max = getenv("VW_FUZZ_MAX_VOXELS");
     if (max && strtoull(max, NULL, 10) > 0) vw__max_voxels = strtoull(max, NULL, 10);
     vw__trace = getenv("VW_FUZZ_TRACE") != NULL;
-    /* a rotation about z by 30 degrees, a fractional translation */
-    static const char scene[] =
-        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
-        "[[0.8660254, -0.5, 0, 0.0123], [0.5, 0.8660254, 0, -0.031], [0, 0, 1, 0.047]]}]}";
+    /* A rotation about z by 30 degrees, a fractional translation and a uniform scale of
+     * VW_FUZZ_SCALE (default 0.25): the output is 1/64 of the input's size, so a valid
+     * input evaluates a leaf or a few (512 voxels each) instead of whole 16^3 blocks
+     * (the warp was ~70 % of the time at scale 1). Every stage still runs: rotated
+     * trilinear sampling between input voxels, culling, output leaves. */
+    double k = 0.25;
+    const char *scale = getenv("VW_FUZZ_SCALE");
+    if (scale && atof(scale) > 0) k = atof(scale);
+    char scene[320];
+    snprintf(scene, sizeof scene,
+             "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
+             "[[%.9g, %.9g, 0, 0.0123], [%.9g, %.9g, 0, -0.031], [0, 0, %.9g, 0.047]]}]}",
+             0.8660254 * k, -0.5 * k, 0.5 * k, 0.8660254 * k, k);
     if (voxwarp_scene_parse(scene, "fuzz_vdb scene", &vw__scene)) {
         fprintf(stderr, "fuzz_vdb: %s\n", voxwarp_last_message());
         abort();
