@@ -383,6 +383,11 @@ void check_metadata(Cursor &c, bool *half = nullptr) {
             if (size != openvdb::Metadata::createMetadata(type)->size()) {
                 throw Corrupt("metadata value of the wrong size");
             }
+            /* read into a bool: anything but 0 or 1 is undefined behaviour (fuzz_vdb) */
+            if (type == openvdb::BoolMetadata::staticTypeName() && uint8_t(*c.here()) > 1) {
+                throw Corrupt("bool metadata \"" + name + "\" holds " +
+                              std::to_string(uint8_t(*c.here())));
+            }
             c.skip(size, "metadata value");
         }
         if (half && name == openvdb::GridBase::META_SAVE_HALF_FLOAT) {

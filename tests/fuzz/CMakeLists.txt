@@ -45,10 +45,17 @@ target_compile_options(vw_volume PRIVATE
 # their edge counters and ASan/UBSan but lose comparison tracing: it cost about half of a
 # valid input's time (a callback per index and float comparison per voxel), and the
 # fuzzer cannot steer voxel values through those comparisons anyway.
+# The same for the C++ volume layer except the validator (the code a malformed file must
+# get through, whose length and flag comparisons the fuzzer does steer): its sources are
+# mostly OpenVDB's and NanoVDB's templates over every entry of a 32^3 upper node (reading,
+# the NanoVDB conversion, statistics), and an inline template keeps whichever TU's copy the
+# linker sees first, so cmp tracing off in vw_nano.cpp alone did not take it out of them.
+file(GLOB vw_volume_cxx ${PROJECT_SOURCE_DIR}/volume/*.cpp)
+list(REMOVE_ITEM vw_volume_cxx ${PROJECT_SOURCE_DIR}/volume/vw_validate.cpp)
 set_source_files_properties(
   ${PROJECT_SOURCE_DIR}/src/engine/warp.c ${PROJECT_SOURCE_DIR}/src/core/sampler.c
   ${PROJECT_SOURCE_DIR}/src/core/nano_reader.c ${PROJECT_SOURCE_DIR}/src/engine/adaptive.c
-  ${PROJECT_SOURCE_DIR}/volume/vw_nano.cpp
+  ${vw_volume_cxx}
   DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 target_link_options(voxwarp_core INTERFACE -fsanitize=address,undefined)
 target_link_options(voxwarp_shared PRIVATE -fsanitize=address,undefined)
