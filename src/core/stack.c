@@ -10,9 +10,14 @@ int vw_stack_level_solves(const vw_stack_level *l) {
     return (l->fields.direction == VW_DEFINES_FORWARD) != (l->inverted != 0);
 }
 
+/* The level's set inverts a forward warp exactly and says where it folds (folds_at); not
+ * when the scene inverts the level again ("invert": then it is the forward map itself). */
+static int vw__reports_folds(const vw_stack_level *l) {
+    return l->fields.methods && l->fields.methods->folds_at && !l->inverted;
+}
+
 int vw_stack_level_defined_forward(const vw_stack_level *l) {
-    const vw_fieldset_methods *m = l->fields.methods;
-    return vw_stack_level_solves(l) || (m && m->folds_at && !l->inverted);
+    return vw_stack_level_solves(l) || vw__reports_folds(l);
 }
 
 void vw_stack_set_resolution(vw_stack *s, double voxel_size) {
@@ -40,8 +45,7 @@ int vw_stack_level_apply(const vw_stack *s, int level, const double p[3], const 
     vw__maybe(&l->to_local, l->local, p, q);
     if (!vw_stack_level_solves(l)) {
         vw_fieldset_evaluate(&l->fields, q, r);
-        const vw_fieldset_methods *m = l->fields.methods;
-        if (e && m && m->folds_at && !l->inverted && m->folds_at(&l->fields, q))
+        if (e && vw__reports_folds(l) && l->fields.methods->folds_at(&l->fields, q))
             e->folded++, e->folded_now = 1;
         vw__maybe(&l->to_world, l->local, r, out);
         return 0;
