@@ -344,24 +344,48 @@ static void vw__sort3(int v[3]) {
             }
 }
 
-/* The boxes of the moved faces over points p, and their BVH. */
-static int vw__face_bvh(vw__tets *t, const double (*p)[3], vw_bvh *b) {
-    size_t n = (size_t)(t->moved_face_count ? t->moved_face_count : 1);
+/* The BVH over the boxes of `count` polygons or tetrahedra of `per` corners each
+ * (corners[i * per + c], indices into the points p), those whose `only` flag is set (all
+ * when only is NULL), and the bbox of those (lo_all/hi_all, which may be NULL). */
+static int vw__corner_boxes(const int *corners, int per, int count, const unsigned char *only,
+                            const double (*p)[3], vw_bvh *b, double lo_all[3], double hi_all[3]) {
+    size_t n = (size_t)(count ? count : 1);
     double(*lo)[3] = malloc(n * sizeof *lo), (*hi)[3] = malloc(n * sizeof *hi);
-    int rc = -1;
+    double all_lo[3] = {INFINITY, INFINITY, INFINITY},
+           all_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    int rc = -1, kept = 0;
     if (lo && hi) {
-        for (int i = 0; i < t->moved_face_count; ++i)
+        for (int i = 0; i < count; ++i) {
+            if (only && !only[i]) continue;
             for (int q = 0; q < 3; ++q) {
-                lo[i][q] = INFINITY, hi[i][q] = -INFINITY;
-                for (int c = 0; c < 3; ++c) {
-                    double v = p[t->moved_faces[i][c]][q];
-                    lo[i][q] = fmin(lo[i][q], v), hi[i][q] = fmax(hi[i][q], v);
+                lo[kept][q] = INFINITY, hi[kept][q] = -INFINITY;
+                for (int c = 0; c < per; ++c) {
+                    double v = p[corners[(size_t)i * (size_t)per + (size_t)c]][q];
+                    lo[kept][q] = fmin(lo[kept][q], v), hi[kept][q] = fmax(hi[kept][q], v);
                 }
+                all_lo[q] = fmin(all_lo[q], lo[kept][q]), all_hi[q] = fmax(all_hi[q], hi[kept][q]);
             }
-        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, t->moved_face_count);
+            ++kept;
+        }
+        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, kept);
     }
+    if (lo_all) memcpy(lo_all, all_lo, sizeof all_lo);
+    if (hi_all) memcpy(hi_all, all_hi, sizeof all_hi);
     free(lo), free(hi);
     return rc;
+}
+
+/* The BVH over the boxes of the tetrahedra (points p) whose `only` flag is set (all of
+ * them when only is NULL), and the bbox of those. */
+static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], const unsigned char *only,
+                           vw_bvh *b, double lo_all[3], double hi_all[3]) {
+    return vw__corner_boxes((const int *)m->tets, 4, m->tet_count, only, p, b, lo_all, hi_all);
+}
+
+/* The boxes of the moved faces over points p, and their BVH. */
+static int vw__face_bvh(vw__tets *t, const double (*p)[3], vw_bvh *b) {
+    return vw__corner_boxes((const int *)t->moved_faces, 3, t->moved_face_count, NULL, p, b, NULL,
+                            NULL);
 }
 
 /* The neighbours across every face, and the boundary faces (a face no other tetrahedron
@@ -430,35 +454,6 @@ static int vw__face_gradients(vw__tets *t) {
         t->face_gradient[i][0] = t->maps.flat[i] ? INFINITY : sqrt(vw_dot(g0, g0));
     }
     return 0;
-}
-
-/* The BVH over the boxes of the tetrahedra (points p) whose `only` flag is set (all of
- * them when only is NULL), and the bbox of those. */
-static int vw__build_boxes(const vw_tetmesh *m, const double (*p)[3], const unsigned char *only,
-                           vw_bvh *b, double lo_all[3], double hi_all[3]) {
-    size_t n = (size_t)(m->tet_count ? m->tet_count : 1);
-    double(*lo)[3] = malloc(n * sizeof *lo), (*hi)[3] = malloc(n * sizeof *hi);
-    int rc = -1, count = 0;
-    for (int q = 0; q < 3; ++q)
-        lo_all[q] = INFINITY, hi_all[q] = -INFINITY;
-    if (lo && hi) {
-        for (int i = 0; i < m->tet_count; ++i) {
-            if (only && !only[i]) continue;
-            for (int q = 0; q < 3; ++q) {
-                lo[count][q] = INFINITY, hi[count][q] = -INFINITY;
-                for (int c = 0; c < 4; ++c) {
-                    double v = p[m->tets[i][c]][q];
-                    lo[count][q] = fmin(lo[count][q], v), hi[count][q] = fmax(hi[count][q], v);
-                }
-                lo_all[q] = fmin(lo_all[q], lo[count][q]);
-                hi_all[q] = fmax(hi_all[q], hi[count][q]);
-            }
-            ++count;
-        }
-        rc = vw_bvh_build(b, (const double(*)[3])lo, (const double(*)[3])hi, count);
-    }
-    free(lo), free(hi);
-    return rc;
 }
 
 /* K = 2 max ‖L − Ā‖ (Frobenius, ≥ the spectral norm) over the linear parts L of D: the
