@@ -9,6 +9,11 @@ static int vw__cell(const vw_tet_grid *g, double v, int q) {
     return c < 0 ? 0 : c >= g->n[q] ? g->n[q] - 1 : (int)c;
 }
 
+/* the bucket at cell (x, y, z) */
+static size_t vw__bucket(const vw_tet_grid *g, int x, int y, int z) {
+    return ((size_t)x * (size_t)g->n[1] + (size_t)y) * (size_t)g->n[2] + (size_t)z;
+}
+
 /* the bucket range [a, b] of a box, per axis */
 static void vw__range(const vw_tet_grid *g, const double lo[3], const double hi[3], int a[3],
                       int b[3]) {
@@ -59,7 +64,7 @@ int vw_tet_grid_build(vw_tet_grid *g, const double (*lo)[3], const double (*hi)[
             for (int x = a[0]; x <= b[0]; ++x)
                 for (int y = a[1]; y <= b[1]; ++y)
                     for (int z = a[2]; z <= b[2]; ++z) {
-                        size_t c = ((size_t)x * g->n[1] + y) * g->n[2] + z;
+                        size_t c = vw__bucket(g, x, y, z);
                         if (pass == 0)
                             g->start[c + 1]++;
                         else
@@ -84,8 +89,7 @@ int vw_tet_grid_bucket(const vw_tet_grid *g, const double p[3], const int **list
     if (!g->start) return -1;
     for (int q = 0; q < 3; ++q)
         if (!(p[q] >= g->lo[q] && p[q] <= g->hi[q])) return 0;
-    size_t c = ((size_t)vw__cell(g, p[0], 0) * g->n[1] + vw__cell(g, p[1], 1)) * g->n[2] +
-               vw__cell(g, p[2], 2);
+    size_t c = vw__bucket(g, vw__cell(g, p[0], 0), vw__cell(g, p[1], 1), vw__cell(g, p[2], 2));
     *list = g->items + g->start[c];
     return g->start[c + 1] - g->start[c];
 }
