@@ -317,6 +317,8 @@ struct Case {
     openvdb::Mat4d fwdWorldRow; // affine: forward world map, OpenVDB row-vector convention
     vwref::Scene ref;           // features: the reference mapping
     vw_scene scene{};
+    // the inputs a case is run on: every one, except the cage case (fog: what its target names)
+    bool runsOn(const std::string& input) const { return !cage || input == "fog"; }
 };
 
 // Rotation by 20 degrees about unit(1,2,3) and a uniform scale of 1.05 about the sphere's
@@ -1150,7 +1152,7 @@ int main(int argc, char** argv)
     bool errorBoundBroken = false;
     for (const Input& in : inputs) {
         for (const Case& c : cases) {
-            if (c.cage && in.name != "fog") continue; // a fog is what the target names
+            if (!c.runsOn(in.name)) continue;
             const std::string key = in.name + "|" + c.name;
             std::vector<Row> caseRows;
             for (int t : cfg.threads) {
@@ -1353,7 +1355,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|--:|---|--:|---|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const ErrorStats& e = errors[in.name + "|" + c.name];
                 uint64_t act = 0;
                 for (const Row& r : rows)
@@ -1378,7 +1380,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const Row* a = byKey[in.name + "|" + c.name + "|1"];
                 const Row* b = byKey[in.name + "|" + c.name + "|2"];
                 if (!a || !b) continue;
@@ -1404,7 +1406,7 @@ int main(int argc, char** argv)
         std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const MemResult& m = memory[in.name + "|" + c.name];
                 if (!m.ok) {
                     std::printf("| %s | %s | (failed) |||||||||\n", in.name.c_str(), c.name.c_str());
@@ -1501,7 +1503,7 @@ int main(int argc, char** argv)
     if (cfg.error)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const ErrorStats& e = errors[in.name + "|" + c.name];
                 uint64_t act = 0;
                 for (const Row& r : rows)
@@ -1518,7 +1520,7 @@ int main(int argc, char** argv)
     if (haveScaling)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const Row* a = byKey[in.name + "|" + c.name + "|1"];
                 const Row* b = byKey[in.name + "|" + c.name + "|2"];
                 if (!a || !b) continue;
@@ -1530,7 +1532,7 @@ int main(int argc, char** argv)
     if (cfg.memory)
         for (const Input& in : inputs)
             for (const Case& c : cases) {
-                if (c.cage && in.name != "fog") continue;
+                if (!c.runsOn(in.name)) continue;
                 const MemResult& m = memory[in.name + "|" + c.name];
                 if (!m.ok) continue;
                 const double io = double(m.in + m.out) / 1024.0;
