@@ -142,3 +142,25 @@ int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const doub
                             vw_affine *A) {
     return f->methods && f->methods->affine_over ? f->methods->affine_over(f, lo, hi, A) : 0;
 }
+
+void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
+                               const vw_affine *post) {
+    vw_affine t = vw_affine_compose(&piece->map, pre);
+    piece->map = vw_affine_compose(post, &t);
+    for (int r = 0; r < 4; ++r) { /* plane(pre(p)) = plane · (M p + t) + plane[3] */
+        double n[4] = {0.0, 0.0, 0.0, piece->plane[r][3]};
+        for (int q = 0; q < 3; ++q) {
+            for (int c = 0; c < 3; ++c)
+                n[c] += piece->plane[r][q] * pre->m[q][c];
+            n[3] += piece->plane[r][q] * pre->m[q][3];
+        }
+        memcpy(piece->plane[r], n, sizeof n);
+    }
+}
+
+int vw_fieldset_affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
+                              vw_affine_piece *pieces) {
+    return f->methods && f->methods->affine_pieces
+               ? f->methods->affine_pieces(f, lo, hi, max, pieces)
+               : -1;
+}

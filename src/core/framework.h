@@ -81,6 +81,17 @@ typedef enum vw_direction {
 
 typedef struct vw_fieldset vw_fieldset;
 
+/* One convex piece of a piecewise-affine map: the points p with
+ * plane[r][0] p0 + plane[r][1] p1 + plane[r][2] p2 + plane[r][3] >= 0 for r = 0..3 (a
+ * tetrahedron's barycentric coordinates; a row {0, 0, 0, 1} holds everywhere), on which the
+ * map is `map` exactly. next[r]: the piece (its index in the same list) across plane r, or
+ * -1 if it is not in the list or not known (a hint: the sampler walks with it). */
+typedef struct vw_affine_piece {
+    vw_affine map;
+    double plane[4][4];
+    int next[4];
+} vw_affine_piece;
+
 /* Whole-set methods, each optional; they receive the set (and its `self`). */
 typedef struct vw_fieldset_methods {
     /* out = the map the set defines, at p (D for inverse sets, F for forward ones). */
@@ -105,6 +116,15 @@ typedef struct vw_fieldset_methods {
      * forward (tets): 1 if the forward map folds onto p (p has several preimages; --stats
      * counts such voxels, and reports the "inverse" object for the set). NULL: never. */
     int (*folds_at)(const vw_fieldset *f, const double p[3]);
+    /* The pieces of a piecewise-affine map that meet the box [lo, hi] (world, the set's own
+     * space), at most `max` of them: for every point p of the box that lies in piece n,
+     * map(p) = pieces[n].map(p) (a point on a face between pieces may take either: the map
+     * is continuous there). Points of the box in no piece are not described (the sampler
+     * evaluates them). Returns the count, or -1: more than max, or the box cannot be
+     * described this way (near a fold). The sampler fills a lattice cube that crosses a
+     * few pieces from them, exactly, where affine_over would say no. NULL: never. */
+    int (*affine_pieces)(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
+                         vw_affine_piece *pieces);
 } vw_fieldset_methods;
 
 struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */
@@ -193,5 +213,11 @@ int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out);
 /* The set's affine_over (0 without one). */
 int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],
                             vw_affine *A);
+/* The piece moved between spaces: its map becomes post ∘ map ∘ pre and its planes are read
+ * at pre(p) (pre: where the piece's points come from; post: where its values go). */
+void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre, const vw_affine *post);
+/* The set's affine_pieces (-1 without one). */
+int vw_fieldset_affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
+                              vw_affine_piece *pieces);
 
 #endif

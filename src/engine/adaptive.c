@@ -94,6 +94,10 @@ static int vw__misses_input(const vw__ctx *c, const vw_box3 *box, double extra) 
     if (!o->occupancy) return 0;
     int64_t a[3], b[3];
     double pad = extra + o->tolerance + o->margin + 1.0;
+    /* an empty box: every point had no preimage (NaN), so nothing of the input shows here
+     * (and floor(±inf) does not fit an integer) */
+    if (!(box->lo[0] <= box->hi[0] && box->lo[1] <= box->hi[1] && box->lo[2] <= box->hi[2]))
+        return 1;
     for (int q = 0; q < 3; ++q) {
         if (!(box->lo[q] > -1e9 && box->hi[q] < 1e9))
             return 0; /* non-finite or absurd: let the voxel loop handle it */
@@ -195,6 +199,127 @@ static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
     return 1;
 }
 
+/* The piecewise fill applies to cubes of at most this edge (voxels) that cross at most
+ * VW_PIECES_MAX pieces. */
+enum { VW_PIECES_EDGE = 16, VW_PIECES_MAX = 48 };
+
+/* 1 if the image of every point of the cube's lattice, in a box, misses the input: for a
+ * lattice filled exactly (not interpolated), where the corners alone do not bound it. A NaN
+ * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does. */
+static int vw__cull_points(const vw__ctx *c, int i, int j, int k, int s) {
+    vw_box3 box = vw_box3_empty();
+    for (int a = i; a <= i + s; ++a)
+        for (int b = j; b <= j + s; ++b) {
+            const double(*p)[3] = &c->l->pos[vw_lattice_index(a, b, k)];
+            for (int d = 0; d <= s; ++d)
+                for (int q = 0; q < 3; ++q) {
+                    if (p[d][q] < box.lo[q]) box.lo[q] = p[d][q];
+                    if (p[d][q] > box.hi[q]) box.hi[q] = p[d][q];
+                }
+        }
+    return vw__misses_input(c, &box, 0.0);
+}
+
+/* The values of piece p's planes at y. */
+static void vw__planes_at(const vw_affine_piece *p, const double y[3], double v[4]) {
+    for (int r = 0; r < 4; ++r)
+        v[r] =
+            p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + p->plane[r][2] * y[2] + p->plane[r][3];
+}
+
+static int vw__inside_planes(const double v[4]) {
+    return v[0] >= 0.0 && v[1] >= 0.0 && v[2] >= 0.0 && v[3] >= 0.0;
+}
+
+/* The piece holding y and its plane values there, or -1: a walk from `first` across the
+ * plane of the most negative value (next[]: a step or two between lattice neighbours),
+ * then `other` (the previous row's piece, if any), then every piece. */
+static int vw__piece_of(const vw_affine_piece *pc, int n, int first, int other, const double y[3],
+                        double v[4]) {
+    for (int p = first, step = 0; p >= 0 && step < 4; ++step) {
+        vw__planes_at(&pc[p], y, v);
+        if (vw__inside_planes(v)) return p;
+        int worst = 0;
+        for (int r = 1; r < 4; ++r)
+            if (v[r] < v[worst]) worst = r;
+        p = pc[p].next[worst];
+    }
+    if (other >= 0) {
+        vw__planes_at(&pc[other], y, v);
+        if (vw__inside_planes(v)) return other;
+    }
+    for (int p = 0; p < n; ++p) {
+        vw__planes_at(&pc[p], y, v);
+        if (vw__inside_planes(v)) return p;
+    }
+    return -1;
+}
+
+/* A cube that crosses a few pieces of a piecewise-affine mapping (vw_mapping_affine_pieces:
+ * a cage's tetrahedra) is filled point by point from the piece each lattice point lies in,
+ * which is D there exactly: no checks, no tolerance spent. It is asked only for a cube the
+ * refinement would split (its 27 exact points are known and it was not culled), and only
+ * if those 27 lie in pieces (a cube that leaves them, across a cage's boundary, is refined
+ * as before: every point in no piece would need an evaluation). Along each row of the
+ * lattice the planes and the position step by constant increments while the piece holds;
+ * points in no piece are evaluated. The cube (or each of its 8³ leaves) is culled from the
+ * box of all its points, as the lattice between its corners is not affine. Returns 0 if
+ * the mapping cannot tell. */
+static int vw__fill_pieces(vw__ctx *c, int i, int j, int k, int s) {
+    if (!c->m->has_pieces || s > VW_PIECES_EDGE) return 0;
+    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
+    double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s}, v[4];
+    vw_affine_piece pc[VW_PIECES_MAX];
+    int n = vw_mapping_affine_pieces(c->m, lo, hi, VW_PIECES_MAX, pc);
+    if (n <= 0) return 0;
+    int p = 0, h = s / 2;
+    for (int a = 0; a <= s; a += h)
+        for (int b = 0; b <= s; b += h)
+            for (int d = 0; d <= s; d += h) {
+                double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
+                if ((p = vw__piece_of(pc, n, p < 0 ? 0 : p, -1, y, v)) < 0) return 0;
+            }
+    vw_lattice *l = c->l;
+    int row[VW_PIECES_EDGE + 1]; /* the piece of each point of the previous row (-1: none) */
+    for (int d = 0; d <= s; ++d)
+        row[d] = -1;
+    for (int a = 0; a <= s; ++a)
+        for (int b = 0; b <= s; ++b) {
+            double y[3] = {lo[0] + a, lo[1] + b, lo[2]}, x[3];
+            p = vw__piece_of(pc, n, row[0] >= 0 ? row[0] : p < 0 ? 0 : p, -1, y, v);
+            if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
+            for (int d = 0;;) {
+                int at = vw_lattice_index(i + a, j + b, k + d);
+                row[d] = p;
+                if (!l->state[at]) {
+                    if (p >= 0) {
+                        memcpy(l->pos[at], x, sizeof x);
+                        l->state[at] = 1;
+                    } else {
+                        vw__exact(c, i + a, j + b, k + d);
+                    }
+                }
+                if (++d > s) break;
+                y[2] = lo[2] + d;
+                if (p >= 0) { /* one step along the row, in the same piece while it holds */
+                    for (int r = 0; r < 4; ++r)
+                        v[r] += pc[p].plane[r][2];
+                    for (int q = 0; q < 3; ++q)
+                        x[q] += pc[p].map.m[q][2];
+                    if (vw__inside_planes(v)) continue;
+                }
+                p = vw__piece_of(pc, n, p >= 0 ? p : 0, row[d], y, v);
+                if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
+            }
+        }
+    int e = s < 8 ? s : 8;
+    for (int a = i; a < i + s; a += 8)
+        for (int b = j; b < j + s; b += 8)
+            for (int d = k; d < k + s; d += 8)
+                if (vw__cull_points(c, a, b, d, e)) vw__mark_culled(c, a, b, d, e);
+    return 1;
+}
+
 static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
     if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
     if (s == 1) {
@@ -240,6 +365,7 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
         vw__mark_culled(c, i, j, k, s);
         return;
     }
+    if (vw__fill_pieces(c, i, j, k, s)) return;
     for (int n = 0; n < 8; ++n)
         vw__refine(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0), k + ((n & 4) ? h : 0), h);
 }

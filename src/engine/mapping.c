@@ -32,6 +32,7 @@ int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index
         const vw_fieldset *f = &stack->levels[i].fields;
         m->solves |= vw_stack_level_solves(&stack->levels[i]);
         m->piecewise_affine |= f->methods && f->methods->affine_over;
+        m->has_pieces |= f->methods && f->methods->affine_pieces;
     }
     vw_affine world;
     if (vw_stack_as_affine(stack, &world)) {
@@ -94,4 +95,37 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
     }
     *A = vw_affine_compose(&m->world_to_in_index, &total);
     return 1;
+}
+
+int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const double hi[3], int max,
+                             vw_affine_piece *pieces) {
+    if (!m->has_pieces) return -1;
+    const vw_stack *s = m->stack;
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
+    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    vw_affine pre = m->out_index_to_world, post = vw_affine_identity(), a;
+    int n = -1;
+    for (int i = s->count - 1; i >= 0; --i) {
+        vw_box3 next = vw_box3_empty();
+        if (vw_stack_level_affine_over(s, i, box.lo, box.hi, &a)) {
+            if (n < 0)
+                pre = vw_affine_compose(&a, &pre);
+            else
+                post = vw_affine_compose(&a, &post);
+            if (i > 0) vw_box3_grow_affine(&next, &box, &a);
+        } else if (n < 0) {
+            n = vw_stack_level_affine_pieces(s, i, box.lo, box.hi, max, pieces);
+            if (n <= 0) return -1;
+            for (int k = 0; k < n && i > 0; ++k)
+                vw_box3_grow_affine(&next, &box, &pieces[k].map);
+        } else {
+            return -1; /* a second level that is not affine here */
+        }
+        box = next;
+    }
+    if (n < 0) return -1;
+    post = vw_affine_compose(&m->world_to_in_index, &post);
+    for (int k = 0; k < n; ++k)
+        vw_affine_piece_conjugate(&pieces[k], &pre, &post);
+    return n;
 }

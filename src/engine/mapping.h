@@ -18,6 +18,7 @@ typedef struct vw_mapping {
     int solves;             /* some level is inverted by Newton (a warp defined forward) */
     double world_per_voxel; /* an upper bound of the output's voxel stretch (world) */
     int piecewise_affine;   /* some level's set has affine_over (vw_mapping_affine_over) */
+    int has_pieces;         /* some level's set has affine_pieces (vw_mapping_affine_pieces) */
 } vw_mapping;
 
 int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index_to_world,
@@ -40,5 +41,15 @@ int vw_mapping_near_sharp(const vw_mapping *m, const double centre[3], double ra
  * can tell (always 0 unless m->piecewise_affine). */
 int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double hi[3],
                            vw_affine *A);
+
+/* The pieces of the mapping over the box [lo, hi] of output index space (maps: output index
+ * -> input index; planes: of output index points), at most `max`: one level's
+ * vw_stack_level_affine_pieces over the bbox of the box's image under the levels before it,
+ * every other level exactly affine there (vw_stack_level_affine_over; the levels after it
+ * over the bbox of every piece's image of that box). Returns the count, or -1 when the
+ * mapping cannot be described so (always -1 unless m->has_pieces; -1 too when no level is
+ * piecewise over the box: vw_mapping_affine_over says yes then). */
+int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const double hi[3], int max,
+                             vw_affine_piece *pieces);
 
 #endif

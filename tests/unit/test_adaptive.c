@@ -7,6 +7,9 @@
 #include "engine/adaptive.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
 typedef struct result {
     double max_error;
@@ -150,12 +153,124 @@ static void test_affine_exact(void **state) {
     assert_true(r.evaluations <= 8 * 27);
 }
 
+/* A twisted and bent structured tetrahedral mesh (n^3 cubes of 6 Kuhn tetrahedra over
+ * [-1.4, 1.4]^3, 14 voxels a cube edge) written as .node/.ele files: the lattice cubes that
+ * cross its faces are filled from the tetrahedra's own maps (vw_mapping_affine_pieces), so
+ * the default mode is exact there, and needs few exact evaluations. */
+static void write_twisted_mesh(const char *dir, char *json, size_t size) {
+    enum { n = 4 };
+    /* off the voxel lattice: no voxel on a boundary face, where D jumps (to the identity) */
+    const double h = 2.8 / n, o[3] = {-1.3877, -1.3929, -1.3963};
+    char path[3][512];
+    snprintf(path[0], sizeof path[0], "%s/m.node", dir);
+    snprintf(path[1], sizeof path[1], "%s/m.ele", dir);
+    snprintf(path[2], sizeof path[2], "%s/d.node", dir);
+    FILE *f[3];
+    for (int q = 0; q < 3; ++q)
+        assert_non_null(f[q] = fopen(path[q], "w"));
+    fprintf(f[0], "%d 3 0 0\n", (n + 1) * (n + 1) * (n + 1));
+    fprintf(f[2], "%d 3 0 0\n", (n + 1) * (n + 1) * (n + 1));
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j)
+            for (int k = 0; k <= n; ++k) {
+                int id = (i * (n + 1) + j) * (n + 1) + k;
+                double x = o[0] + h * i, y = o[1] + h * j, z = o[2] + h * k, a = 0.35 * z;
+                fprintf(f[0], "%d %.17g %.17g %.17g\n", id, x, y, z);
+                fprintf(f[2], "%d %.17g %.17g %.17g\n", id, x * cos(a) - y * sin(a) + 0.08 * z * z,
+                        x * sin(a) + y * cos(a), z);
+            }
+    static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                   {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    fprintf(f[1], "%d 4 0\n", 6 * n * n * n);
+    int t = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k)
+                for (int p = 0; p < 6; ++p) {
+                    int c[3] = {i, j, k};
+                    fprintf(f[1], "%d %d", t++, (c[0] * (n + 1) + c[1]) * (n + 1) + c[2]);
+                    for (int s = 0; s < 3; ++s) {
+                        c[perm[p][s]]++;
+                        fprintf(f[1], " %d", (c[0] * (n + 1) + c[1]) * (n + 1) + c[2]);
+                    }
+                    fprintf(f[1], "\n");
+                }
+    for (int q = 0; q < 3; ++q)
+        fclose(f[q]);
+    snprintf(json, size,
+             "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\","
+             "\"ele\":\"%s\"},\"deformed\":\"%s\"}]}",
+             path[0], path[1], path[2]);
+}
+
+static void test_tets_pieces_exact(void **state) {
+    (void)state;
+    char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
+    assert_non_null(mkdtemp(dir));
+    write_twisted_mesh(dir, json, sizeof json);
+    /* 64^3 voxels over [-1.6, 1.6]^3: the mesh, its boundary and around */
+    result r = measure(json, 0.1, 2);
+    print_message("twisted tets: max error %.2g voxels, 1 evaluation per %.1f voxels\n",
+                  r.max_error, (double)r.voxels / (double)r.evaluations);
+    assert_true(r.max_error <= 1e-9);
+    /* 32^3 voxels over [-0.8, 0.8]^3, inside the mesh: no evaluation where a piece holds */
+    r = measure(json, 0.1, 1);
+    print_message("inside: max error %.2g voxels, 1 evaluation per %.1f voxels\n", r.max_error,
+                  (double)r.voxels / (double)r.evaluations);
+    assert_true(r.max_error <= 1e-9);
+    assert_true(r.evaluations * 8 <= r.voxels);
+    const char *names[] = {"m.node", "m.ele", "d.node"};
+    for (int q = 0; q < 3; ++q) {
+        char p[512];
+        snprintf(p, sizeof p, "%s/%s", dir, names[q]);
+        remove(p);
+    }
+    rmdir(dir);
+}
+
+/* A map with no preimage anywhere (NaN at every point, as inside a cage's rest mesh that the
+ * deformed one left) culls the block whole: the box of its points is empty, which must not
+ * reach floor(±inf) → int64 (UB; UBSan's float-cast-overflow). */
+static void vw__nowhere(const vw_fieldset *f, const double p[3], double out[3]) {
+    (void)f, (void)p;
+    out[0] = out[1] = out[2] = NAN;
+}
+
+static void test_no_preimage_block_culled(void **state) {
+    (void)state;
+    static const vw_fieldset_methods methods = {.evaluate = vw__nowhere};
+    vw_stack_level level;
+    memset(&level, 0, sizeof level);
+    level.fields.methods = &methods;
+    level.fields.method = VW_SCALE_DISPLACEMENT;
+    vw_stack stack;
+    memset(&stack, 0, sizeof stack);
+    stack.levels = &level, stack.count = 1;
+    vw_affine id = vw_affine_identity();
+    vw_mapping m;
+    assert_int_equal(vw_mapping_init(&m, &stack, &id, &id), 0);
+    vw_occupancy occ;
+    memset(&occ, 0, sizeof occ);
+    occ.empty = 1;
+    const vw_occupancy *grids[1] = {&occ};
+    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
+    vw_lattice l;
+    assert_int_equal(vw_lattice_alloc(&l), 0);
+    int32_t origin[3] = {0, 0, 0};
+    assert_int_equal(vw_lattice_fill(&l, &m, origin, &o), 1);
+    assert_int_equal(l.culled_voxels, (uint64_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    vw_lattice_free(&l);
+    vw_mapping_free(&m);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_error_bound_smooth),
         cmocka_unit_test(test_error_bound_sharp),
         cmocka_unit_test(test_error_bound_many_sharp_features),
         cmocka_unit_test(test_affine_exact),
+        cmocka_unit_test(test_tets_pieces_exact),
+        cmocka_unit_test(test_no_preimage_block_culled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
