@@ -126,6 +126,35 @@ static int vw__query(const vw_bvh *b, const double c[3], double r2, vw_bvh_visit
     return 0;
 }
 
+static int vw__boxes_meet(const double alo[3], const double ahi[3], const double blo[3],
+                          const double bhi[3]) {
+    return alo[0] <= bhi[0] && blo[0] <= ahi[0] && alo[1] <= bhi[1] && blo[1] <= ahi[1] &&
+           alo[2] <= bhi[2] && blo[2] <= ahi[2];
+}
+
+int vw_bvh_query_box(const vw_bvh *b, const double lo[3], const double hi[3], vw_bvh_visit_fn visit,
+                     void *user) {
+    if (b->node_count == 0) return 0;
+    int stack[VW_BVH_MAX_DEPTH + 1], top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const vw_bvh_node *n = &b->nodes[stack[--top]];
+        if (!vw__boxes_meet(n->lo, n->hi, lo, hi)) continue;
+        if (n->left < 0) {
+            for (int i = n->first; i < n->first + n->count; ++i) {
+                int p = b->order[i];
+                if (!vw__boxes_meet(b->prim_lo[p], b->prim_hi[p], lo, hi)) continue;
+                int rc = visit(user, p);
+                if (rc) return rc;
+            }
+            continue;
+        }
+        stack[top++] = n->left + 1;
+        stack[top++] = n->left;
+    }
+    return 0;
+}
+
 int vw_bvh_query_point(const vw_bvh *b, const double p[3], vw_bvh_visit_fn visit, void *user) {
     return vw__query(b, p, 0.0, visit, user);
 }

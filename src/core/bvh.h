@@ -40,6 +40,10 @@ int vw_bvh_query_point(const vw_bvh *b, const double p[3], vw_bvh_visit_fn visit
 int vw_bvh_query_ball(const vw_bvh *b, const double c[3], double r, vw_bvh_visit_fn visit,
                       void *user);
 
+/* Every primitive whose box meets the box [lo, hi]. */
+int vw_bvh_query_box(const vw_bvh *b, const double lo[3], const double hi[3], vw_bvh_visit_fn visit,
+                     void *user);
+
 /* Squared distance from p to the box [lo, hi] (0 inside). */
 double vw_box_distance2(const double lo[3], const double hi[3], const double p[3]);
 

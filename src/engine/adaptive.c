@@ -16,6 +16,9 @@
  * VW_CHECK_FRACTION / 4 of the tolerance: a safety factor of 2 and more. */
 #define VW_CHECK_FRACTION 1.0
 
+/* The piecewise fill (vw__fill_pieces) takes cubes that cross at most this many pieces. */
+enum { VW_PIECES_MAX = 512 };
+
 int vw_lattice_alloc(vw_lattice *l) {
     memset(l, 0, sizeof *l);
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
@@ -24,7 +27,10 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->culled = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     l->folded = malloc(n);
     l->eval = malloc(sizeof *l->eval);
-    if (!l->pos || !l->state || !l->culled || !l->folded || !l->eval) {
+    l->pieces = malloc(VW_PIECES_MAX * sizeof *l->pieces);
+    l->no_piece = malloc(n);
+    if (!l->pos || !l->state || !l->culled || !l->folded || !l->eval || !l->pieces ||
+        !l->no_piece) {
         vw_lattice_free(l);
         return -1;
     }
@@ -38,6 +44,8 @@ void vw_lattice_free(vw_lattice *l) {
     free(l->culled);
     free(l->folded);
     free(l->eval);
+    free(l->pieces);
+    free(l->no_piece);
     memset(l, 0, sizeof *l);
 }
 
@@ -199,10 +207,6 @@ static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
     return 1;
 }
 
-/* The piecewise fill applies to cubes of at most this edge (voxels) that cross at most
- * VW_PIECES_MAX pieces. */
-enum { VW_PIECES_EDGE = 16, VW_PIECES_MAX = 48 };
-
 /* 1 if the image of every point of the cube's lattice, in a box, misses the input: for a
  * lattice filled exactly (not interpolated), where the corners alone do not bound it. A NaN
  * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does. */
@@ -266,10 +270,15 @@ static int vw__piece_of(const vw_affine_piece *pc, int n, int first, int other, 
  * box of all its points, as the lattice between its corners is not affine. Returns 0 if
  * the mapping cannot tell. */
 static int vw__fill_pieces(vw__ctx *c, int i, int j, int k, int s) {
-    if (!c->m->has_pieces || s > VW_PIECES_EDGE) return 0;
+    vw_lattice *l = c->l;
+    if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
+    for (int n = 0; n < 8; ++n)                /* a corner a larger cube found in no piece */
+        if (l->no_piece[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
+                                         k + ((n & 4) ? s : 0))])
+            return 0;
     double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
     double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s}, v[4];
-    vw_affine_piece pc[VW_PIECES_MAX];
+    vw_affine_piece *pc = l->pieces;
     int n = vw_mapping_affine_pieces(c->m, lo, hi, VW_PIECES_MAX, pc);
     if (n <= 0) return 0;
     int p = 0, h = s / 2;
@@ -277,10 +286,12 @@ static int vw__fill_pieces(vw__ctx *c, int i, int j, int k, int s) {
         for (int b = 0; b <= s; b += h)
             for (int d = 0; d <= s; d += h) {
                 double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
-                if ((p = vw__piece_of(pc, n, p < 0 ? 0 : p, -1, y, v)) < 0) return 0;
+                if ((p = vw__piece_of(pc, n, p < 0 ? 0 : p, -1, y, v)) < 0) {
+                    l->no_piece[vw_lattice_index(i + a, j + b, k + d)] = 1;
+                    return 0;
+                }
             }
-    vw_lattice *l = c->l;
-    int row[VW_PIECES_EDGE + 1]; /* the piece of each point of the previous row (-1: none) */
+    int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
     for (int d = 0; d <= s; ++d)
         row[d] = -1;
     for (int a = 0; a <= s; ++a)
@@ -293,7 +304,7 @@ static int vw__fill_pieces(vw__ctx *c, int i, int j, int k, int s) {
                 row[d] = p;
                 if (!l->state[at]) {
                     if (p >= 0) {
-                        memcpy(l->pos[at], x, sizeof x);
+                        l->pos[at][0] = x[0], l->pos[at][1] = x[1], l->pos[at][2] = x[2];
                         l->state[at] = 1;
                     } else {
                         vw__exact(c, i + a, j + b, k + d);
@@ -419,6 +430,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     memset(l->state, 0, n);
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     memset(l->folded, 0, n);
+    memset(l->no_piece, 0, n);
     uint64_t culled_before = l->culled_voxels;
     vw_stack_eval_new_block(l->eval); /* the block's solutions follow from the block alone */
     vw__ctx c = {l, m, origin, opts};

@@ -289,54 +289,62 @@ static int vw__affine_over(const vw_fieldset *f, const double lo[3], const doubl
  * to_rest as map; points of the box outside the deformed mesh are left to evaluation. */
 typedef struct vw__pieces {
     const vw__tets *t;
-    const double *lo, *hi;
     int max, n;
     vw_affine_piece *out;
-    int *tet; /* the mesh's number of each piece */
 } vw__pieces;
 
 static int vw__visit_piece(void *user, int prim) {
     vw__pieces *pc = user;
     const vw__tets *t = pc->t;
-    for (int q = 0; q < 3; ++q) /* the ball's candidates that meet the box itself */
-        if (t->deformed.prim_lo[prim][q] > pc->hi[q] || t->deformed.prim_hi[prim][q] < pc->lo[q])
-            return 0;
     if (t->maps.flat[prim]) return 0;
     if (pc->n == pc->max) return 1; /* too many: stop */
-    pc->tet[pc->n] = prim;
     vw_affine_piece *p = &pc->out[pc->n++];
     memcpy(p->map.m, t->maps.to_rest[prim], sizeof p->map.m);
     const double(*B)[4] = t->maps.def_bary[prim];
     for (int c = 0; c < 4; ++c) /* λ_0 = 1 − λ_1 − λ_2 − λ_3 */
         p->plane[0][c] = (c == 3) - B[0][c] - B[1][c] - B[2][c];
     memcpy(p->plane[1], B, 3 * sizeof B[0]);
+    p->next[0] = prim; /* the mesh's number, until the neighbours are known */
     return 0;
 }
 
-/* more pieces than this for one box: -1 (the sampler splits the box) */
-#define VW_TET_PIECES_MAX 64
+/* A hash table from the mesh's tetrahedron numbers to the pieces' (open addressing). */
+enum { VW_TET_HASH = 1024 };
+
+static int vw__hash_slot(const int *keys, int tet) {
+    unsigned h = ((unsigned)tet * 2654435761u) & (VW_TET_HASH - 1);
+    while (keys[h] >= 0 && keys[h] != tet)
+        h = (h + 1) & (VW_TET_HASH - 1);
+    return (int)h;
+}
 
 static int vw__affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
                              vw_affine_piece *pieces) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
-    double c[3], r2 = 0.0;
-    for (int q = 0; q < 3; ++q) {
-        c[q] = 0.5 * (lo[q] + hi[q]);
-        r2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
-    }
-    /* a fold: the voxels are evaluated one by one, and counted */
-    if (t->inverted_count && vw_bvh_query_ball(&t->folds, c, sqrt(r2), vw__visit_sharp, NULL))
-        return -1;
-    int tet[VW_TET_PIECES_MAX];
-    vw__pieces pc = {t, lo, hi, max < VW_TET_PIECES_MAX ? max : VW_TET_PIECES_MAX, 0, pieces, tet};
-    if (vw_bvh_query_ball(&t->deformed, c, sqrt(r2), vw__visit_piece, &pc)) return -1;
-    for (int i = 0; i < pc.n; ++i) /* plane r is λ_r: across it lies neighbour[tet][r] */
-        for (int r = 0; r < 4; ++r) {
-            int across = t->neighbour[tet[i]][r];
-            pieces[i].next[r] = -1;
-            for (int j = 0; j < pc.n && across >= 0; ++j)
-                if (tet[j] == across) pieces[i].next[r] = j, across = -1;
+    if (t->inverted_count) { /* a fold: the voxels are evaluated one by one, and counted */
+        double c[3], r2 = 0.0;
+        for (int q = 0; q < 3; ++q) {
+            c[q] = 0.5 * (lo[q] + hi[q]);
+            r2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
         }
+        if (vw_bvh_query_ball(&t->folds, c, sqrt(r2), vw__visit_sharp, NULL)) return -1;
+    }
+    vw__pieces pc = {t, max < VW_TET_HASH / 2 ? max : VW_TET_HASH / 2, 0, pieces};
+    if (vw_bvh_query_box(&t->deformed, lo, hi, vw__visit_piece, &pc)) return -1;
+    int keys[VW_TET_HASH], index[VW_TET_HASH];
+    for (int h = 0; h < VW_TET_HASH; ++h)
+        keys[h] = -1;
+    for (int i = 0; i < pc.n; ++i) {
+        int h = vw__hash_slot(keys, pieces[i].next[0]);
+        keys[h] = pieces[i].next[0], index[h] = i;
+    }
+    for (int i = 0; i < pc.n; ++i) { /* plane r is λ_r: across it lies neighbour[tet][r] */
+        const int *across = t->neighbour[pieces[i].next[0]];
+        for (int r = 0; r < 4; ++r) {
+            int h = across[r] >= 0 ? vw__hash_slot(keys, across[r]) : -1;
+            pieces[i].next[r] = h >= 0 && keys[h] >= 0 ? index[h] : -1;
+        }
+    }
     return pc.n;
 }
 
