@@ -230,7 +230,9 @@ static void test_tets_pieces_exact(void **state) {
 
 /* A map with no preimage anywhere (NaN at every point, as inside a cage's rest mesh that the
  * deformed one left) culls the block whole: the box of its points is empty, which must not
- * reach floor(±inf) → int64 (UB; UBSan's float-cast-overflow). */
+ * reach floor(±inf) → int64 (UB). Before the fix this test ran into "runtime error: inf is
+ * outside the range of representable values of type 'long int'" with UBSan's
+ * float-cast-overflow check (part of clang's -fsanitize=undefined; gcc's needs it named). */
 static void vw__nowhere(const vw_fieldset *f, const double p[3], double out[3]) {
     (void)f, (void)p;
     out[0] = out[1] = out[2] = NAN;
