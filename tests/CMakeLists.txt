@@ -14,6 +14,8 @@ foreach(src ${UNIT_TESTS})
   add_test(NAME unit.${name} COMMAND ${name})
   set_tests_properties(unit.${name} PROPERTIES LABELS unit)
 endforeach()
+# reads a small level set from the fuzz seeds
+target_compile_definitions(test_warp_release PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reference/CMakeLists.txt)
   add_subdirectory(reference)

@@ -116,6 +116,10 @@ int write_grids_atomic(const char *path, const openvdb::GridCPtrVec &grids,
 
 openvdb::GridBase::ConstPtr vw::unchanged_grid(const vw::InputGrid &in) {
     if (!in.tree_dropped) return in.grid;
+    if (!in.nano.data()) { /* vw_file_release_grid_data */
+        OPENVDB_THROW(openvdb::RuntimeError,
+                      "grid \"" + in.name + "\": its data was released after the warp");
+    }
     openvdb::GridBase::Ptr g = in.grid->copyGrid();
     g->setTree(vw::tree_from_nanovdb(in.nano));
     return g;

@@ -10,6 +10,7 @@
 #include "engine/region.h"
 
 #include "core/parallel.h"
+#include "vw_release.h"
 
 #include <fnmatch.h>
 #include <math.h>
@@ -781,8 +782,9 @@ void vw_warp_box(const vw_file *in, const vw_warp_opts *opts, vw_scene_box *box)
     vw__selected_box(in, opts, box);
 }
 
-int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
-                 vw_warp_result *result, vw_error *err) {
+/* `release` is `in` or NULL (vw_warp_file_releasing_input). */
+static int vw__warp_file(const vw_file *in, vw_file *release, const vw_scene *scene,
+                         const vw_warp_opts *opts, vw_warp_result *result, vw_error *err) {
     memset(result, 0, sizeof *result);
     int n = vw_file_grid_count(in);
     if (vw_warp_check_grids(in, opts, err)) return err->code;
@@ -858,6 +860,9 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
         if (!rc)
             rc =
                 vw__warp_group(g, in, scene, &box, opts, &result->stats, &result->fingerprint, err);
+        vw__group_free(g); /* the group's occupancy and mapping: the finish needs neither */
+        for (int q = 0; q < g->count && release && !rc; ++q)
+            if (g->out[q]) vw_file_release_grid_data(release, g->index[q]);
         for (int q = 0; q < g->count; ++q) {
             if (!g->out[q]) continue;
             if (!rc)
@@ -872,7 +877,6 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
                 rc = vw_fail(err, 1, "map \"%s\": %s", g->map_name, msg);
             result->maps[result->map_count++] = g->map;
         }
-        vw__group_free(g);
     }
     free(done);
     free(g);
@@ -884,6 +888,16 @@ int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *o
     for (int i = 0; i < result->count; ++i)
         result->stats.voxels_active_out += vw_out_grid_active_voxels(result->outs[i]);
     return 0;
+}
+
+int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
+                 vw_warp_result *result, vw_error *err) {
+    return vw__warp_file(in, NULL, scene, opts, result, err);
+}
+
+int vw_warp_file_releasing_input(vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
+                                 vw_warp_result *result, vw_error *err) {
+    return vw__warp_file(in, in, scene, opts, result, err);
 }
 
 void vw_warp_result_free(vw_warp_result *r) {

@@ -115,6 +115,12 @@ int vw_vector_type_parse(const char *name);
 const char *vw_vector_type_name(vw_vector_type t);
 int vw_warp_file(const vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
                  vw_warp_result *result, vw_error *err);
+/* vw_warp_file for a caller that owns `in` and writes only the result's outputs (not the
+ * warped grids' inputs): each warped grid's input data is freed as soon as its group is
+ * warped, before the outputs are finished (vw_release.h), which lowers the peak memory of
+ * a level-set warp by the input's NanoVDB copy. `in` stays open for writing the result. */
+int vw_warp_file_releasing_input(vw_file *in, const vw_scene *scene, const vw_warp_opts *opts,
+                                 vw_warp_result *result, vw_error *err);
 void vw_warp_result_free(vw_warp_result *r);
 
 #endif

@@ -98,7 +98,7 @@ voxwarp_result_t vw_pipeline_warp(const vw_scene *scene, const char *in_path, co
     vw_warp_result r;
     double t1 = vw_pipeline_now();
     voxwarp_result_t res = VOXWARP_OK;
-    if (vw_warp_file(in, scene, o, &r, err)) {
+    if (vw_warp_file_releasing_input(in, scene, o, &r, err)) { /* only the outputs are written */
         res = vw__cancelled(o) ? vw__interrupted(out_path, err) : vw_result_of_warp(err);
         vw_file_close(in);
         return res;

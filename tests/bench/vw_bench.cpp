@@ -621,7 +621,7 @@ WholeRun wholeVoxwarp(const Input& in, const Case& c, int threads, const std::st
     o.threads = threads;
     vw_warp_result res;
     vw_error err;
-    if (vw_warp_file(f, &c.scene, &o, &res, &err))
+    if (vw_warp_file_releasing_input(f, &c.scene, &o, &res, &err)) // as the command does
         die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
     if (vw_file_write(out.c_str(), f, res.outs, res.count, msg, sizeof msg)) die("%s", msg);
     vw_warp_result_free(&res);
@@ -865,15 +865,16 @@ int childMemory(const char* inPath, const char* scenePath, int threads)
     char msg[512];
     if (vw_file_open(inPath, &f, msg, sizeof msg)) die("%s", msg);
     const long openPeak = statusKB("VmHWM"), afterOpen = statusKB("VmRSS");
+    uint64_t inBytes = 0, nanoBytes = 0, outBytes = 0;
+    for (int i = 0; i < vw_file_grid_count(f); ++i)
+        inBytes += vw_file_grid(f, i)->memory_bytes, nanoBytes += vw_file_grid(f, i)->nano_bytes;
     const bool reset = resetPeakRss();
     vw_warp_opts o = vw_warp_opts_default();
     o.threads = threads;
     vw_warp_result res;
-    if (vw_warp_file(f, &scene, &o, &res, &err)) die("%s", err.message);
+    // as the command warps: each grid's input freed once warped (src/lib/pipeline.c)
+    if (vw_warp_file_releasing_input(f, &scene, &o, &res, &err)) die("%s", err.message);
     const long warpPeak = reset ? statusKB("VmHWM") : -1;
-    uint64_t inBytes = 0, nanoBytes = 0, outBytes = 0;
-    for (int i = 0; i < vw_file_grid_count(f); ++i)
-        inBytes += vw_file_grid(f, i)->memory_bytes, nanoBytes += vw_file_grid(f, i)->nano_bytes;
     for (int i = 0; i < res.count; ++i) outBytes += vw_out_grid_memory_bytes(res.outs[i]);
     rusage u;
     getrusage(RUSAGE_SELF, &u);
@@ -1397,8 +1398,9 @@ int main(int argc, char** argv)
         std::printf("\n## Peak memory of one voxwarp run (default mode, %d threads, own process)\n\n",
                     maxThreads);
         std::printf("RSS in MiB. 'base' = before vw_file_open; 'open peak' = high-water mark during "
-                    "vw_file_open; 'warp peak' = high-water mark during vw_warp_file (reset after "
-                    "open via /proc/self/clear_refs). in = OpenVDB tree as read "
+                    "vw_file_open; 'warp peak' = high-water mark during the warp as the command "
+                    "runs it (vw_warp_file_releasing_input: each grid's input freed once warped, "
+                    "before the finish; reset after open via /proc/self/clear_refs). in = OpenVDB tree as read "
                     "(vw_grid_info.memory_bytes), NanoVDB = the copy voxwarp samples, out = "
                     "vw_out_grid_memory_bytes after finishing.\n\n");
         std::printf("| input | case | base | open peak | after open | warp peak | in | NanoVDB | out | "

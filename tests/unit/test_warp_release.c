@@ -1,0 +1,150 @@
+/* vw_warp_file_releasing_input (src/engine/warp.h, volume/vw_release.h): the command's warp
+ * frees each warped grid's input data once its group is warped. Checked: the result is the
+ * same voxel for voxel as vw_warp_file's, for a fog grid and for a level set (whose finish
+ * runs after the release); the warped grid's input data is gone afterwards and the input
+ * of vw_warp_file is untouched; writing the released grid copied through unchanged fails
+ * with one line naming it instead of writing an empty grid. */
+#include "test_util.h"
+
+#include "core/nano_reader.h"
+#include "engine/warp.h"
+#include "vw_release.h"
+#include "vw_volume.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+static char tmpdir[64];
+
+static void path_in(char *out, size_t n, const char *name) {
+    snprintf(out, n, "%s/%s", tmpdir, name);
+}
+
+static vw_file *open_file(const char *path) {
+    vw_file *f = NULL;
+    char err[512];
+    if (vw_file_open(path, &f, err, sizeof err)) fail_msg("%s", err);
+    return f;
+}
+
+/* Every active voxel of grid 0 of a and b, both ways: same set, same values. */
+static void expect_same_grid(const vw_file *a, const vw_file *b) {
+    const vw_grid_info *ga = vw_file_grid(a, 0), *gb = vw_file_grid(b, 0);
+    assert_int_equal(ga->active_voxels, gb->active_voxels);
+    assert_memory_equal(&ga->active_bbox, &gb->active_bbox, sizeof ga->active_bbox);
+    vw_nano_grid na, nb;
+    assert_int_equal(vw_nano_grid_init(&na, ga->nano_data, ga->nano_bytes), 0);
+    assert_int_equal(vw_nano_grid_init(&nb, gb->nano_data, gb->nano_bytes), 0);
+    vw_nano_reader ra, rb;
+    vw_nano_reader_init(&ra, &na);
+    vw_nano_reader_init(&rb, &nb);
+    uint64_t seen = 0;
+    for (int32_t i = ga->active_bbox.min[0]; i <= ga->active_bbox.max[0]; ++i)
+        for (int32_t j = ga->active_bbox.min[1]; j <= ga->active_bbox.max[1]; ++j)
+            for (int32_t k = ga->active_bbox.min[2]; k <= ga->active_bbox.max[2]; ++k) {
+                float va, vb;
+                int on_a = vw_nano_get(&ra, i, j, k, &va), on_b = vw_nano_get(&rb, i, j, k, &vb);
+                if (on_a != on_b) fail_msg("voxel (%d %d %d) active in one result only", i, j, k);
+                if (!on_a) continue;
+                ++seen;
+                if (va != vb) fail_msg("voxel (%d %d %d): %.9g and %.9g", i, j, k, va, vb);
+            }
+    assert_int_equal(seen, ga->active_voxels);
+}
+
+static vw_file *warp_and_write(const char *in_path, const vw_scene *scene, int releasing,
+                               const char *out_path) {
+    vw_file *in = open_file(in_path);
+    vw_warp_opts o = vw_warp_opts_default();
+    o.threads = 2;
+    vw_warp_result r;
+    vw_error err = {0};
+    int rc = releasing ? vw_warp_file_releasing_input(in, scene, &o, &r, &err)
+                       : vw_warp_file(in, scene, &o, &r, &err);
+    if (rc) fail_msg("warp: %s", err.message);
+    assert_int_equal(r.count, 1);
+    const vw_grid_info *g = vw_file_grid(in, 0);
+    if (releasing) {
+        assert_null(g->nano_data);
+        assert_int_equal(g->nano_bytes, 0);
+    } else {
+        assert_non_null(g->nano_data);
+    }
+    char msg[512];
+    if (vw_file_write(out_path, in, r.outs, r.count, msg, sizeof msg)) fail_msg("write: %s", msg);
+    if (releasing) { /* the grid copied through unchanged: its data is gone, so refused */
+        char again[512];
+        path_in(again, sizeof again, "unchanged.vdb");
+        assert_int_not_equal(vw_file_write(again, in, NULL, 0, msg, sizeof msg), 0);
+        if (!strstr(msg, "released") || !strstr(msg, g->name) || strchr(msg, '\n'))
+            fail_msg("message \"%s\" should name the released grid, on one line", msg);
+        assert_int_not_equal(access(again, F_OK), 0);
+    }
+    vw_warp_result_free(&r);
+    vw_file_close(in);
+    return open_file(out_path);
+}
+
+static void expect_release_changes_nothing(const char *in_path, const char *scene_json) {
+    vw_scene scene;
+    vw_error err = {0};
+    if (vw_scene_parse(scene_json, "test", 0.0, &scene, &err)) fail_msg("%s", err.message);
+    char kept[256], released[256];
+    path_in(kept, sizeof kept, "kept.vdb");
+    path_in(released, sizeof released, "released.vdb");
+    vw_file *a = warp_and_write(in_path, &scene, 0, kept);
+    vw_file *b = warp_and_write(in_path, &scene, 1, released);
+    expect_same_grid(a, b);
+    vw_file_close(a);
+    vw_file_close(b);
+    unlink(kept);
+    unlink(released);
+    vw_scene_free(&scene);
+}
+
+static const char *NON_RIGID = "{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
+                               "[[1.2, 0.1, 0, 0.01], [0, 0.9, 0, 0.02], [0, 0, 1.05, -0.01]]}]}";
+
+static void test_fog(void **state) {
+    (void)state;
+    char path[256], err[512];
+    path_in(path, sizeof path, "fog.vdb");
+    const double c[3] = {0.1, -0.2, 0.05};
+    if (vw_make_demo_volume(path, c, 0.6, 0.05, err, sizeof err)) fail_msg("%s", err);
+    expect_release_changes_nothing(path, NON_RIGID);
+    unlink(path);
+}
+
+/* A level set (the fuzz seed: a sphere's narrow band, 2 070 voxels): the finish (the band
+ * renormalised after the non-rigid map) runs after the input's copy is gone, so it must not
+ * read it. */
+static void test_level_set(void **state) {
+    (void)state;
+    expect_release_changes_nothing(VW_SOURCE_DIR "/tests/fuzz/corpus_vdb/levelset.vdb", NON_RIGID);
+}
+
+static void test_release_out_of_range(void **state) {
+    (void)state;
+    assert_int_equal(vw_file_release_grid_data(NULL, 0), 0);
+}
+
+static int setup(void **state) {
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/vw_test_warp_release_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state) {
+    (void)state;
+    return rmdir(tmpdir);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fog),
+        cmocka_unit_test(test_level_set),
+        cmocka_unit_test(test_release_out_of_range),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
