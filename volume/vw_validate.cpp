@@ -361,7 +361,8 @@ bool metadata_as_bool(const char *entry, size_t left, const std::string &type) {
 /* MetaMap::readMeta. Registered fixed-size types read exactly sizeof(T) whatever the
  * stored size says, so any other size would desynchronise OpenVDB from this walk.
  * If `half` is given, it is set as GridBase::saveFloatAsHalf would be after this read:
- * the last "is_saved_as_half_float" entry's truth value, false without one. */
+ * the last "is_saved_as_half_float" entry's truth value that readMeta keeps, false
+ * without one. */
 void check_metadata(Cursor &c, bool *half = nullptr) {
     if (half) *half = false;
     const uint32_t count = c.get<uint32_t>("metadata");
@@ -390,7 +391,11 @@ void check_metadata(Cursor &c, bool *half = nullptr) {
             }
             c.skip(size, "metadata value");
         }
-        if (half && name == openvdb::GridBase::META_SAVE_HALF_FLOAT) {
+        /* readMeta drops entries of unregistered types named "__..." (temporary metadata
+         * such as "__delayedload"): such an entry leaves the flag as it was */
+        const bool temporary =
+            !openvdb::Metadata::isRegisteredType(type) && type.compare(0, 2, "__") == 0;
+        if (half && name == openvdb::GridBase::META_SAVE_HALF_FLOAT && !temporary) {
             *half = metadata_as_bool(entry, entry_left, type);
         }
     }

@@ -39,6 +39,13 @@ if limited "$VOXWARP" --version >/dev/null 2>&1; then
 else # a sanitizer build reserves more address space than that at startup
   echo "skipped: the 2 GB address-space check (this voxwarp does not start under ulimit -v)"
 fi
+# The same file with a second "is_saved_as_half_float" entry of the unregistered type "__de"
+# (a later fuzz finding): OpenVDB's readMeta drops entries of "__" types, so the flag stays
+# as the first entry set it, and the validator must walk the values the same way.
+temporary="$VW_SRC/tests/fuzz/regressions/vdb/half-flag-temporary-type.vdb"
+expect_error "a half-float flag of a temporary metadata type" 1 \
+  "half-flag-temporary-type.vdb: corrupt VDB file: .* claims 8660386050 bytes" out.vdb \
+  "$VOXWARP" warp ok.json "$temporary" out.vdb
 "$VW_REF" make frustum frustum.vdb
 expect_error "frustum transform refused" 1 "frustum (non-linear) transform" out.vdb "$VOXWARP" warp ok.json frustum.vdb out.vdb
 # bit flips in the middle of the file: never a crash (status 0 or 1), never a partial output
