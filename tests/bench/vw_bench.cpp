@@ -654,6 +654,86 @@ WholeRun wholeOpenVdb(const Input& in, const Case& c, int threads, const std::st
     return w;
 }
 
+// ------------------------------------------------------------------ the dense-loop limit
+
+// The physical limit of an affine warp on this machine: a dense trilinear loop over the
+// box of the output, one thread, no sparsity, no tiles, no culling: each output voxel is
+// x = M y (stepped incrementally along z), eight reads from a dense copy of the input's
+// active box and a write to a dense output array. voxwarp's affine warp does the same
+// arithmetic per voxel but on sparse trees; the ratio says how far its bookkeeping is from
+// the loop a memory system allows.
+struct DenseRun {
+    uint64_t voxels = 0; // of the output box, every one computed
+    double seconds = 0;
+    double checksum = 0; // keeps the loop from being optimised away
+};
+
+DenseRun runDenseLoop(const Input& in, const Case& c)
+{
+    const FloatGrid& g = *in.grid;
+    const openvdb::CoordBBox ib = g.evalActiveVoxelBoundingBox().expandBy(1), box = ib;
+    const openvdb::Coord lo = ib.min(), dim = ib.dim();
+    std::vector<float> src(size_t(dim.x()) * dim.y() * dim.z());
+    { // the input, dense (z fastest), tiles included
+        auto acc = g.getConstAccessor();
+        size_t n = 0;
+        for (int x = lo.x(); x < lo.x() + dim.x(); ++x)
+            for (int y = lo.y(); y < lo.y() + dim.y(); ++y)
+                for (int z = lo.z(); z < lo.z() + dim.z(); ++z)
+                    src[n++] = acc.getValue(openvdb::Coord(x, y, z));
+    }
+    const openvdb::Mat4d I2W = g.transform().baseMap()->getAffineMap()->getMat4();
+    const openvdb::Mat4d fwd = I2W * c.fwdWorldRow * I2W.inverse(); // index, row vectors
+    const openvdb::Mat4d inv = fwd.inverse();
+    openvdb::Vec3d olo(1e300), ohi(-1e300);
+    for (int k = 0; k < 8; ++k) {
+        const openvdb::Vec3d p((k & 1) ? box.max().x() : box.min().x(),
+                               (k & 2) ? box.max().y() : box.min().y(),
+                               (k & 4) ? box.max().z() : box.min().z());
+        const openvdb::Vec3d q = fwd.transform(p);
+        for (int a = 0; a < 3; ++a) olo[a] = std::min(olo[a], q[a]), ohi[a] = std::max(ohi[a], q[a]);
+    }
+    int o0[3], on[3];
+    for (int a = 0; a < 3; ++a) o0[a] = int(std::floor(olo[a])), on[a] = int(std::ceil(ohi[a])) - o0[a] + 1;
+    std::vector<float> out(size_t(on[0]) * on[1] * on[2]);
+    const openvdb::Vec3d dz = inv.transform3x3(openvdb::Vec3d(0, 0, 1));
+    const int nx = dim.x(), ny = dim.y(), nz = dim.z();
+    auto loop = [&] {
+        size_t n = 0;
+        for (int i = 0; i < on[0]; ++i)
+            for (int j = 0; j < on[1]; ++j) {
+                openvdb::Vec3d x = inv.transform(openvdb::Vec3d(o0[0] + i, o0[1] + j, o0[2])) -
+                                   openvdb::Vec3d(lo.x(), lo.y(), lo.z());
+                for (int k = 0; k < on[2]; ++k, x += dz) {
+                    const double fx = std::floor(x[0]), fy = std::floor(x[1]), fz = std::floor(x[2]);
+                    const int ix = int(fx), iy = int(fy), iz = int(fz);
+                    float v = 0.0f;
+                    if (ix >= 0 && iy >= 0 && iz >= 0 && ix + 1 < nx && iy + 1 < ny && iz + 1 < nz) {
+                        const float u = float(x[0] - fx), w = float(x[1] - fy), t = float(x[2] - fz);
+                        const float* p = &src[(size_t(ix) * ny + iy) * nz + iz];
+                        const size_t sy = size_t(nz), sx = size_t(ny) * nz;
+                        const float c00 = p[0] + t * (p[1] - p[0]), c01 = p[sy] + t * (p[sy + 1] - p[sy]);
+                        const float c10 = p[sx] + t * (p[sx + 1] - p[sx]),
+                                    c11 = p[sx + sy] + t * (p[sx + sy + 1] - p[sx + sy]);
+                        const float c0 = c00 + w * (c01 - c00), c1 = c10 + w * (c11 - c10);
+                        v = c0 + u * (c1 - c0);
+                    }
+                    out[n++] = v;
+                }
+            }
+    };
+    DenseRun r;
+    r.voxels = out.size();
+    r.seconds = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+        const double t0 = now();
+        loop();
+        r.seconds = std::min(r.seconds, now() - t0);
+    }
+    for (size_t n = 0; n < out.size(); n += 4099) r.checksum += out[n];
+    return r;
+}
+
 // ------------------------------------------------------------------ voxwarp's side
 
 struct VwRun {
@@ -1149,6 +1229,7 @@ int main(int argc, char** argv)
     std::vector<Row> rows;
     std::map<std::string, ErrorStats> errors;
     std::map<std::string, MemResult> memory;
+    std::map<std::string, DenseRun> denseRuns; // input -> the dense-loop limit (affine case)
     std::vector<std::string> verifyLines;
     bool errorBoundBroken = false;
     for (const Input& in : inputs) {
@@ -1227,6 +1308,12 @@ int main(int argc, char** argv)
                 std::fprintf(stderr, "[%6.0fs] %-8s %-12s error: max %.4g voxels over %" PRIu64 " voxels\n",
                              now() - tStart, in.name.c_str(), c.name.c_str(), e.maxError, e.voxels);
             }
+            if (c.affine) {
+                denseRuns[in.name] = runDenseLoop(in, c);
+                std::fprintf(stderr, "[%6.0fs] %-8s dense loop %.3fs for %" PRIu64 " voxels\n",
+                             now() - tStart, in.name.c_str(), denseRuns[in.name].seconds,
+                             denseRuns[in.name].voxels);
+            }
             if (cfg.memory) {
                 memory[key] = measureMemory(in, c, maxThreads);
                 std::fprintf(stderr, "[%6.0fs] %-8s %-12s memory measured\n", now() - tStart,
@@ -1261,6 +1348,25 @@ int main(int argc, char** argv)
                     x(vw).c_str(), x(vww).c_str(), x(ex).c_str(), epv, epv > 0 ? 1.0 / epv : 0.0);
     }
 
+    // ---- table 1b: the dense-loop limit
+    if (!denseRuns.empty()) {
+        std::printf("\n## The dense-loop limit (affine, 1 thread)\n\n");
+        std::printf("A dense trilinear loop over the output's box (x = M y stepped along z, eight reads "
+                    "from a dense copy of the input's active box, one write; no trees, tiles or "
+                    "culling): every voxel of the box computed. voxwarp: its affine warp at 1 thread, "
+                    "active output voxels per second of the warp (no finish).\n\n");
+        std::printf("| input | box voxels | dense loop (M voxels/s) | voxwarp affine warp 1t (M active "
+                    "voxels/s) | voxwarp / dense |\n|---|--:|--:|--:|--:|\n");
+        for (const auto& [name, d] : denseRuns) {
+            const Row* a = nullptr;
+            for (const Row& r : rows)
+                if (r.input == name && r.kase == "affine" && r.threads == 1) a = &r;
+            const double dv = mvps(d.voxels, d.seconds);
+            const double vw = a ? mvps(a->def.stats.voxels_active_out, a->def.warp()) : 0.0;
+            std::printf("| %s | %" PRIu64 " | %.1f | %s | %s |\n", name.c_str(), d.voxels, dv,
+                        a ? fmt("%.1f", vw).c_str() : "-", a ? fmt("%.2fx", vw / dv).c_str() : "-");
+        }
+    }
     // ---- table 2: seconds
     std::printf("\n## Seconds (wall) and CPU use (cpu seconds / wall seconds)\n\n");
     std::printf("'others' = CPU cores that other processes used during the timed run "
