@@ -120,6 +120,16 @@ void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, dou
     }
 }
 
+void vw_fieldset_evaluate_jacobian(const vw_fieldset *f, const double p[3], double h, double out[3],
+                                   double J[3][3]) {
+    if (f->methods && f->methods->evaluate_jacobian) {
+        f->methods->evaluate_jacobian(f, p, out, J);
+        return;
+    }
+    vw_fieldset_evaluate(f, p, out);
+    vw_fieldset_jacobian(f, p, h, J);
+}
+
 int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out) {
     if (f->methods && f->methods->evaluate) return 0;
     if (f->count == 0) {

@@ -105,6 +105,10 @@ typedef struct vw_fieldset_methods {
      * forward (tets): 1 if the forward map folds onto p (p has several preimages; --stats
      * counts such voxels, and reports the "inverse" object for the set). NULL: never. */
     int (*folds_at)(const vw_fieldset *f, const double p[3]);
+    /* evaluate and jacobian at p in one call, for a set that computes both at once (the
+     * engine's Newton needs both at every step). NULL: the two calls. */
+    void (*evaluate_jacobian)(const vw_fieldset *f, const double p[3], double out[3],
+                              double J[3][3]);
 } vw_fieldset_methods;
 
 struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */
@@ -183,6 +187,9 @@ void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]
 void vw_fieldset_evaluate_terms(const vw_fieldset *f, const double p[3], double out[3]);
 /* Its Jacobian: the set's `jacobian`, or central differences with step h (world). */
 void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, double J[3][3]);
+/* Both at p: the set's `evaluate_jacobian`, or the two above. */
+void vw_fieldset_evaluate_jacobian(const vw_fieldset *f, const double p[3], double h, double out[3],
+                                   double J[3][3]);
 /* The set's near_sharp, or the default over the terms' foci. */
 int vw_fieldset_near_sharp(const vw_fieldset *f, const double centre[3], double radius);
 

@@ -3,27 +3,30 @@
 #include <math.h>
 #include <string.h>
 
-static double vw__residual(const vw_fieldset *f, const double x[3], const double y[3],
-                           double r[3]) {
+/* r = F(x) − y and J = dF/dx at x (one call when the set gives both); returns |r|. */
+static double vw__residual(const vw_fieldset *f, const vw_solve_opts *o, const double x[3],
+                           const double y[3], double r[3], double J[3][3]) {
     double fx[3];
-    vw_fieldset_evaluate(f, x, fx);
+    vw_fieldset_evaluate_jacobian(f, x, o->step, fx, J);
     for (int q = 0; q < 3; ++q)
         r[q] = fx[q] - y[q];
     double n = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
     return isfinite(n) ? n : INFINITY;
 }
 
-/* One Newton run from x (in place). Returns 0 when the residual is within tolerance. */
+/* One Newton run from x (in place), J the Jacobian at the x returned. Every trial point is
+ * evaluated with its Jacobian: an accepted one (nearly all of them) needs it for the next
+ * step or for the fold test, so a set that computes both at once pays one call per step.
+ * Returns 0 when the residual is within tolerance. */
 static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_opts *o, double x[3],
-                      vw_solve_result *res) {
-    double r[3], rn = vw__residual(f, x, y, r);
+                      double J[3][3], vw_solve_result *res) {
+    double r[3], rn = vw__residual(f, o, x, y, r, J);
     res->residual = rn;
     for (int it = 0; it < o->max_iterations; ++it) {
         res->iterations++;
         if (rn <= o->tolerance) break;
         if (!isfinite(rn)) return -1; /* no map here (or it overflowed) */
-        double J[3][3], Ji[3][3], dx[3];
-        vw_fieldset_jacobian(f, x, o->step, J);
+        double Ji[3][3], dx[3];
         if (vw_mat3_invert(J, Ji) == 0) {
             vw_mat3_apply(Ji, r, dx);
         } else { /* singular: steepest descent on |r|², dx = Jᵀ r scaled to |r| */
@@ -36,16 +39,17 @@ static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_op
             for (int q = 0; q < 3; ++q)
                 dx[q] = g[q] * rn / gn;
         }
-        double lambda = 1.0, trial[3], rt[3], rtn = INFINITY;
+        double lambda = 1.0, trial[3], rt[3], Jt[3][3], rtn = INFINITY;
         for (; lambda > 1e-4; lambda *= 0.5) {
             for (int q = 0; q < 3; ++q)
                 trial[q] = x[q] - lambda * dx[q];
-            rtn = vw__residual(f, trial, y, rt);
+            rtn = vw__residual(f, o, trial, y, rt, Jt);
             if (rtn < rn * (1.0 - 1e-4 * lambda)) break;
         }
         if (!(rtn < rn)) break; /* no descent: stuck */
         memcpy(x, trial, sizeof trial);
         memcpy(r, rt, sizeof rt);
+        memcpy(J, Jt, sizeof Jt);
         rn = rtn;
     }
     res->residual = rn;
@@ -55,14 +59,18 @@ static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_op
 int vw_fieldset_solve(const vw_fieldset *f, const double y[3], const double (*seeds)[3], int n,
                       const vw_solve_opts *o, double x[3], vw_solve_result *r) {
     memset(r, 0, sizeof *r);
-    double best[3] = {NAN, NAN, NAN}, best_res = INFINITY;
+    double best[3] = {NAN, NAN, NAN}, best_res = INFINITY, best_J[3][3] = {{0}};
     for (int s = 0; s < n; ++s) {
-        double t[3] = {seeds[s][0], seeds[s][1], seeds[s][2]};
+        double t[3] = {seeds[s][0], seeds[s][1], seeds[s][2]}, J[3][3];
         if (!(isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]))) continue;
         vw_solve_result one = {0};
-        int ok = vw__newton(f, y, o, t, &one) == 0;
+        int ok = vw__newton(f, y, o, t, J, &one) == 0;
         r->iterations += one.iterations;
-        if (one.residual < best_res) best_res = one.residual, memcpy(best, t, sizeof t);
+        if (one.residual < best_res) {
+            best_res = one.residual;
+            memcpy(best, t, sizeof t);
+            memcpy(best_J, J, sizeof J);
+        }
         if (ok) break;
     }
     r->residual = best_res;
@@ -71,8 +79,6 @@ int vw_fieldset_solve(const vw_fieldset *f, const double y[3], const double (*se
         return -1;
     }
     memcpy(x, best, sizeof best);
-    double J[3][3];
-    vw_fieldset_jacobian(f, x, o->step, J);
-    r->folded = !(vw_mat3_det(J) > 0.0);
+    r->folded = !(vw_mat3_det(best_J) > 0.0);
     return 0;
 }
