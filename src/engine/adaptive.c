@@ -121,16 +121,35 @@ static void vw__mark_culled(vw__ctx *c, int i, int j, int k, int s) {
     c->l->culled_voxels += (uint64_t)s * s * s;
 }
 
+/* The cube's trilinear interpolant at every lattice point not yet set, row by row: along
+ * each row (a, b) it is linear in d, so its two ends (bilinear in the end faces) and a
+ * step give every point with three multiply-adds. */
 static void vw__interpolate(vw__ctx *c, int i, int j, int k, int s) {
     double inv = 1.0 / s;
+    const double(*p)[3] = (const double(*)[3])c->l->pos;
     for (int a = 0; a <= s; ++a)
-        for (int b = 0; b <= s; ++b)
-            for (int d = 0; d <= s; ++d) {
-                int n = vw_lattice_index(i + a, j + b, k + d);
-                if (c->l->state[n]) continue;
-                vw__trilerp(c, i, j, k, s, a * inv, b * inv, d * inv, c->l->pos[n]);
-                c->l->state[n] = 1;
+        for (int b = 0; b <= s; ++b) {
+            int n0 = vw_lattice_index(i + a, j + b, k);
+            double u = a * inv, v = b * inv, end[2][3], step[3];
+            for (int e = 0; e < 2; ++e) { /* the row's ends, at d = 0 and d = s */
+                int kk = k + e * s;
+                for (int q = 0; q < 3; ++q) {
+                    double c0 = p[vw_lattice_index(i, j, kk)][q] * (1 - v) +
+                                p[vw_lattice_index(i, j + s, kk)][q] * v;
+                    double c1 = p[vw_lattice_index(i + s, j, kk)][q] * (1 - v) +
+                                p[vw_lattice_index(i + s, j + s, kk)][q] * v;
+                    end[e][q] = c0 * (1 - u) + c1 * u;
+                }
             }
+            for (int q = 0; q < 3; ++q)
+                step[q] = (end[1][q] - end[0][q]) * inv;
+            for (int d = 0; d <= s; ++d) {
+                if (c->l->state[n0 + d]) continue;
+                for (int q = 0; q < 3; ++q)
+                    c->l->pos[n0 + d][q] = end[0][q] + d * step[q];
+                c->l->state[n0 + d] = 1;
+            }
+        }
 }
 
 /* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
@@ -233,6 +252,9 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
             for (int n = 0; n < 8; ++n)
                 vw__interpolate(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0),
                                 k + ((n & 4) ? h : 0), h);
+            /* each leaf lies in one half-size cube, over which the fill is trilinear: its
+             * positions are convex combinations of its corners', so it culls exactly */
+            if (h >= 8) vw__cull_leaves(c, i, j, k, s);
             return;
         }
     }
