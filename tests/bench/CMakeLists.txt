@@ -11,6 +11,10 @@ set_target_properties(vw_bench PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED 
                                           CXX_EXTENSIONS OFF LINKER_LANGUAGE CXX)
 target_include_directories(vw_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/reference
                                             ${OPENVDB_INCLUDE_DIR} ${JANSSON_INCLUDE_DIR})
+# The real fog input (the Stanford bunny at 256, made by tests/data/fetch-meshes) is read
+# from the source tree's mesh cache unless --bunny names another file.
+target_compile_definitions(vw_bench PRIVATE
+                           VW_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data/cache")
 # OpenVDB 10's headers use deprecated declarations; the rest must be warning-free.
 target_compile_options(vw_bench PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 if(NOT TARGET Imath::Imath)

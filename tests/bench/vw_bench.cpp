@@ -1,10 +1,10 @@
 // vw_bench: voxwarp's engine against OpenVDB 10, side by side in one process, on the same
 // inputs (docs/performance.md says what is measured and how to read it).
 //
-//   vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--inputs fog,levelset]
+//   vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--inputs fog,levelset,bunny]
 //            [--reps N] [--verify] [--no-memory] [--no-error] [--keep] [--dir DIR]
 //            [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages]
-//            [--wait-quiet S]
+//            [--no-ffd] [--bunny FOG.vdb] [--wait-quiet S]
 //
 // Inputs are made here with OpenVDB's own tools (a fog sphere with interior active tiles
 // and a narrow-band level set sphere of the same extent), written to a temporary folder and
@@ -15,6 +15,11 @@
 // about 10 000 tetrahedra, against voxwarp's own affine throughput on the same input (there
 // is no OpenVDB counterpart); and the cage build (TetGen + harmonic solve) for a
 // 1 016-vertex box surface, timed through vw_cage_build.
+//
+// FFD (issue 10): "ffd 4x4x4", a Bernstein lattice around a real fog volume (the Stanford
+// bunny at dim=256 from tests/data/fetch-meshes' cache; skipped with a line if it is not
+// there), against voxwarp's own affine warp of the same input and against GridResampler with
+// a functor that inverts the same FFD by Newton (its own Bernstein evaluation, written here).
 //
 // Exit status: 0 done (targets are reported, PASS or MISS); 1 an error, or the default
 // mode broke its error bound; with --strict also 1 when a speed or memory target is missed.
@@ -258,7 +263,7 @@ struct Config {
     std::vector<int> threads{1, 2};
     std::vector<int> features{4, 16, 64};
     std::vector<int> smooth{16}; // "smooth N": the same features with a = R/4
-    std::vector<std::string> inputs{"fog", "levelset"};
+    std::vector<std::string> inputs{"fog", "levelset", "bunny"};
     double radiusVoxels = 110;
     double voxel = 0.1;           // world units per voxel
     Vec3d centre{0.5123, -0.3217, 0.2791};
@@ -268,6 +273,9 @@ struct Config {
     bool verify = false, memory = true, error = true, keep = false, strict = false;
     bool openvdb = true, exact = true, affine = true; // --voxwarp-only: skip OpenVDB and --exact runs (profiling)
     bool cages = true; // --no-cages: skip the tets case and the cage build
+    bool ffd = true;   // --no-ffd: skip the bunny input and its FFD case
+    bool bunnyAsked = false; // --inputs named it: its file must exist
+    std::string bunny; // --bunny: the real fog input (default: the mesh cache's)
     double waitQuiet = 0; // seconds to wait for a 1-minute load average below 0.5
     std::string dir;
 };
@@ -279,6 +287,7 @@ struct Input {
     FloatGrid::Ptr grid;      // OpenVDB's side, in memory
     FloatGrid::Ptr voxelized; // the same with its active tiles voxelized (fog only)
     vw_file* file = nullptr;
+    bool temporary = true;    // written by the benchmark (the bunny is read from its cache)
 };
 
 FloatGrid::Ptr makeLevelSet(const Config& c)
@@ -307,6 +316,121 @@ void writeGrid(const std::string& path, const FloatGrid::Ptr& g)
     f.close();
 }
 
+// A Bernstein FFD lattice (the contract's "ffd" warp) and its own evaluation, written here
+// independently of src/warps/ffd.c: F(x) = sum B_i(s) B_j(t) B_k(r) P'_ijk for x = origin +
+// s u + t v + r w with s, t, r in [0, 1], F(x) = x outside. The Bernstein polynomials come
+// from the binomial formula C(n, i) s^i (1 - s)^(n - i) (ffd.c uses de Casteljau).
+struct BernsteinFfd {
+    int count[3] = {4, 4, 4};
+    Vec3d origin, axis[3];      // the rest lattice: origin + u i/(L-1) + v j/(M-1) + w k/(N-1)
+    double toLocal[3][3] = {};  // inverse of the matrix with columns u, v, w
+    std::vector<Vec3d> points;  // deformed control points, index (i M + j) N + k
+
+    Vec3d rest(int i, int j, int k) const
+    {
+        return origin + axis[0] * (double(i) / (count[0] - 1)) +
+               axis[1] * (double(j) / (count[1] - 1)) + axis[2] * (double(k) / (count[2] - 1));
+    }
+    void finish() // toLocal from the axes (adjugate / determinant)
+    {
+        const Vec3d &a = axis[0], &b = axis[1], &c = axis[2];
+        const Vec3d r0 = b.cross(c), r1 = c.cross(a), r2 = a.cross(b);
+        const double det = a.dot(r0);
+        for (int q = 0; q < 3; ++q)
+            toLocal[0][q] = r0[q] / det, toLocal[1][q] = r1[q] / det, toLocal[2][q] = r2[q] / det;
+    }
+    // The same lattice seen through an affine map A (every point and axis mapped): the FFD
+    // of A(x) is A(F(x)), since the Bernstein weights are affine invariant and sum to one.
+    BernsteinFfd mapped(const std::function<Vec3d(const Vec3d&)>& A) const
+    {
+        BernsteinFfd m = *this;
+        m.origin = A(origin);
+        for (int a = 0; a < 3; ++a) m.axis[a] = A(origin + axis[a]) - m.origin;
+        for (Vec3d& p : m.points) p = A(p);
+        m.finish();
+        return m;
+    }
+    static void basis(int n, double s, double* b, double* db)
+    {
+        double ps[33], qs[33], binom = 1; // s^i, (1-s)^i
+        ps[0] = qs[0] = 1;
+        for (int i = 1; i <= n; ++i) ps[i] = ps[i - 1] * s, qs[i] = qs[i - 1] * (1 - s);
+        for (int i = 0; i <= n; ++i) {
+            b[i] = binom * ps[i] * qs[n - i];
+            // d/ds C(n,i) s^i (1-s)^(n-i) = C(n,i) (i s^(i-1) (1-s)^(n-i) - (n-i) s^i (1-s)^(n-i-1))
+            db[i] = binom * ((i ? i * ps[i - 1] * qs[n - i] : 0.0) -
+                             (i < n ? (n - i) * ps[i] * qs[n - i - 1] : 0.0));
+            binom = binom * (n - i) / (i + 1);
+        }
+    }
+    // F(x) and, if J, dF/dx (rows: components of F). false outside the lattice (F = x, J = I).
+    bool eval(const Vec3d& x, Vec3d& F, double (*J)[3]) const
+    {
+        const Vec3d d = x - origin;
+        double str[3];
+        for (int a = 0; a < 3; ++a)
+            str[a] = toLocal[a][0] * d[0] + toLocal[a][1] * d[1] + toLocal[a][2] * d[2];
+        if (!(str[0] >= 0 && str[0] <= 1 && str[1] >= 0 && str[1] <= 1 && str[2] >= 0 &&
+              str[2] <= 1)) {
+            F = x;
+            if (J)
+                for (int a = 0; a < 3; ++a)
+                    for (int c = 0; c < 3; ++c) J[a][c] = a == c;
+            return false;
+        }
+        double b[3][33], db[3][33];
+        for (int a = 0; a < 3; ++a) basis(count[a] - 1, str[a], b[a], db[a]);
+        // summed axis by axis: over k for each (i, j), then over j, then over i
+        double f[3] = {0, 0, 0}, G[3][3] = {}; // G columns: dF/ds, dF/dt, dF/dr
+        const Vec3d* p = points.data();
+        for (int i = 0; i < count[0]; ++i) {
+            double fi[3] = {0, 0, 0}, ti[3] = {0, 0, 0}, ri[3] = {0, 0, 0};
+            for (int j = 0; j < count[1]; ++j, p += count[2]) {
+                double sk[3] = {0, 0, 0}, dk[3] = {0, 0, 0};
+                for (int k = 0; k < count[2]; ++k)
+                    for (int q = 0; q < 3; ++q) {
+                        sk[q] += b[2][k] * p[k][q];
+                        dk[q] += db[2][k] * p[k][q];
+                    }
+                for (int q = 0; q < 3; ++q) {
+                    fi[q] += b[1][j] * sk[q];
+                    ti[q] += db[1][j] * sk[q];
+                    ri[q] += b[1][j] * dk[q];
+                }
+            }
+            for (int q = 0; q < 3; ++q) {
+                f[q] += b[0][i] * fi[q];
+                G[q][0] += db[0][i] * fi[q];
+                G[q][1] += b[0][i] * ti[q];
+                G[q][2] += b[0][i] * ri[q];
+            }
+        }
+        F = Vec3d(f[0], f[1], f[2]);
+        if (J) // d(s, t, r)/dx = toLocal
+            for (int q = 0; q < 3; ++q)
+                for (int c = 0; c < 3; ++c)
+                    J[q][c] = G[q][0] * toLocal[0][c] + G[q][1] * toLocal[1][c] + G[q][2] * toLocal[2][c];
+        return true;
+    }
+};
+
+// The real fog input: the first float grid of `path` (the bunny of tests/data/fetch-meshes),
+// read in place (not copied to the temporary folder). false if there is none.
+bool readBunny(const std::string& path, Input& in)
+{
+    if (access(path.c_str(), R_OK) != 0) return false;
+    openvdb::io::File f(path);
+    f.open();
+    openvdb::GridPtrVecPtr grids = f.getGrids();
+    f.close();
+    for (const openvdb::GridBase::Ptr& g : *grids)
+        if ((in.grid = openvdb::gridPtrCast<FloatGrid>(g))) break;
+    if (!in.grid) die("%s: no float grid", path.c_str());
+    in.path = path;
+    in.temporary = false;
+    return true;
+}
+
 struct Case {
     std::string name;     // "affine", "features 16"
     std::string scenePath;
@@ -314,11 +438,19 @@ struct Case {
     int features = 0;
     bool smooth = false; // a = R/4 instead of 4 voxels
     bool cage = false;   // tets: no OpenVDB side
+    bool ffd = false;    // the bunny's 4x4x4 Bernstein FFD: GridResampler + Newton
     openvdb::Mat4d fwdWorldRow; // affine: forward world map, OpenVDB row-vector convention
     vwref::Scene ref;           // features: the reference mapping
+    BernsteinFfd ffdIndex;      // ffd: the lattice in the input's index space (OpenVDB's side)
     vw_scene scene{};
-    // the inputs a case is run on: every one, except the cage case (fog: what its target names)
-    bool runsOn(const std::string& input) const { return !cage || input == "fog"; }
+    // the inputs a case is run on (what its targets name): affine on every one, the cage case
+    // on the fog, the FFD on the bunny, features on the spheres
+    bool runsOn(const std::string& input) const
+    {
+        if (cage) return input == "fog";
+        if (ffd) return input == "bunny";
+        return affine || input != "bunny";
+    }
 };
 
 // Rotation by 20 degrees about unit(1,2,3) and a uniform scale of 1.05 about the sphere's
@@ -440,6 +572,148 @@ std::string tetsScene(const Config& c, const std::string& dir)
                "\"deformed_cage\": \"cage-twisted.off\", \"tetgen\": \"pq1.414a%.9gYQz\"}]}\n",
                vol);
 }
+
+// ------------------------------------------------------------------ the FFD case (issue 10)
+
+// The case's lattice: the bunny's world bbox padded by a tenth of its largest side L on every
+// side (its border, where F has a kink, away from the content), its outer layer of control points left in place (so that F is continuous where
+// the lattice meets the identity outside it: no gaps, no overlaps), the inner 2 x 2 x 2 moved
+// as an artist would shape the bunny: the upper layer turned by +0.08 rad and the lower by
+// -0.08 rad about the vertical (y) axis through the centre, the upper layer leaning forward
+// (+z) by 0.04 L, every inner point pulled down by 0.03 L and out from the axis by 4 %.
+// Inner points move by 0.03-0.06 L, the volume by up to ~0.02 L; F does not fold.
+BernsteinFfd ffdLattice(const FloatGrid& g)
+{
+    const openvdb::CoordBBox ib = g.evalActiveVoxelBoundingBox();
+    const Vec3d a = g.indexToWorld(ib.min().asVec3d() - Vec3d(0.5)),
+                b = g.indexToWorld(ib.max().asVec3d() + Vec3d(0.5));
+    const Vec3d lo = openvdb::math::minComponent(a, b), hi = openvdb::math::maxComponent(a, b);
+    const Vec3d size = hi - lo, centre = (lo + hi) * 0.5;
+    const double L = std::max({size[0], size[1], size[2]});
+    BernsteinFfd f;
+    f.origin = lo - Vec3d(0.1 * L);
+    for (int q = 0; q < 3; ++q) {
+        f.axis[q] = Vec3d(0.0);
+        f.axis[q][q] = size[q] + 0.2 * L;
+    }
+    f.finish();
+    for (int i = 0; i < f.count[0]; ++i)
+        for (int j = 0; j < f.count[1]; ++j)
+            for (int k = 0; k < f.count[2]; ++k) {
+                const Vec3d P = f.rest(i, j, k), r = P - centre;
+                const bool inner = i > 0 && i < f.count[0] - 1 && j > 0 && j < f.count[1] - 1 &&
+                                   k > 0 && k < f.count[2] - 1;
+                if (!inner) {
+                    f.points.push_back(P);
+                    continue;
+                }
+                const bool upper = 2 * j >= f.count[1];
+                const double ang = upper ? 0.08 : -0.08;
+                Vec3d q(centre[0] + 1.04 * (r[0] * std::cos(ang) - r[2] * std::sin(ang)),
+                        P[1] - 0.03 * L,
+                        centre[2] + 1.04 * (r[0] * std::sin(ang) + r[2] * std::cos(ang)));
+                if (upper) q[2] += 0.04 * L;
+                f.points.push_back(q);
+            }
+    return f;
+}
+
+std::string ffdScene(const BernsteinFfd& f)
+{
+    std::string js = "{\"voxwarp\": 1, \"warps\": [{\"type\": \"ffd\", \"basis\": \"bernstein\",\n"
+                     " \"lattice\": {\"origin\": " + jvec(f.origin) + ", \"u\": " + jvec(f.axis[0]) +
+                     ", \"v\": " + jvec(f.axis[1]) + ", \"w\": " + jvec(f.axis[2]) +
+                     fmt(", \"count\": [%d, %d, %d]},\n \"points\": [", f.count[0], f.count[1], f.count[2]);
+    for (size_t n = 0; n < f.points.size(); ++n) js += (n ? ",\n  " : "\n  ") + jvec(f.points[n]);
+    return js + "]}]}\n";
+}
+
+// OpenVDB's side of the FFD case, a Transformer for GridResampler in index space (the
+// lattice mapped into it): transform = F (GridResampler bounds each input leaf's image with
+// it), invTransform(y) = the x with F(x) = y by damped Newton with the analytic Jacobian,
+// |F(x) - y| <= 1e-4 voxel. Seeded from the previous solution of this copy of the functor
+// when y is a neighbour of the previous y (GridResampler walks z fastest, so this is the
+// voxel just before; its F and J are kept, so that first step costs no evaluation), else
+// from y itself. Counts invTransform calls and evaluations of F (with or without J).
+struct FfdIndexMap {
+    const BernsteinFfd* ffd;
+    std::atomic<uint64_t>* invSink;
+    std::atomic<uint64_t>* fwdSink;
+    mutable uint64_t inv = 0, fwd = 0;
+    mutable bool haveLast = false;
+    mutable Vec3d lastY, lastX, lastF;
+    mutable double lastJ[3][3];
+
+    FfdIndexMap(const BernsteinFfd* f, std::atomic<uint64_t>* is, std::atomic<uint64_t>* fs)
+        : ffd(f), invSink(is), fwdSink(fs) {}
+    FfdIndexMap(const FfdIndexMap& o) : ffd(o.ffd), invSink(o.invSink), fwdSink(o.fwdSink) {}
+    FfdIndexMap& operator=(const FfdIndexMap&) = delete;
+    ~FfdIndexMap()
+    {
+        invSink->fetch_add(inv, std::memory_order_relaxed);
+        fwdSink->fetch_add(fwd, std::memory_order_relaxed);
+    }
+
+    bool isAffine() const { return false; }
+    Vec3d transform(const Vec3d& x) const
+    {
+        ++fwd;
+        Vec3d F;
+        ffd->eval(x, F, nullptr);
+        return F;
+    }
+    static bool solve3(const double J[3][3], const Vec3d& r, Vec3d& dx)
+    {
+        const double c0 = J[1][1] * J[2][2] - J[1][2] * J[2][1],
+                     c1 = J[1][2] * J[2][0] - J[1][0] * J[2][2],
+                     c2 = J[1][0] * J[2][1] - J[1][1] * J[2][0];
+        const double det = J[0][0] * c0 + J[0][1] * c1 + J[0][2] * c2;
+        if (!(std::fabs(det) > 1e-12)) return false;
+        const double inv[3][3] = {
+            {c0, J[0][2] * J[2][1] - J[0][1] * J[2][2], J[0][1] * J[1][2] - J[0][2] * J[1][1]},
+            {c1, J[0][0] * J[2][2] - J[0][2] * J[2][0], J[0][2] * J[1][0] - J[0][0] * J[1][2]},
+            {c2, J[0][1] * J[2][0] - J[0][0] * J[2][1], J[0][0] * J[1][1] - J[0][1] * J[1][0]}};
+        for (int a = 0; a < 3; ++a) dx[a] = (inv[a][0] * r[0] + inv[a][1] * r[1] + inv[a][2] * r[2]) / det;
+        return true;
+    }
+    Vec3d invTransform(const Vec3d& y) const
+    {
+        ++inv;
+        Vec3d x, F;
+        double J[3][3];
+        const Vec3d dy = y - lastY;
+        if (haveLast && std::fabs(dy[0]) <= 1 && std::fabs(dy[1]) <= 1 && std::fabs(dy[2]) <= 1) {
+            x = lastX, F = lastF;
+            std::memcpy(J, lastJ, sizeof J);
+        } else {
+            x = y;
+            ffd->eval(x, F, J);
+            ++fwd;
+        }
+        double rn = (F - y).length();
+        for (int it = 0; it < 30 && rn > 1e-4; ++it) {
+            Vec3d dx;
+            if (!solve3(J, F - y, dx)) break;
+            double lambda = 1;
+            for (; lambda > 1.0 / 1024; lambda *= 0.5) { // damped: the residual must fall
+                Vec3d xt = x - dx * lambda, Ft;
+                double Jt[3][3];
+                ffd->eval(xt, Ft, Jt);
+                ++fwd;
+                const double rt = (Ft - y).length();
+                if (rt < rn) {
+                    x = xt, F = Ft, rn = rt;
+                    std::memcpy(J, Jt, sizeof J);
+                    break;
+                }
+            }
+            if (!(lambda > 1.0 / 1024)) break; // no descent: keep the best x
+        }
+        haveLast = true, lastY = y, lastX = x, lastF = F;
+        std::memcpy(lastJ, J, sizeof J);
+        return x;
+    }
+};
 
 // The cage build alone (TetGen + harmonic solve) for a 1 016-vertex box surface (13 quads per
 // face edge), twisted: best of three, CPU seconds of this process. tets = 0: no TetGen.
@@ -578,6 +852,14 @@ OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid*
         T.setThreaded(threads > 1);
         const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
         T.transformGrid<openvdb::tools::BoxSampler>(inGrid, *r.out);
+        r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
+        r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+    } else if (c.ffd) {
+        FfdIndexMap map(&c.ffdIndex, &inv, &fwd);
+        openvdb::tools::GridResampler R;
+        R.setThreaded(threads > 1);
+        const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
+        R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out);
         r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
         r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
     } else {
@@ -744,14 +1026,21 @@ struct ErrorStats {
     int32_t worst[3] = {0, 0, 0}; // output index of the largest error
     uint64_t voxels = 0;   // non-culled voxels compared
     uint64_t evaluations = 0, blocks = 0, culledBlocks = 0;
+    // ffd: against the bench's own Bernstein FFD (x_ref: its Newton inverse; F: its forward map)
+    uint64_t refVoxels = 0;
+    double exactVsRef = 0, defaultVsRef = 0, meanDefaultVsRef = 0; // |x - x_ref|, voxels
+    double fwdExact = 0, fwdDefault = 0, meanFwdDefault = 0;     // |F(x) - y|, voxels
 };
 
 ErrorStats measureError(const Input& in, const Case& c, double tolerance, int threads)
 {
+    const BernsteinFfd* ffd = c.ffd ? &c.ffdIndex : nullptr;
     const vw_grid_info* info = vw_file_grid(in.file, 0);
     vw_construct_ctx cctx{};
     cctx.struct_size = sizeof cctx;
     cctx.voxel_size = info->voxel_size[0];
+    cctx.tolerance = 0.25 * tolerance * info->voxel_size[0]; // as warp.c: the fields' share
+    // (the tets' and the FFD's near_sharp read it: the lattice measured is the one warped)
     vw_stack stack;
     vw_error err;
     if (vw_stack_build(&c.scene, &cctx, &stack, &err)) die("%s", err.message);
@@ -783,10 +1072,13 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
     std::atomic<uint64_t> next{0};
     std::vector<ErrorStats> part(static_cast<size_t>(threads));
     std::vector<double> sums(static_cast<size_t>(threads), 0.0);
+    std::vector<double> refSums(2 * static_cast<size_t>(threads), 0.0);
+    std::atomic<uint64_t> refInv{0}, refFwd{0};
     auto work = [&](int t) {
         vw_lattice l;
         if (vw_lattice_alloc(&l)) die("out of memory");
         ErrorStats& s = part[size_t(t)];
+        std::unique_ptr<FfdIndexMap> ref(ffd ? new FfdIndexMap(ffd, &refInv, &refFwd) : nullptr);
         for (;;) {
             const uint64_t b = next.fetch_add(1);
             if (b >= total) break;
@@ -822,6 +1114,19 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
                         }
                         sums[size_t(t)] += e;
                         ++s.voxels;
+                        if (!ref || nanX || nanP) continue;
+                        const Vec3d Y(y[0], y[1], y[2]), X(x[0], x[1], x[2]), P(p[0], p[1], p[2]);
+                        const Vec3d xr = ref->invTransform(Y);
+                        Vec3d FX, FP;
+                        ffd->eval(X, FX, nullptr);
+                        ffd->eval(P, FP, nullptr);
+                        const double dp = (P - xr).length(), fp = (FP - Y).length();
+                        s.exactVsRef = std::max(s.exactVsRef, (X - xr).length());
+                        s.defaultVsRef = std::max(s.defaultVsRef, dp);
+                        s.fwdExact = std::max(s.fwdExact, (FX - Y).length());
+                        s.fwdDefault = std::max(s.fwdDefault, fp);
+                        refSums[2 * size_t(t)] += dp, refSums[2 * size_t(t) + 1] += fp;
+                        ++s.refVoxels;
                     }
         }
         s.evaluations = l.evaluations;
@@ -842,8 +1147,16 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
         r.voxels += s.voxels, r.evaluations += s.evaluations;
         r.blocks += s.blocks, r.culledBlocks += s.culledBlocks;
         sum += sums[size_t(t)];
+        r.refVoxels += s.refVoxels;
+        r.exactVsRef = std::max(r.exactVsRef, s.exactVsRef);
+        r.defaultVsRef = std::max(r.defaultVsRef, s.defaultVsRef);
+        r.fwdExact = std::max(r.fwdExact, s.fwdExact);
+        r.fwdDefault = std::max(r.fwdDefault, s.fwdDefault);
+        r.meanDefaultVsRef += refSums[2 * size_t(t)], r.meanFwdDefault += refSums[2 * size_t(t) + 1];
     }
     r.meanError = r.voxels ? sum / double(r.voxels) : 0.0;
+    if (r.refVoxels)
+        r.meanDefaultVsRef /= double(r.refVoxels), r.meanFwdDefault /= double(r.refVoxels);
     vw_occupancy_free(&occ);
     vw_mapping_free(&m);
     vw_stack_free(&stack);
@@ -927,7 +1240,9 @@ FloatGrid::Ptr readBack(const std::string& path)
 
 struct Diff {
     uint64_t onlyA = 0, onlyB = 0, both = 0;
-    double maxDiff = 0;
+    double maxDiff = 0, meanDiff = 0;
+    Coord worst{0, 0, 0}; // where |a - b| is largest
+    float worstA = 0, worstB = 0;
 };
 
 // Active voxels (tiles voxelized) of a and b: where both are active, max |a - b|.
@@ -942,7 +1257,9 @@ Diff compareGrids(const FloatGrid& a0, const FloatGrid& b0)
         float vb;
         if (accB.probeValue(it.getCoord(), vb)) {
             ++d.both;
-            d.maxDiff = std::max(d.maxDiff, double(std::fabs(*it - vb)));
+            if (std::fabs(*it - vb) > d.maxDiff)
+                d.maxDiff = std::fabs(*it - vb), d.worst = it.getCoord(), d.worstA = *it, d.worstB = vb;
+            d.meanDiff += double(std::fabs(*it - vb));
         } else {
             ++d.onlyA;
         }
@@ -950,6 +1267,7 @@ Diff compareGrids(const FloatGrid& a0, const FloatGrid& b0)
     auto accA = a->getConstAccessor();
     for (auto it = b->cbeginValueOn(); it; ++it)
         if (!accA.isValueOn(it.getCoord())) ++d.onlyB;
+    if (d.both) d.meanDiff /= double(d.both);
     return d;
 }
 
@@ -998,14 +1316,18 @@ int main(int argc, char** argv)
             std::stringstream ss(value());
             std::string s;
             while (std::getline(ss, s, ',')) {
-                if (s != "fog" && s != "levelset") die("--inputs: fog and/or levelset");
+                if (s != "fog" && s != "levelset" && s != "bunny")
+                    die("--inputs: fog, levelset and/or bunny");
                 cfg.inputs.push_back(s);
+                cfg.bunnyAsked = cfg.bunnyAsked || s == "bunny";
             }
         } else if (a == "--verify") cfg.verify = true;
         else if (a == "--voxwarp-only") cfg.openvdb = cfg.exact = false;
         else if (a == "--no-affine") cfg.affine = false;
         else if (a == "--no-features") cfg.features.clear(), cfg.smooth.clear();
         else if (a == "--no-cages") cfg.cages = false;
+        else if (a == "--no-ffd") cfg.ffd = false;
+        else if (a == "--bunny") cfg.bunny = value();
         else if (a == "--smooth") cfg.smooth = parseInts(value(), "smooth feature");
         else if (a == "--no-memory") cfg.memory = false;
         else if (a == "--no-error") cfg.error = false;
@@ -1016,11 +1338,15 @@ int main(int argc, char** argv)
         else if (a == "--help" || a == "-h") {
             std::printf("usage: vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--smooth 16] "
                         "[--inputs fog,levelset] [--reps N] [--verify] [--no-memory] "
-                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--wait-quiet SECONDS]\n");
+                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--no-ffd] [--bunny FOG.vdb] [--wait-quiet SECONDS]\n");
             return 0;
         } else die("unknown option %s (try --help)", a.c_str());
     }
     if (cfg.quick) cfg.radiusVoxels = 40;
+    if (!cfg.ffd && !cfg.bunnyAsked) // the bunny is there for the FFD case
+        cfg.inputs.erase(std::remove(cfg.inputs.begin(), cfg.inputs.end(), "bunny"), cfg.inputs.end());
+    if (cfg.bunny.empty()) // --quick: the same mesh at dim=96
+        cfg.bunny = std::string(VW_BENCH_DATA) + (cfg.quick ? "/bunny_fog.vdb" : "/bunny_fog256.vdb");
     const int maxThreads = *std::max_element(cfg.threads.begin(), cfg.threads.end());
 
     openvdb::initialize();
@@ -1064,11 +1390,25 @@ int main(int argc, char** argv)
         Input in;
         in.name = name;
         in.path = dir + "/" + name + ".vdb";
-        in.grid = name == "fog" ? makeFog(cfg) : makeLevelSet(cfg);
+        std::string what = fmt("sphere radius %.0f voxels (voxel %g)", cfg.radiusVoxels, cfg.voxel);
+        if (name == "bunny") {
+            if (!readBunny(cfg.bunny, in)) {
+                if (cfg.bunnyAsked) die("%s: no such fog volume (tests/data/fetch-meshes makes it)", cfg.bunny.c_str());
+                std::printf("- input bunny skipped (and with it the ffd case): no %s (tests/data/fetch-meshes makes it)\n",
+                            cfg.bunny.c_str());
+                continue;
+            }
+            const openvdb::CoordBBox b = in.grid->evalActiveVoxelBoundingBox();
+            what = fmt("%s, grid '%s', %d x %d x %d voxels (voxel %.4g)", cfg.bunny.c_str(),
+                       in.grid->getName().c_str(), b.dim()[0], b.dim()[1], b.dim()[2],
+                       in.grid->voxelSize()[0]);
+        } else {
+            in.grid = name == "fog" ? makeFog(cfg) : makeLevelSet(cfg);
+        }
         const uint64_t act = in.grid->activeVoxelCount();
         if (name == "fog" && !cfg.quick && act < 5000000)
             die("fog input has %" PRIu64 " active voxels, fewer than 5e6", act);
-        writeGrid(in.path, in.grid);
+        if (in.temporary) writeGrid(in.path, in.grid);
         if (in.grid->tree().activeTileCount() > 0) {
             in.voxelized = in.grid->deepCopy();
             in.voxelized->tree().voxelizeActiveTiles();
@@ -1077,10 +1417,10 @@ int main(int argc, char** argv)
         if (vw_file_open(in.path.c_str(), &in.file, msg, sizeof msg))
             die("%s (if volume/ is being rebuilt, wait and retry)", msg);
         const vw_grid_info* info = vw_file_grid(in.file, 0);
-        std::printf("- input %s: sphere radius %.0f voxels (voxel %g), %" PRIu64
+        std::printf("- input %s: %s, %" PRIu64
                     " active voxels (%" PRIu64 " in %" PRIu64 " active tiles), %" PRIu64
                     " leaves; OpenVDB tree %.1f MiB, NanoVDB copy %.1f MiB\n",
-                    name.c_str(), cfg.radiusVoxels, cfg.voxel, act,
+                    name.c_str(), what.c_str(), act,
                     act - in.grid->tree().activeLeafVoxelCount(), in.grid->tree().activeTileCount(),
                     uint64_t(in.grid->tree().leafCount()), double(info->memory_bytes) / 1048576.0,
                     double(info->nano_bytes) / 1048576.0);
@@ -1120,6 +1460,18 @@ int main(int argc, char** argv)
             cases.push_back(std::move(c));
         }
     }
+    for (const Input& in : inputs) {
+        if (in.name != "bunny" || !cfg.ffd) continue;
+        Case c;
+        c.name = "ffd 4x4x4";
+        c.ffd = true;
+        c.scenePath = dir + "/ffd.json";
+        const BernsteinFfd world = ffdLattice(*in.grid);
+        writeText(c.scenePath, ffdScene(world));
+        const openvdb::math::Transform& xf = in.grid->transform();
+        c.ffdIndex = world.mapped([&xf](const Vec3d& p) { return xf.worldToIndex(p); });
+        cases.push_back(std::move(c));
+    }
     for (Case& c : cases) {
         vw_error err;
         if (vw_scene_read(c.scenePath.c_str(), 0.0, &c.scene, &err)) die("%s", err.message);
@@ -1136,7 +1488,12 @@ int main(int argc, char** argv)
     std::printf("- scenes: affine = 20 deg about (1,2,3) + scale 1.05 about the centre + "
                 "(0.137, -0.291, 0.423) voxels; features N = N/2 points + N/2 segments, "
                 "moves <= 3 voxels, segments turned <= 4 deg, a = 4 voxels, b = 2; smooth N = "
-                "the same with a = R/4 (%s)\n",
+                "the same with a = R/4; ffd 4x4x4 = a Bernstein lattice of 4 x 4 x 4 points "
+                "around the bunny's bbox padded by L/10 (L its largest side), the outer layer "
+                "fixed, the inner 2 x 2 x 2 turned by +-0.08 rad about y (upper / lower layer), "
+                "the upper leaning by 0.04 L in z, all pulled down by 0.03 L and out by 4 %% "
+                "(bunny input only; OpenVDB: GridResampler + a functor "
+                "inverting the bench's own Bernstein FFD by damped Newton) (%s)\n",
                 dir.c_str());
     std::printf("- timing: wall clock of the warp call only (best of up to %d runs while under "
                 "%.0f s); voxwarp 'warp' = vw_warp_file minus its finishing step "
@@ -1150,6 +1507,9 @@ int main(int argc, char** argv)
     std::map<std::string, MemResult> memory;
     std::vector<std::string> verifyLines;
     bool errorBoundBroken = false;
+    Diff ffdValues; // ffd: voxwarp's default output against GridResampler + Newton's
+    int ffdValuesThreads = 0;
+    vw_warp_stats ffdStats{};
     for (const Input& in : inputs) {
         for (const Case& c : cases) {
             if (!c.runsOn(in.name)) continue;
@@ -1160,16 +1520,17 @@ int main(int argc, char** argv)
                 r.input = in.name, r.kase = c.name, r.affine = c.affine, r.features = c.features;
                 r.threads = t;
                 r.def = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, false, ""); });
-                if (cfg.exact)
+                if (cfg.exact && !c.ffd) // ffd: every voxel by Newton, minutes (the error table
+                                         // compares default and exact positions instead)
                     r.exact = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, true, ""); });
                 if (cfg.openvdb && !c.cage)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
                 r.vwWhole = bestOf<WholeRun>(
                     cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
-                if (cfg.openvdb && !c.cage)
+                if (cfg.openvdb && !c.cage && !c.ffd) // ffd: the resample alone is long enough
                     r.ovdbWhole = bestOf<WholeRun>(
                         cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
-                if (cfg.openvdb && !c.affine && !c.cage && t == 1) {
+                if (cfg.openvdb && !c.affine && !c.cage && !c.ffd && t == 1) {
                     const EngineMapping em(in, c);
                     r.ovdbEngineEval = bestOf<OvdbRun>(
                         cfg, [&] { return runOpenVdb(in, c, t, nullptr, &em.m); });
@@ -1186,12 +1547,23 @@ int main(int argc, char** argv)
                              now() - tStart, in.name.c_str(), c.name.c_str(), t, r.def.seconds,
                              r.def.finish, r.exact.seconds, r.ovdb.seconds, r.ovdb.renorm,
                              r.vwWhole.seconds, r.ovdbWhole.seconds, loadAverage().c_str());
-                if (!cfg.verify) r.ovdb.out.reset();
+                if (!cfg.verify && !(c.ffd && t == cfg.threads.front())) r.ovdb.out.reset();
                 caseRows.push_back(std::move(r));
             }
+            if (c.ffd && cfg.openvdb) // the two sides' outputs, voxel by voxel, at the first
+                for (const Row& r : caseRows) { // thread count (1: GridResampler unthreaded)
+                    if (r.threads != cfg.threads.front()) continue;
+                    const std::string pd = dir + "/out_ffd_default.vdb";
+                    const VwRun v = runVoxwarp(in, c, r.threads, false, pd);
+                    ffdValues = compareGrids(*readBack(pd), *r.ovdb.out);
+                    ffdValuesThreads = r.threads;
+                    ffdStats = v.stats;
+                    std::remove(pd.c_str());
+                }
             if (cfg.verify && cfg.openvdb && !c.cage) {
                 // voxwarp's outputs through vw_file_write, read back with OpenVDB
-                const std::string stem = dir + "/out_" + in.name + "_" + std::to_string(c.features) + (c.smooth ? "s" : "");
+                std::string stem = dir + "/out_" + in.name + "_" + c.name;
+                std::replace(stem.begin(), stem.end(), ' ', '_');
                 const std::string pd = stem + "_default.vdb", pe = stem + "_exact.vdb";
                 runVoxwarp(in, c, maxThreads, false, pd);
                 runVoxwarp(in, c, maxThreads, true, pe);
@@ -1204,11 +1576,11 @@ int main(int argc, char** argv)
                                        de.onlyA, de.onlyB);
                 // level sets: voxwarp rebuilds the band, OpenVDB does not; not comparable
                 for (const Row& r : caseRows) {
-                    if (in.name != "fog") break;
+                    if (in.name == "levelset") break;
                     const Diff dv = compareGrids(*ge, *r.ovdb.out);
                     line += fmt("; --exact vs OpenVDB %s at %d thread%s (%s): max |dv| %.3g over %" PRIu64
                                 ", %" PRIu64 " active only in voxwarp, %" PRIu64 " only in OpenVDB",
-                                c.affine ? "GridTransformer" : "GridResampler", r.threads,
+                                c.affine ? "GridTransformer" : c.ffd ? "GridResampler + Newton" : "GridResampler", r.threads,
                                 r.threads > 1 ? "s" : "", r.threads > 1 ? "threaded" : "setThreaded(false)",
                                 dv.maxDiff, dv.both, dv.onlyA, dv.onlyB);
                 }
@@ -1254,10 +1626,12 @@ int main(int argc, char** argv)
         const double ov = mvps(r.ovdb.active, r.ovdb.seconds);
         const double epv = act ? double(r.def.stats.mapping_evaluations) / double(act) : 0;
         auto x = [ov](double v) { return ov > 0 ? fmt("%.1fx", v / ov) : std::string("-"); };
-        std::printf("| %s | %s | %d | %" PRIu64 " | %" PRIu64 " | %.2f | %.2f | %.2f | %.3f | "
+        const bool hasEx = r.exact.seconds > 0;
+        std::printf("| %s | %s | %d | %" PRIu64 " | %" PRIu64 " | %.2f | %.2f | %s | %.3f | "
                     "%s | %s | %s | %.5f | %.0f |\n",
-                    r.input.c_str(), r.kase.c_str(), r.threads, act, r.ovdb.active, vww, vw, ex, ov,
-                    x(vw).c_str(), x(vww).c_str(), x(ex).c_str(), epv, epv > 0 ? 1.0 / epv : 0.0);
+                    r.input.c_str(), r.kase.c_str(), r.threads, act, r.ovdb.active, vww, vw,
+                    hasEx ? fmt("%.2f", ex).c_str() : "-", ov, x(vw).c_str(), x(vww).c_str(),
+                    hasEx ? x(ex).c_str() : "-", epv, epv > 0 ? 1.0 / epv : 0.0);
     }
 
     // ---- table 2: seconds
@@ -1295,12 +1669,14 @@ int main(int argc, char** argv)
     std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
     for (const Row& r : rows) {
         const double ovf = r.ovdb.seconds + r.ovdb.renorm;
-        std::printf("| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.2fx | %.2fx | %.3f | %.3f | "
-                    "%.2fx |\n",
+        const bool whole = r.vwWhole.seconds > 0 && r.ovdbWhole.seconds > 0; // ffd: no OpenVDB whole run
+        std::printf("| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.2fx | %.2fx | %.3f | %s | "
+                    "%s |\n",
                     r.input.c_str(), r.kase.c_str(), r.threads, r.def.warp(), r.def.seconds,
                     r.ovdb.seconds, r.ovdb.renorm, ovf, ovf / r.def.seconds,
-                    r.ovdb.seconds / r.def.seconds, r.vwWhole.seconds, r.ovdbWhole.seconds,
-                    r.vwWhole.seconds > 0 ? r.ovdbWhole.seconds / r.vwWhole.seconds : 0.0);
+                    r.ovdb.seconds / r.def.seconds, r.vwWhole.seconds,
+                    whole ? fmt("%.3f", r.ovdbWhole.seconds).c_str() : "-",
+                    whole ? fmt("%.2fx", r.ovdbWhole.seconds / r.vwWhole.seconds).c_str() : "-");
     }
 
     // ---- tile caveat
@@ -1368,6 +1744,41 @@ int main(int argc, char** argv)
             }
     }
 
+    // ---- table 3b: the FFD, both sides against the bench's own Bernstein FFD and each other
+    for (const Input& in : inputs)
+        for (const Case& c : cases) {
+            if (!c.ffd || !c.runsOn(in.name)) continue;
+            std::printf("\n## FFD: voxwarp and GridResampler + Newton on the same warp\n\n");
+            if (cfg.error) {
+                const ErrorStats& e = errors[in.name + "|" + c.name];
+                std::printf("Positions, on the %" PRIu64 " voxels of the error table that have a "
+                            "preimage: x_ref = the bench's own inverse of its own Bernstein FFD "
+                            "(the OpenVDB functor's Newton), F = its forward map; y the output "
+                            "voxel, voxels.\n\n",
+                            e.refVoxels);
+                std::printf("| input | case | max |x_exact - x_ref| | max |x_default - x_ref| | mean "
+                            "|x_default - x_ref| | max |F(x_exact) - y| | max |F(x_default) - y| | "
+                            "mean |F(x_default) - y| |\n|---|---|--:|--:|--:|--:|--:|--:|\n");
+                std::printf("| %s | %s | %.2g | %.4f | %.2g | %.2g | %.4f | %.2g |\n", in.name.c_str(),
+                            c.name.c_str(), e.exactVsRef, e.defaultVsRef, e.meanDefaultVsRef,
+                            e.fwdExact, e.fwdDefault, e.meanFwdDefault);
+            }
+            if (ffdValuesThreads)
+                std::printf("\nValues (%d threads): voxwarp's default output against GridResampler + "
+                            "Newton's, active voxels (tiles voxelized): max |dv| %.4g (at %d,%d,%d: %.4g "
+                            "against %.4g), mean %.2g over "
+                            "%" PRIu64 " voxels active in both; %" PRIu64 " active only in voxwarp's, "
+                            "%" PRIu64 " only in OpenVDB's. voxwarp's inverse stats: %" PRIu64
+                            " Newton solves, %" PRIu64 " unresolved and %" PRIu64 " folded voxels, "
+                            "largest residual %.2g voxels.\n",
+                            ffdValuesThreads, ffdValues.maxDiff, ffdValues.worst[0], ffdValues.worst[1],
+                            ffdValues.worst[2], ffdValues.worstA, ffdValues.worstB, ffdValues.meanDiff,
+                            ffdValues.both,
+                            ffdValues.onlyA, ffdValues.onlyB, ffdStats.inverse_solves,
+                            ffdStats.unresolved_voxels, ffdStats.folded_voxels,
+                            ffdStats.max_residual_voxels);
+        }
+
     // ---- table 4: thread scaling
     std::map<std::string, const Row*> byKey;
     for (const Row& r : rows) byKey[r.input + "|" + r.kase + "|" + std::to_string(r.threads)] = &r;
@@ -1384,11 +1795,15 @@ int main(int argc, char** argv)
                 const Row* a = byKey[in.name + "|" + c.name + "|1"];
                 const Row* b = byKey[in.name + "|" + c.name + "|2"];
                 if (!a || !b) continue;
-                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %.2fx | %.2fx |\n", in.name.c_str(),
+                auto ratio = [](double t1, double t2) { // "-": a side not run (no exact, no OpenVDB)
+                    return t2 > 0 ? fmt("%.2fx", t1 / t2) : std::string("-");
+                };
+                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %s | %s |\n", in.name.c_str(),
                             c.name.c_str(), a->def.seconds / b->def.seconds,
                             a->def.warp() / b->def.warp(),
                             b->def.finish > 0 ? a->def.finish / b->def.finish : 0.0,
-                            a->exact.seconds / b->exact.seconds, a->ovdb.seconds / b->ovdb.seconds);
+                            ratio(a->exact.seconds, b->exact.seconds).c_str(),
+                            ratio(a->ovdb.seconds, b->ovdb.seconds).c_str());
             }
     }
 
@@ -1494,6 +1909,33 @@ int main(int argc, char** argv)
                                    double(std::max<uint64_t>(k->def.stats.voxels_active_out, 1))),
                            tets / aff >= 0.5});
     }
+    for (int t : cfg.threads) { // issue 10: the FFD against the same input's affine and OpenVDB
+        const Row* a = byKey["bunny|affine|" + std::to_string(t)];
+        const Row* f = byKey["bunny|ffd 4x4x4|" + std::to_string(t)];
+        if (!f) continue;
+        const double ffd = mvps(f->def.stats.voxels_active_out, f->def.seconds);
+        if (a) {
+            const double aff = mvps(a->def.stats.voxels_active_out, a->def.seconds);
+            const double selfW = mvps(f->def.stats.voxels_active_out, f->def.warp()) /
+                                 mvps(a->def.stats.voxels_active_out, a->def.warp());
+            const double perCpu = mvps(f->def.stats.voxels_active_out, f->def.cpu) /
+                                  mvps(a->def.stats.voxels_active_out, a->def.cpu);
+            targets.push_back({fmt("bunny %dt: ffd 4x4x4 >= 0.5x own affine throughput", t),
+                               fmt("%.2fx (warp only %.2fx; per CPU-second %.2fx; %.2f against %.2f M "
+                                   "voxels/s)",
+                                   ffd / aff, selfW, perCpu, ffd, aff),
+                               ffd / aff >= 0.5});
+        }
+        if (cfg.openvdb) {
+            const double ov = mvps(f->ovdb.active, f->ovdb.seconds);
+            const double perCpu = mvps(f->def.stats.voxels_active_out, f->def.cpu) /
+                                  mvps(f->ovdb.active, f->ovdb.cpu);
+            targets.push_back({fmt("bunny %dt: ffd 4x4x4 >= 20x GridResampler + Newton", t),
+                               fmt("%.1fx (warp only %.1fx; per CPU-second %.1fx)", ffd / ov,
+                                   mvps(f->def.stats.voxels_active_out, f->def.warp()) / ov, perCpu),
+                               ffd / ov >= 20.0});
+        }
+    }
     if (cfg.cages && cageBuild.error.empty())
         targets.push_back({fmt("cage build (TetGen + harmonic solve), %d-vertex surface < 1 s",
                                cageBuild.vertices),
@@ -1510,7 +1952,7 @@ int main(int argc, char** argv)
                     if (r.input == in.name && r.kase == c.name) act = r.def.stats.voxels_active_out;
                 const double vpe = e.evaluations ? double(act) / double(e.evaluations) : 0;
                 // the 50x target is for smooth scenes; sharp ones only have to hold the bound
-                const bool smoothScene = c.affine || c.smooth;
+                const bool smoothScene = c.affine || c.smooth || c.ffd;
                 targets.push_back({fmt(smoothScene ? "%s %s: >= 50 output voxels per exact evaluation, error <= %.2g"
                                                    : "%s %s (sharp): error <= %.2g",
                                        in.name.c_str(), c.name.c_str(), cfg.tolerance),
@@ -1556,7 +1998,8 @@ int main(int argc, char** argv)
     for (Input& in : inputs) vw_file_close(in.file);
     for (Case& c : cases) vw_scene_free(&c.scene);
     if (!cfg.keep) {
-        for (const Input& in : inputs) std::remove(in.path.c_str());
+        for (const Input& in : inputs)
+            if (in.temporary) std::remove(in.path.c_str());
         for (const Case& c : cases) std::remove(c.scenePath.c_str());
         if (cfg.dir.empty()) rmdir(dir.c_str());
     }
