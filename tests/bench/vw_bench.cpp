@@ -1178,8 +1178,10 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
                         if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
                         const double y[3] = {double(o[0] + i), double(o[1] + j), double(o[2] + k)};
                         double x[3];
-                        vw_mapping_eval(&m, y, x);
                         const double* p = l.pos[vw_lattice_index(i, j, k)];
+                        // the lattice's position seeds a forward warp's Newton (the solution
+                        // is unique where F does not fold); inverse-defined warps ignore it
+                        vw_mapping_eval_ex(&m, y, std::isfinite(p[0] + p[1] + p[2]) ? p : nullptr, x, nullptr);
                         // no preimage (NaN, a cage's or a taper's) must be no preimage in both
                         const bool nanP = std::isnan(p[0] + p[1] + p[2]),
                                    nanX = std::isnan(x[0] + x[1] + x[2]);
@@ -1490,7 +1492,7 @@ int main(int argc, char** argv)
         if (name == "fog" && !cfg.quick && act < 5000000)
             die("fog input has %" PRIu64 " active voxels, fewer than 5e6", act);
         if (in.temporary) writeGrid(in.path, in.grid);
-        if (in.grid->tree().activeTileCount() > 0) {
+        if (in.grid->tree().activeTileCount() > 0 && name != "bunny") { // the tile caveat: spheres
             in.voxelized = in.grid->deepCopy();
             in.voxelized->tree().voxelizeActiveTiles();
         }
@@ -1597,19 +1599,22 @@ int main(int argc, char** argv)
             if (!c.runsOn(in.name)) continue;
             const std::string key = in.name + "|" + c.name;
             std::vector<Row> caseRows;
+            // the bunny is there for the FFD's targets: default-mode runs and OpenVDB's, without
+            // the exact, whole-run and voxelized-copy extras (a minute more between them)
+            const bool extras = in.name != "bunny";
             for (int t : cfg.threads) {
                 Row r;
                 r.input = in.name, r.kase = c.name, r.affine = c.affine, r.features = c.features;
                 r.threads = t;
                 r.def = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, false, ""); });
-                if (cfg.exact && !c.ffd) // ffd: every voxel by Newton, minutes (the error table
-                                         // compares default and exact positions instead)
+                if (cfg.exact && extras)
                     r.exact = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, true, ""); });
                 if (cfg.openvdb && !c.cage)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
-                r.vwWhole = bestOf<WholeRun>(
-                    cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
-                if (cfg.openvdb && !c.cage && !c.ffd) // ffd: the resample alone is long enough
+                if (extras)
+                    r.vwWhole = bestOf<WholeRun>(
+                        cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
+                if (cfg.openvdb && !c.cage && extras)
                     r.ovdbWhole = bestOf<WholeRun>(
                         cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
                 if (cfg.openvdb && !c.affine && !c.cage && !c.ffd && t == 1) {
@@ -1618,7 +1623,7 @@ int main(int argc, char** argv)
                         cfg, [&] { return runOpenVdb(in, c, t, nullptr, &em.m); });
                     r.ovdbEngineEval.out.reset();
                 }
-                if (cfg.openvdb && c.affine && in.voxelized) {
+                if (cfg.openvdb && c.affine && in.voxelized && extras) {
                     r.ovdbVoxelized =
                         bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t, in.voxelized.get()); });
                     r.ovdbVoxelized.out.reset();

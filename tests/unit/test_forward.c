@@ -171,6 +171,78 @@ static void test_ffd_inverse_satisfies_forward(void **state) {
 }
 
 /* Twist and taper against the contract's formulas; the taper's far side has no preimage. */
+/* A 4x4x4 Bernstein lattice on [0, 1]^3, its inner 2x2x2 points moved by `inner` and its
+ * point (0, 0, 0) by `corner`, built with a fields' tolerance of 0.001 (the sampler's:
+ * 0.004). */
+static void near_sharp_lattice(const double inner[3], const double corner[3], vw_scene *scene,
+                               vw_stack *stack) {
+    static char json[1 << 14];
+    int len = snprintf(json, sizeof json,
+                       "{\"voxwarp\":1,\"warps\":[{\"type\":\"ffd\",\"lattice\":{\"origin\":"
+                       "[0,0,0],\"u\":[1,0,0],\"v\":[0,1,0],\"w\":[0,0,1],\"count\":[4,4,4]},"
+                       "\"points\":[");
+    for (int n = 0; n < 64; ++n) {
+        int ijk[3] = {n / 16, (n / 4) % 4, n % 4}, in = 1;
+        double P[3];
+        for (int q = 0; q < 3; ++q)
+            P[q] = ijk[q] / 3.0, in &= ijk[q] == 1 || ijk[q] == 2;
+        for (int q = 0; q < 3; ++q)
+            P[q] += in ? inner[q] : n == 0 ? corner[q] : 0.0;
+        len += snprintf(json + len, sizeof json - (size_t)len, "%s[%.17g,%.17g,%.17g]",
+                        n ? "," : "", P[0], P[1], P[2]);
+    }
+    snprintf(json + len, sizeof json - (size_t)len, "]}]}");
+    vw_error err = {0};
+    if (vw_scene_parse(json, "test", 0.0, scene, &err)) fail_msg("scene: %s", err.message);
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.01, .tolerance = 0.001};
+    if (vw_stack_build(scene, &ctx, stack, &err)) fail_msg("stack: %s", err.message);
+}
+
+/* The Bernstein set's near_sharp (ffd.c): with the outer layer at rest F is continuous
+ * across the faces, with a kink of strength K <= k / (1 - k), k = 3 |inner move| = 0.03
+ * here; balls up to 0.004 / K (0.129) at a face are left to the sampler's checks, larger
+ * ones are sharp, and so is a face with a moved point even for a tiny ball. The bound k is
+ * checked against the Jacobian just inside the face. */
+static void test_ffd_near_sharp(void **state) {
+    (void)state;
+    const double inner[3] = {0.01, 0, 0}, none[3] = {0, 0, 0}, moved[3] = {-0.01, 0.0, 0.0};
+    vw_scene scene;
+    vw_stack stack;
+    near_sharp_lattice(inner, none, &scene, &stack);
+    const vw_fieldset *f = &stack.levels[0].fields;
+    const double face[3] = {0.0, 0.5, 0.5}, mid[3] = {0.5, 0.5, 0.5}, top[3] = {0.5, 1.0, 0.3};
+    assert_false(vw_fieldset_near_sharp(f, face, 0.1));
+    assert_true(vw_fieldset_near_sharp(f, face, 0.2));
+    assert_false(vw_fieldset_near_sharp(f, top, 0.1));
+    assert_true(vw_fieldset_near_sharp(f, top, 0.2));
+    assert_false(vw_fieldset_near_sharp(f, mid, 0.3)); /* inside: a polynomial */
+    double worst = 0.0;
+    uint64_t seed = 11;
+    for (int n = 0; n < 200; ++n) { /* |J - I| just inside the faces s = 0 and t = 1 */
+        double x[3] = {1e-9, tu_rand(&seed, 0, 1), tu_rand(&seed, 0, 1)}, J[3][3], fro = 0.0;
+        if (n % 2) x[0] = x[1], x[1] = 1 - 1e-9;
+        vw_fieldset_jacobian(f, x, 1e-6, J);
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+                fro += (J[a][b] - (a == b)) * (J[a][b] - (a == b));
+        worst = fmax(worst, sqrt(fro));
+    }
+    printf("ffd near_sharp: |J - I| at the faces <= %.4g (bound k = 0.03)\n", worst);
+    assert_true(worst <= 0.03 + 1e-9);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    near_sharp_lattice(inner, moved, &scene, &stack); /* F jumps at the faces through (0,0,0) */
+    f = &stack.levels[0].fields;
+    assert_true(vw_fieldset_near_sharp(f, face, 1e-3));
+    /* outside the rest lattice, inside F(face s = 0), which bulges out to x = -0.01 */
+    assert_true(vw_fieldset_near_sharp(f, (const double[3]){-0.005, 0.3, 0.3}, 1e-3));
+    assert_false(vw_fieldset_near_sharp(f, (const double[3]){-0.02, 0.3, 0.3}, 1e-3));
+    assert_false(vw_fieldset_near_sharp(f, top, 0.1)); /* the face y = 1 did not move */
+    assert_false(vw_fieldset_near_sharp(f, mid, 0.3));
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 static void test_barr(void **state) {
     (void)state;
     vw_scene scene;
@@ -402,6 +474,7 @@ int main(void) {
         cmocka_unit_test(test_ffd_affine_lattice),
         cmocka_unit_test(test_ffd_inverse_satisfies_forward),
         cmocka_unit_test(test_bspline_terms),
+        cmocka_unit_test(test_ffd_near_sharp),
         cmocka_unit_test(test_barr),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
