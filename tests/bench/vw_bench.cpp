@@ -628,6 +628,24 @@ std::string ffdScene(const BernsteinFfd& f)
     return js + "]}]}\n";
 }
 
+// A GridResampler transformer's call counts: GridResampler copies the transformer for each
+// task; every copy counts its own calls and adds them to the run's totals when it goes.
+struct CallCounter {
+    std::atomic<uint64_t>* invSink;
+    std::atomic<uint64_t>* fwdSink;
+    mutable uint64_t inv = 0, fwd = 0;
+
+    CallCounter(std::atomic<uint64_t>* is, std::atomic<uint64_t>* fs) : invSink(is), fwdSink(fs) {}
+    CallCounter(const CallCounter& o) : invSink(o.invSink), fwdSink(o.fwdSink) {}
+    CallCounter& operator=(const CallCounter&) = delete;
+    ~CallCounter()
+    {
+        invSink->fetch_add(inv, std::memory_order_relaxed);
+        fwdSink->fetch_add(fwd, std::memory_order_relaxed);
+    }
+    bool isAffine() const { return false; }
+};
+
 // OpenVDB's side of the FFD case, a Transformer for GridResampler in index space (the
 // lattice mapped into it): transform = F (GridResampler bounds each input leaf's image with
 // it), invTransform(y) = the x with F(x) = y by damped Newton with the analytic Jacobian,
@@ -635,26 +653,16 @@ std::string ffdScene(const BernsteinFfd& f)
 // when y is a neighbour of the previous y (GridResampler walks z fastest, so this is the
 // voxel just before; its F and J are kept, so that first step costs no evaluation), else
 // from y itself. Counts invTransform calls and evaluations of F (with or without J).
-struct FfdIndexMap {
+struct FfdIndexMap : CallCounter {
     const BernsteinFfd* ffd;
-    std::atomic<uint64_t>* invSink;
-    std::atomic<uint64_t>* fwdSink;
-    mutable uint64_t inv = 0, fwd = 0;
     mutable bool haveLast = false;
     mutable Vec3d lastY, lastX, lastF;
     mutable double lastJ[3][3];
 
     FfdIndexMap(const BernsteinFfd* f, std::atomic<uint64_t>* is, std::atomic<uint64_t>* fs)
-        : ffd(f), invSink(is), fwdSink(fs) {}
-    FfdIndexMap(const FfdIndexMap& o) : ffd(o.ffd), invSink(o.invSink), fwdSink(o.fwdSink) {}
-    FfdIndexMap& operator=(const FfdIndexMap&) = delete;
-    ~FfdIndexMap()
-    {
-        invSink->fetch_add(inv, std::memory_order_relaxed);
-        fwdSink->fetch_add(fwd, std::memory_order_relaxed);
-    }
+        : CallCounter(is, fs), ffd(f) {}
+    FfdIndexMap(const FfdIndexMap& o) : CallCounter(o), ffd(o.ffd) {} // no warm start copied
 
-    bool isAffine() const { return false; }
     Vec3d transform(const Vec3d& x) const
     {
         ++fwd;
@@ -756,29 +764,17 @@ CageBuild measureCageBuild(const Config& c, const std::string& dir)
 // output bounds of each input leaf and tile) by Newton iteration on it. Counts calls.
 // With `engine` set, the same functor evaluates voxwarp's own vw_mapping_eval instead (the
 // "evaluator caveat" table: GridResampler's cost with voxwarp's per-evaluation cost).
-struct RefIndexMap {
+struct RefIndexMap : CallCounter {
     const vwref::Scene* scene;
     const openvdb::math::Transform* xf;
     double voxel;
-    std::atomic<uint64_t>* invSink;
-    std::atomic<uint64_t>* fwdSink;
     const vw_mapping* engine = nullptr;
-    mutable uint64_t inv = 0, fwd = 0;
 
     RefIndexMap(const vwref::Scene* s, const openvdb::math::Transform* x, double v,
                 std::atomic<uint64_t>* is, std::atomic<uint64_t>* fs, const vw_mapping* e)
-        : scene(s), xf(x), voxel(v), invSink(is), fwdSink(fs), engine(e) {}
+        : CallCounter(is, fs), scene(s), xf(x), voxel(v), engine(e) {}
     RefIndexMap(const RefIndexMap& o)
-        : scene(o.scene), xf(o.xf), voxel(o.voxel), invSink(o.invSink), fwdSink(o.fwdSink),
-          engine(o.engine) {}
-    RefIndexMap& operator=(const RefIndexMap&) = delete;
-    ~RefIndexMap()
-    {
-        invSink->fetch_add(inv, std::memory_order_relaxed);
-        fwdSink->fetch_add(fwd, std::memory_order_relaxed);
-    }
-
-    bool isAffine() const { return false; }
+        : CallCounter(o), scene(o.scene), xf(o.xf), voxel(o.voxel), engine(o.engine) {}
     Vec3d raw(const Vec3d& y) const
     {
         if (engine) {
