@@ -1364,6 +1364,14 @@ struct Row {
 
 double mvps(uint64_t voxels, double seconds) { return seconds > 0 ? double(voxels) / seconds / 1e6 : 0; }
 
+// A case's throughput over the same input's affine case: warp only, and per CPU-second.
+void againstOwnAffine(const Row& r, const Row& affine, double& warpOnly, double& perCpu)
+{
+    const uint64_t n = r.def.stats.voxels_active_out, na = affine.def.stats.voxels_active_out;
+    warpOnly = mvps(n, r.def.warp()) / mvps(na, affine.def.warp());
+    perCpu = mvps(n, r.def.cpu) / mvps(na, affine.def.cpu);
+}
+
 struct Target {
     std::string what, measured;
     bool pass;
@@ -2006,10 +2014,8 @@ int main(int argc, char** argv)
         if (!a || !k) continue;
         const double aff = mvps(a->def.stats.voxels_active_out, a->def.seconds);
         const double tets = mvps(k->def.stats.voxels_active_out, k->def.seconds);
-        const double selfW = mvps(k->def.stats.voxels_active_out, k->def.warp()) /
-                             mvps(a->def.stats.voxels_active_out, a->def.warp());
-        const double perCpu = mvps(k->def.stats.voxels_active_out, k->def.cpu) /
-                              mvps(a->def.stats.voxels_active_out, a->def.cpu);
+        double selfW, perCpu;
+        againstOwnAffine(*k, *a, selfW, perCpu);
         targets.push_back({fmt("fog %dt: tets 10k >= 0.5x own affine throughput", t),
                            fmt("%.2fx (warp only %.2fx; per CPU-second %.2fx; %.2f exact evaluations "
                                "per active voxel)",
@@ -2025,10 +2031,8 @@ int main(int argc, char** argv)
         const double ffd = mvps(f->def.stats.voxels_active_out, f->def.seconds);
         if (a) {
             const double aff = mvps(a->def.stats.voxels_active_out, a->def.seconds);
-            const double selfW = mvps(f->def.stats.voxels_active_out, f->def.warp()) /
-                                 mvps(a->def.stats.voxels_active_out, a->def.warp());
-            const double perCpu = mvps(f->def.stats.voxels_active_out, f->def.cpu) /
-                                  mvps(a->def.stats.voxels_active_out, a->def.cpu);
+            double selfW, perCpu;
+            againstOwnAffine(*f, *a, selfW, perCpu);
             targets.push_back({fmt("bunny %dt: ffd 4x4x4 >= 0.5x own affine throughput", t),
                                fmt("%.2fx (warp only %.2fx; per CPU-second %.2fx; %.2f against %.2f M "
                                    "voxels/s)",
