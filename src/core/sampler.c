@@ -17,15 +17,6 @@ int vw_sampler_parse(const char *name) {
     return -1;
 }
 
-static int vw__outside(const double x[3]) {
-    return !(fabs(x[0]) < VW_COORD_LIMIT && fabs(x[1]) < VW_COORD_LIMIT &&
-             fabs(x[2]) < VW_COORD_LIMIT);
-}
-
-static int vw__point(vw_nano_reader *r, const double x[3], float *out) {
-    return vw_nano_get(r, (int32_t)round(x[0]), (int32_t)round(x[1]), (int32_t)round(x[2]), out);
-}
-
 /* OpenVDB's BoxSampler::trilinearInterpolation: lerp in z, then y, then x. */
 static void vw__trilinear(const float d[2][2][2][3], int nc, double u, double v, double w,
                           float *out) {
@@ -40,82 +31,127 @@ static void vw__trilinear(const float d[2][2][2][3], int nc, double u, double v,
     }
 }
 
-static inline int vw__bit(const uint64_t *mask, uint32_t n) {
-    return (int)((mask[n >> 6] >> (n & 63)) & 1u);
-}
-
 /* The corners of the 2x2x2 stencil that carry a non-zero weight, bit (a<<2)|(b<<1)|e for
  * corner floor(x) + (a, b, e): layer 0 of an axis always weighs 1 - f > 0, layer 1 only
  * if the fractional part f is not 0. */
-static unsigned vw__linear_weighing(double u, double v, double w) {
+static inline unsigned vw__linear_weighing(double u, double v, double w) {
     /* corners with a = 0 are bits 0-3 (0x0F), b = 0 bits 0,1,4,5 (0x33), e = 0 the even ones */
     return (u > 0.0 ? 0xFFu : 0x0Fu) & (v > 0.0 ? 0xFFu : 0x33u) & (w > 0.0 ? 0xFFu : 0x55u);
 }
 
-static inline void vw__lerp_leaf1(const float *p, double u, double v, double w, float *out) {
-    float e00 = p[0] + (float)((p[1] - p[0]) * w), e01 = p[8] + (float)((p[9] - p[8]) * w);
-    float e10 = p[64] + (float)((p[65] - p[64]) * w), e11 = p[72] + (float)((p[73] - p[72]) * w);
+/* vw__trilinear for one component, unrolled: the same operations in the same order (so
+ * the same bits); c[q] is corner q = (a<<2)|(b<<1)|e. */
+static inline float vw__lerp1(float c0, float c1, float c2, float c3, float c4, float c5, float c6,
+                              float c7, double u, double v, double w) {
+    float e00 = c0 + (float)((c1 - c0) * w), e01 = c2 + (float)((c3 - c2) * w);
+    float e10 = c4 + (float)((c5 - c4) * w), e11 = c6 + (float)((c7 - c6) * w);
     float f0 = e00 + (float)((e01 - e00) * v), f1 = e10 + (float)((e11 - e10) * v);
-    out[0] = f0 + (float)((f1 - f0) * u);
+    return f0 + (float)((f1 - f0) * u);
 }
 
-/* The one-leaf stencil of a scalar grid, unrolled: the same operations in the same order
- * as vw__trilinear (so the same bits), without the component loops. n = the stencil's
- * first voxel in the leaf; its neighbours are n+1 (z), n+8 (y), n+64 (x). */
-static int vw__linear_leaf1(const vw_nano_region *c, uint32_t n, unsigned weighing, double u,
-                            double v, double w, float *out) {
-    const float *p = c->values + n;
-    const uint64_t *mask = c->mask;
-    if (weighing == 0xFFu) { /* the common case: every corner weighs */
-        int any = vw__bit(mask, n) | vw__bit(mask, n + 1) | vw__bit(mask, n + 8) |
-                  vw__bit(mask, n + 9) | vw__bit(mask, n + 64) | vw__bit(mask, n + 65) |
-                  vw__bit(mask, n + 72) | vw__bit(mask, n + 73);
-        vw__lerp_leaf1(p, u, v, w, out);
-        return any;
-    }
-    int active = 0;
-    for (unsigned q = 0; q < 8 && !active; ++q)
-        if (weighing >> q & 1u)
-            active = vw__bit(mask, n + ((q >> 2) << 6) + (((q >> 1) & 1u) << 3) + (q & 1u));
-    vw__lerp_leaf1(p, u, v, w, out);
-    return active;
+/* The active states of the 8 corners of a stencil inside one leaf, as corner bits: its
+ * first voxel n = (x<<6)|(y<<3)|z has y, z <= 6, so the corners with a = 0 lie in mask
+ * word x at bits b, b+1, b+8, b+9 (b = n & 63) and those with a = 1 in word x+1. */
+static inline unsigned vw__leaf_on(const uint64_t *mask, uint32_t n) {
+    uint64_t m0 = mask[n >> 6] >> (n & 63), m1 = mask[(n >> 6) + 1] >> (n & 63);
+    return (unsigned)((m0 & 3u) | ((m0 >> 8) & 3u) << 2 | (m1 & 3u) << 4 | ((m1 >> 8) & 3u) << 6);
 }
 
-static int vw__linear(vw_nano_reader *r, const double x[3], float *out) {
-    int32_t i = (int32_t)floor(x[0]), j = (int32_t)floor(x[1]), k = (int32_t)floor(x[2]);
+static inline vw_nano_region *vw__region(vw_nano_reader *r, int32_t i, int32_t j, int32_t k) {
+    vw_nano_region *c = vw_nano_slot(r, i, j, k);
+    if (!vw_nano_region_contains(c, i, j, k)) vw_nano_reader_lookup(r, c, i, j, k);
+    return c;
+}
+
+/* The stencil floor(x) = (i, j, k) .. +1 where it straddles a leaf boundary ((i & 7) == 7
+ * on some axis): one region lookup per leaf or tile it touches (2, 4 or 8), each giving
+ * the corners on its side. Values into d[q * nc + component], corner q = (a<<2)|(b<<1)|e;
+ * returns the corners' active states as corner bits. */
+static unsigned vw__gather_straddled(vw_nano_reader *r, int32_t i, int32_t j, int32_t k, int nc,
+                                     float *d) {
+    int s[3] = {(i & 7) == 7, (j & 7) == 7, (k & 7) == 7};
+    unsigned on = 0;
+    for (int ra = 0; ra <= s[0]; ++ra)
+        for (int rb = 0; rb <= s[1]; ++rb)
+            for (int re = 0; re <= s[2]; ++re) {
+                const vw_nano_region *c = vw__region(r, i + ra, j + rb, k + re);
+                /* the corners on this region's side: the layer r of a straddled axis, both
+                 * layers of one that is not */
+                for (int a = ra; a <= (s[0] ? ra : 1); ++a)
+                    for (int b = rb; b <= (s[1] ? rb : 1); ++b)
+                        for (int e = re; e <= (s[2] ? re : 1); ++e) {
+                            unsigned q = (unsigned)(a << 2 | b << 1 | e);
+                            const float *src = c->tile;
+                            int active = c->tile_active;
+                            if (c->values) {
+                                uint32_t n = ((uint32_t)((i + a) & 7) << 6) |
+                                             ((uint32_t)((j + b) & 7) << 3) |
+                                             (uint32_t)((k + e) & 7);
+                                src = c->values + n * (uint32_t)nc;
+                                active = (int)((c->mask[n >> 6] >> (n & 63)) & 1u);
+                            }
+                            for (int t = 0; t < nc; ++t)
+                                d[q * (unsigned)nc + (unsigned)t] = src[t];
+                            on |= (unsigned)active << q;
+                        }
+            }
+    return on;
+}
+
+/* Linear sampling of a scalar grid at the snapped position x, floor (i, j, k). */
+static inline int vw__linear1(vw_nano_reader *r, const double x[3], const int32_t f[3],
+                              float *out) {
+    int32_t i = f[0], j = f[1], k = f[2];
     double u = x[0] - i, v = x[1] - j, w = x[2] - k;
-    int nc = r->grid->components, active = 0;
-    unsigned weighing = vw__linear_weighing(u, v, w);
-    float d[2][2][2][3];
+    unsigned weighing = vw__linear_weighing(u, v, w), on;
     if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
         /* the common case: the whole stencil lies in one leaf or tile */
-        vw_nano_region *c = vw_nano_slot(r, i, j, k);
-        if (!vw_nano_region_contains(c, i, j, k)) vw_nano_reader_lookup(r, c, i, j, k);
+        const vw_nano_region *c = vw__region(r, i, j, k);
         if (!c->values) {
-            for (int q = 0; q < nc; ++q)
-                out[q] = c->tile[q]; /* a + (a − a) w = a: constant through the lerps */
+            *out = c->tile[0]; /* a + (a − a) w = a: constant through the lerps */
             return c->tile_active;
         }
         uint32_t n = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3) | (uint32_t)(k & 7);
-        if (nc == 1) return vw__linear_leaf1(c, n, weighing, u, v, w, out);
+        /* its neighbours are n+1 (z), n+8 (y), n+64 (x) */
+        const float *p = c->values + n;
+        on = vw__leaf_on(c->mask, n);
+        *out = vw__lerp1(p[0], p[1], p[8], p[9], p[64], p[65], p[72], p[73], u, v, w);
+    } else {
+        float d[8];
+        on = vw__gather_straddled(r, i, j, k, 1, d);
+        *out = vw__lerp1(d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], u, v, w);
+    }
+    return (on & weighing) != 0;
+}
+
+static int vw__linear(vw_nano_reader *r, const double x[3], const int32_t f[3], float *out) {
+    int nc = r->grid->components;
+    if (nc == 1) return vw__linear1(r, x, f, out);
+    int32_t i = f[0], j = f[1], k = f[2];
+    double u = x[0] - i, v = x[1] - j, w = x[2] - k;
+    unsigned weighing = vw__linear_weighing(u, v, w), on = 0;
+    float d[2][2][2][3];
+    if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
+        const vw_nano_region *c = vw__region(r, i, j, k);
+        if (!c->values) {
+            for (int q = 0; q < nc; ++q)
+                out[q] = c->tile[q];
+            return c->tile_active;
+        }
+        uint32_t n = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3) | (uint32_t)(k & 7);
         for (int a = 0; a < 2; ++a)
             for (int b = 0; b < 2; ++b)
                 for (int e = 0; e < 2; ++e) {
                     uint32_t m = n + ((uint32_t)a << 6) + ((uint32_t)b << 3) + (uint32_t)e;
                     for (int q = 0; q < nc; ++q)
                         d[a][b][e][q] = c->values[m * (uint32_t)nc + (uint32_t)q];
-                    if (weighing >> (a << 2 | b << 1 | e) & 1u) active |= vw__bit(c->mask, m);
                 }
+        on = vw__leaf_on(c->mask, n);
     } else {
-        for (int a = 0; a < 2; ++a)
-            for (int b = 0; b < 2; ++b)
-                for (int e = 0; e < 2; ++e) {
-                    int on = vw_nano_get(r, i + a, j + b, k + e, d[a][b][e]);
-                    if (weighing >> (a << 2 | b << 1 | e) & 1u) active |= on;
-                }
+        on = vw__gather_straddled(r, i, j, k, 3, &d[0][0][0][0]); /* nc is 3 here */
     }
     vw__trilinear((const float(*)[2][2][3])d, nc, u, v, w, out);
-    return active;
+    return (on & weighing) != 0;
 }
 
 /* OpenVDB's QuadraticSampler: parabola a t^2 + b t + c through v(-1), v(0), v(1). */
@@ -124,8 +160,9 @@ static float vw__parabola(const float *v, double t) {
     return (float)(t * (t * a + b) + c);
 }
 
-static int vw__quadratic(vw_nano_reader *r, int flags, const double x[3], float *out) {
-    int32_t i = (int32_t)floor(x[0]), j = (int32_t)floor(x[1]), k = (int32_t)floor(x[2]);
+static int vw__quadratic(vw_nano_reader *r, int flags, const double x[3], const int32_t f[3],
+                         float *out) {
+    int32_t i = f[0], j = f[1], k = f[2];
     double u = x[0] - i, v = x[1] - j, w = x[2] - k;
     int nc = r->grid->components, active = 0;
     /* the parabola's weights are t(t-1)/2, 1 - t^2, t(t+1)/2: at t = 0 only the centre */
@@ -164,15 +201,64 @@ static int vw__quadratic(vw_nano_reader *r, int flags, const double x[3], float 
  * the stencil i..i+1 that the contract names, not i-1..i). */
 #define VW_SNAP 1e-9
 
+/* x snapped as fabs(x - n) < VW_SNAP ? n : x with n = nearbyint(x) (-0.0 included), and
+ * its floor in *f, for |x| < VW_COORD_LIMIT: the same comparisons of the same differences,
+ * without the libm call. n is floor(x) or floor(x) + 1, whichever x lies within VW_SNAP of
+ * (both cannot be: VW_SNAP < 1/2). */
+static inline double vw__snap(double x, int32_t *f) {
+    int32_t t = (int32_t)x; /* truncation; one less below a negative non-integer */
+    if (x < (double)t) --t;
+    double lo = (double)t;
+    if (x - lo < VW_SNAP) {
+        *f = t;
+        return x == lo ? x : lo; /* an integer stays itself (-0.0 too) */
+    }
+    if (x - (lo + 1.0) > -VW_SNAP) {
+        *f = t + 1;
+        return t == -1 ? -0.0 : lo + 1.0; /* nearbyint keeps the sign of a negative x */
+    }
+    *f = t;
+    return x;
+}
+
+/* The position as the samplers see it: 1 and x snapped with its floor f, or 0 if it lies
+ * far outside every grid (or is not a number). Snapping never crosses VW_COORD_LIMIT:
+ * doubles there are 1e-7 apart, so only an integer lies within VW_SNAP of one. */
+static inline int vw__position(const double x_in[3], double x[3], int32_t f[3]) {
+    if (!(fabs(x_in[0]) < VW_COORD_LIMIT && fabs(x_in[1]) < VW_COORD_LIMIT &&
+          fabs(x_in[2]) < VW_COORD_LIMIT))
+        return 0;
+    for (int a = 0; a < 3; ++a)
+        x[a] = vw__snap(x_in[a], &f[a]);
+    return 1;
+}
+
+/* The voxel at round(x) (half away from zero), of a snapped position. */
+static int vw__point(vw_nano_reader *r, const double x[3], float *out) {
+    return vw_nano_get(r, (int32_t)round(x[0]), (int32_t)round(x[1]), (int32_t)round(x[2]), out);
+}
+
+/* vw_sample_flags for the linear sampler on a scalar grid: the hot loop's case. */
+static inline int vw__sample_linear1(vw_nano_reader *r, const double x_in[3], float *out) {
+    double x[3];
+    int32_t f[3];
+    if (!vw__position(x_in, x, f)) {
+        *out = r->grid->background[0];
+        return 0;
+    }
+    int active = vw__linear1(r, x, f, out);
+    /* inf - inf in a lerp (even at weight 0) is NaN: keep the nearest voxel's value */
+    if (!isfinite(*out)) vw__point(r, x, out);
+    return active;
+}
+
 int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const double x_in[3],
                     float *out) {
-    double x[3];
-    for (int a = 0; a < 3; ++a) {
-        double n = nearbyint(x_in[a]);
-        x[a] = fabs(x_in[a] - n) < VW_SNAP ? n : x_in[a];
-    }
     int nc = r->grid->components;
-    if (vw__outside(x)) {
+    if (kind == VW_SAMPLER_LINEAR && nc == 1) return vw__sample_linear1(r, x_in, out);
+    double x[3];
+    int32_t f[3];
+    if (!vw__position(x_in, x, f)) {
         memcpy(out, r->grid->background, (size_t)nc * sizeof(float));
         return 0;
     }
@@ -181,10 +267,10 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
     case VW_SAMPLER_POINT:
         return vw__point(r, x, out);
     case VW_SAMPLER_QUADRATIC:
-        active = vw__quadratic(r, flags, x, out);
+        active = vw__quadratic(r, flags, x, f, out);
         break;
     default:
-        active = vw__linear(r, x, out);
+        active = vw__linear(r, x, f, out);
         break;
     }
     /* inf - inf in a lerp (even at weight 0) is NaN: keep the nearest voxel's value */
@@ -196,6 +282,14 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
             break;
         }
     return active;
+}
+
+uint64_t vw_sample_linear_row(vw_nano_reader *r, const double (*x)[3], int n, uint64_t want,
+                              float *out) {
+    uint64_t on = 0;
+    for (int s = 0; s < n; ++s)
+        if (want >> s & 1u) on |= (uint64_t)vw__sample_linear1(r, x[s], &out[s]) << s;
+    return on;
 }
 
 int vw_sample(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float *out) {

@@ -15,6 +15,8 @@
 
 #include "core/nano_reader.h"
 
+#include <stdint.h>
+
 typedef enum vw_sampler_kind {
     VW_SAMPLER_POINT = 0,
     VW_SAMPLER_LINEAR = 1,
@@ -34,6 +36,11 @@ int vw_sample(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float 
 /* The same with VW_SAMPLE_* flags. */
 int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const double x[3],
                     float *out);
+/* The linear sampler on a scalar grid at the positions x[s], s < n <= 64, whose bit s of
+ * `want` is set: out[s] and bit s of the result are what vw_sample(r, VW_SAMPLER_LINEAR,
+ * x[s], &out[s]) gives and returns (the voxel loop's common case, a row at a time). */
+uint64_t vw_sample_linear_row(vw_nano_reader *r, const double (*x)[3], int n, uint64_t want,
+                              float *out);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
  * c from a sample at x + 1/2 e_c. */
