@@ -64,37 +64,31 @@ static inline vw_nano_region *vw__region(vw_nano_reader *r, int32_t i, int32_t j
 }
 
 /* The stencil floor(x) = (i, j, k) .. +1 where it straddles a leaf boundary ((i & 7) == 7
- * on some axis): one region lookup per leaf or tile it touches (2, 4 or 8), each giving
- * the corners on its side. Values into d[q * nc + component], corner q = (a<<2)|(b<<1)|e;
- * returns the corners' active states as corner bits. */
-static unsigned vw__gather_straddled(vw_nano_reader *r, int32_t i, int32_t j, int32_t k, int nc,
-                                     float *d) {
-    int s[3] = {(i & 7) == 7, (j & 7) == 7, (k & 7) == 7};
-    unsigned on = 0;
-    for (int ra = 0; ra <= s[0]; ++ra)
-        for (int rb = 0; rb <= s[1]; ++rb)
-            for (int re = 0; re <= s[2]; ++re) {
-                const vw_nano_region *c = vw__region(r, i + ra, j + rb, k + re);
-                /* the corners on this region's side: the layer r of a straddled axis, both
-                 * layers of one that is not */
-                for (int a = ra; a <= (s[0] ? ra : 1); ++a)
-                    for (int b = rb; b <= (s[1] ? rb : 1); ++b)
-                        for (int e = re; e <= (s[2] ? re : 1); ++e) {
-                            unsigned q = (unsigned)(a << 2 | b << 1 | e);
-                            const float *src = c->tile;
-                            int active = c->tile_active;
-                            if (c->values) {
-                                uint32_t n = ((uint32_t)((i + a) & 7) << 6) |
-                                             ((uint32_t)((j + b) & 7) << 3) |
-                                             (uint32_t)((k + e) & 7);
-                                src = c->values + n * (uint32_t)nc;
-                                active = (int)((c->mask[n >> 6] >> (n & 63)) & 1u);
-                            }
-                            for (int t = 0; t < nc; ++t)
-                                d[q * (unsigned)nc + (unsigned)t] = src[t];
-                            on |= (unsigned)active << q;
-                        }
-            }
+ * on some axis): one region lookup per leaf or tile it touches (2, 4 or 8). Corner
+ * q = (a<<2)|(b<<1)|e lies in the region of corner q & s (s: the straddled axes' bits),
+ * looked up once, at that corner. Values into d[q * nc + component]; returns the corners'
+ * active states as corner bits. */
+static inline unsigned vw__gather_straddled(vw_nano_reader *r, int32_t i, int32_t j, int32_t k,
+                                            int nc, float *d) {
+    unsigned s = (unsigned)((i & 7) == 7) << 2 | (unsigned)((j & 7) == 7) << 1 |
+                 (unsigned)((k & 7) == 7),
+             on = 0;
+    const vw_nano_region *c[8];
+    for (unsigned q = 0; q < 8; ++q) {
+        int32_t ci = i + (int32_t)(q >> 2), cj = j + (int32_t)((q >> 1) & 1u),
+                ck = k + (int32_t)(q & 1u);
+        c[q] = (q & s) == q ? vw__region(r, ci, cj, ck) : c[q & s];
+        const float *src = c[q]->tile;
+        unsigned active = (unsigned)c[q]->tile_active;
+        if (c[q]->values) {
+            uint32_t n = ((uint32_t)(ci & 7) << 6) | ((uint32_t)(cj & 7) << 3) | (uint32_t)(ck & 7);
+            src = c[q]->values + n * (uint32_t)nc;
+            active = (unsigned)(c[q]->mask[n >> 6] >> (n & 63)) & 1u;
+        }
+        for (int t = 0; t < nc; ++t)
+            d[q * (unsigned)nc + (unsigned)t] = src[t];
+        on |= active << q;
+    }
     return on;
 }
 

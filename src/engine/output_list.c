@@ -32,7 +32,12 @@ int vw_tile_list_push(vw_tile_list *l, const int32_t origin[3], const float *val
 }
 
 int vw_leaf_values_uniform(const float *values, int nc) {
-    for (int n = 1; n < 512; ++n)
-        if (memcmp(values + (size_t)n * 3, values, (size_t)nc * sizeof(float)) != 0) return 0;
+    uint32_t first[3], v;
+    memcpy(first, values, (size_t)nc * sizeof(float));
+    for (size_t n = 1; n < 512; ++n) /* bit patterns: -0.0 is not 0.0 */
+        for (int c = 0; c < nc; ++c) {
+            memcpy(&v, values + n * (size_t)nc + (size_t)c, sizeof v);
+            if (v != first[c]) return 0;
+        }
     return 1;
 }

@@ -28,8 +28,8 @@ typedef struct vw_tile_list {
 /* Appends; -1 when out of memory (the list is unchanged). */
 int vw_leaf_list_push(vw_leaf_list *l, vw_leaf *leaf);
 int vw_tile_list_push(vw_tile_list *l, const int32_t origin[3], const float *value, int nc);
-/* 1 if the 512 voxels of a leaf's values (nc components each, stride 3 floats) are bit
- * for bit the same. */
+/* 1 if the 512 voxels of a leaf's values (nc components each, packed) are bit for bit
+ * the same. */
 int vw_leaf_values_uniform(const float *values, int nc);
 
 #endif

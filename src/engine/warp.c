@@ -152,23 +152,71 @@ static void vw__map_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, 
     vw_leaf_set_mask(leaf, any);
 }
 
-/* keep = 0: a block outside this brick, processed only for its active bbox (which decides
- * whether the region grows, as it would in the whole warp); nothing of it is kept. */
-static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
-                             float *scratch, uint64_t (*masks)[8], int keep) {
+/* Which voxels of leaf (lx, ly, lz) of the block are sampled: bit n of want[n >> 6] for
+ * voxel n = (x<<6)|(y<<3)|z not culled and with a preimage. Counts them (evaluated,
+ * folded) and those without one (unresolved: background, contract). */
+static void vw__leaf_wanted(vw__worker *w, int lx, int ly, int lz, uint64_t want[8]) {
+    const vw_lattice *l = &w->lattice;
+    for (int x = 0; x < 8; ++x) {
+        want[x] = 0;
+        for (int y = 0; y < 8; ++y) {
+            int i = lx * 8 + x, j = ly * 8 + y, at = vw_lattice_index(i, j, lz * 8);
+            const uint8_t *culled = &l->culled[(i * VW_BLOCK + j) * VW_BLOCK + lz * 8];
+            for (int z = 0; z < 8; ++z) {
+                if (culled[z]) continue;
+                const double *pos = l->pos[at + z];
+                if (!(isfinite(pos[0]) && isfinite(pos[1]) && isfinite(pos[2]))) {
+                    w->unresolved++;
+                    continue;
+                }
+                w->evaluated++, w->folded += l->folded[at + z];
+                want[x] |= (uint64_t)1 << (y * 8 + z);
+            }
+        }
+    }
+}
+
+/* A grid whose voxels are the linear sampler's value and active state and nothing else
+ * (a scalar grid, no density scaling, no clip; a level set's band scale comes after):
+ * sampled a row of 8 voxels at a time (vw_sample_linear_row). */
+static int vw__row_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
+    return kind == VW_SAMPLER_LINEAR && g->info[q]->components == 1 && !g->staggered[q] &&
+           !g->transform_vectors[q] && !g->scale_density[q] && !g->clip;
+}
+
+static void vw__sample_rows(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
+                            float *v, uint64_t mask[8]) {
+    const vw_lattice *l = &w->lattice;
+    const vw__group *g = w->s->g;
+    float background = g->info[q]->background[0];
+    for (int n = 0; n < 512; ++n)
+        v[n] = background;
+    for (int x = 0; x < 8; ++x) {
+        mask[x] = 0;
+        for (int y = 0; y < 8; ++y) {
+            uint64_t row = (want[x] >> (y * 8)) & 0xFFu;
+            if (!row) continue;
+            int at = vw_lattice_index(lx * 8 + x, ly * 8 + y, lz * 8);
+            mask[x] |= vw_sample_linear_row(&w->readers[q], (const double(*)[3]) & l->pos[at], 8,
+                                            row, v + (x << 6 | y << 3))
+                       << (y * 8);
+        }
+    }
+    double scale = g->level_set_scale[q];
+    if (scale == 1.0) return;
+    for (int n = 0; n < 512; ++n)
+        if (mask[n >> 6] >> (n & 63) & 1u && !vw_scale_distance(&v[n], scale, background))
+            mask[n >> 6] &= ~((uint64_t)1 << (n & 63));
+}
+
+/* The other grids' voxels, one at a time (vectors turned by the Jacobian, staggered faces,
+ * densities scaled, clipped, other samplers). */
+static void vw__sample_voxels(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
+                              const uint64_t want[8], const uint8_t *row_sampled, float *scratch,
+                              uint64_t (*masks)[8]) {
     vw__shared *s = w->s;
     vw__group *g = s->g;
     const vw_lattice *l = &w->lattice;
-    int all_culled = 1; /* a leaf the lattice culled whole writes nothing */
-    for (int x = 0; x < 8 && all_culled; ++x)
-        for (int y = 0; y < 8 && all_culled; ++y) {
-            const uint8_t *row =
-                &l->culled[((lx * 8 + x) * VW_BLOCK + ly * 8 + y) * VW_BLOCK + lz * 8];
-            uint64_t bytes;
-            memcpy(&bytes, row, sizeof bytes);
-            all_culled = bytes == 0x0101010101010101ull;
-        }
-    if (all_culled) return;
     /* world Jacobian L_in J L_out⁻¹ (voxel_values.h); Lout = L_in unless out_transform */
     double L[3][3], Lout[3][3], Linv[3][3];
     for (int a = 0; a < 3; ++a)
@@ -178,54 +226,69 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
         }
     vw_mat3_invert(Lout, Linv);
     double volume_ratio = g->new_transform ? fabs(vw_mat3_det(L) / vw_mat3_det(Lout)) : 1.0;
-    for (int q = 0; q < g->count; ++q)
-        memset(masks[q], 0, sizeof masks[q]);
-    for (int x = 0; x < 8; ++x)
-        for (int y = 0; y < 8; ++y)
-            for (int z = 0; z < 8; ++z) {
-                int i = lx * 8 + x, j = ly * 8 + y, k = lz * 8 + z;
-                uint32_t n = ((uint32_t)x << 6) | ((uint32_t)y << 3) | (uint32_t)z;
-                int culled = l->culled[(i * VW_BLOCK + j) * VW_BLOCK + k];
-                int at = vw_lattice_index(i, j, k);
-                const double *pos = l->pos[at];
-                double J[3][3];
-                int have_j = 0;
-                if (!culled && !(isfinite(pos[0]) && isfinite(pos[1]) && isfinite(pos[2]))) {
-                    w->unresolved++; /* no input point maps here: background (contract) */
-                    culled = 1;
-                }
-                if (!culled) w->evaluated++, w->folded += l->folded[at];
-                for (int q = 0; q < g->count; ++q) {
-                    int nc = g->info[q]->components;
-                    float *v = scratch + ((size_t)q * 512 + n) * 3;
-                    if (culled) {
-                        memcpy(v, g->info[q]->background, (size_t)nc * sizeof(float));
-                        continue;
-                    }
-                    int active;
-                    if (g->staggered[q]) {
-                        if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
-                        active = vw__sample_faces(&w->readers[q], s->opts->sampler,
-                                                  g->transform_vectors[q], pos, J, L, Linv, v);
-                    } else {
-                        active = vw_sample_flags(&w->readers[q], s->opts->sampler,
-                                                 g->sample_flags[q], pos, v);
-                    }
-                    if (active && g->clip && !vw__inside_clip(g, block, i, j, k)) active = 0;
-                    if (active && !g->staggered[q] &&
-                        (g->transform_vectors[q] || g->scale_density[q])) {
-                        if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
-                        if (g->transform_vectors[q])
-                            vw_transform_vector(g->transform_vectors[q], J, L, Linv, v);
-                        else
-                            v[0] = (float)(v[0] * fabs(vw_mat3_det(J)) * volume_ratio);
-                    }
-                    if (active && g->level_set_scale[q] != 1.0)
-                        active =
-                            vw_scale_distance(v, g->level_set_scale[q], g->info[q]->background[0]);
-                    if (active) masks[q][n >> 6] |= (uint64_t)1 << (n & 63);
-                }
+    for (int n = 0; n < 512; ++n) {
+        int x = n >> 6, y = (n >> 3) & 7, z = n & 7;
+        int i = lx * 8 + x, j = ly * 8 + y, k = lz * 8 + z;
+        int sampled = (int)(want[n >> 6] >> (n & 63) & 1u);
+        const double *pos = l->pos[vw_lattice_index(i, j, k)];
+        double J[3][3];
+        int have_j = 0;
+        for (int q = 0; q < g->count; ++q) {
+            if (row_sampled[q]) continue;
+            int nc = g->info[q]->components;
+            float *v = scratch + (size_t)q * 512 * 3 + (size_t)n * (size_t)nc;
+            if (!sampled) {
+                memcpy(v, g->info[q]->background, (size_t)nc * sizeof(float));
+                continue;
             }
+            int active;
+            if (g->staggered[q]) {
+                if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
+                active = vw__sample_faces(&w->readers[q], s->opts->sampler, g->transform_vectors[q],
+                                          pos, J, L, Linv, v);
+            } else {
+                active =
+                    vw_sample_flags(&w->readers[q], s->opts->sampler, g->sample_flags[q], pos, v);
+            }
+            if (active && g->clip && !vw__inside_clip(g, block, i, j, k)) active = 0;
+            if (active && !g->staggered[q] && (g->transform_vectors[q] || g->scale_density[q])) {
+                if (!have_j) vw_lattice_jacobian(l, i, j, k, J), have_j = 1;
+                if (g->transform_vectors[q])
+                    vw_transform_vector(g->transform_vectors[q], J, L, Linv, v);
+                else
+                    v[0] = (float)(v[0] * fabs(vw_mat3_det(J)) * volume_ratio);
+            }
+            if (active && g->level_set_scale[q] != 1.0)
+                active = vw_scale_distance(v, g->level_set_scale[q], g->info[q]->background[0]);
+            if (active) masks[q][n >> 6] |= (uint64_t)1 << (n & 63);
+        }
+    }
+}
+
+/* keep = 0: a block outside this brick, processed only for its active bbox (which decides
+ * whether the region grows, as it would in the whole warp); nothing of it is kept.
+ * scratch holds 512 voxels of up to 3 floats per grid; grid q's values are packed
+ * (components floats per voxel) from scratch + q * 512 * 3. */
+static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
+                             float *scratch, uint64_t (*masks)[8], int keep) {
+    vw__shared *s = w->s;
+    vw__group *g = s->g;
+    uint64_t want[8], some = 0;
+    vw__leaf_wanted(w, lx, ly, lz, want);
+    for (int x = 0; x < 8; ++x)
+        some |= want[x];
+    if (!some) return; /* culled or without preimages: nothing is written */
+    uint8_t row_sampled[VW_MAX_GROUP];
+    int voxels = 0;
+    for (int q = 0; q < g->count; ++q) {
+        memset(masks[q], 0, sizeof masks[q]);
+        row_sampled[q] = (uint8_t)vw__row_sampled(g, s->opts->sampler, q);
+        if (row_sampled[q])
+            vw__sample_rows(w, q, lx, ly, lz, want, scratch + (size_t)q * 512 * 3, masks[q]);
+        else
+            voxels = 1;
+    }
+    if (voxels) vw__sample_voxels(w, block, lx, ly, lz, want, row_sampled, scratch, masks);
     if (g->map && keep) vw__map_leaf(w, block, lx, ly, lz, masks);
     for (int q = 0; q < g->count; ++q) {
         uint64_t any = 0, count = 0;
@@ -252,8 +315,7 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
             vw_work_queue_fail(&s->queue);
             return;
         }
-        for (int n = 0; n < 512; ++n)
-            memcpy(values + (size_t)n * nc, sampled + (size_t)n * 3, (size_t)nc * sizeof(float));
+        memcpy(values, sampled, (size_t)512 * (size_t)nc * sizeof(float));
         vw_leaf_set_mask(leaf, masks[q]);
     }
 }
