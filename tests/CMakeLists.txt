@@ -16,6 +16,8 @@ foreach(src ${UNIT_TESTS})
 endforeach()
 # reads a small level set from the fuzz seeds
 target_compile_definitions(test_warp_release PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# makes its grid from the empty and vec3 fuzz seeds' grids
+target_compile_definitions(test_sampler PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reference/CMakeLists.txt)
   add_subdirectory(reference)

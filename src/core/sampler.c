@@ -278,12 +278,130 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
     return active;
 }
 
-uint64_t vw_sample_linear_row(vw_nano_reader *r, const double (*x)[3], int n, uint64_t want,
-                              float *out) {
-    uint64_t on = 0;
-    for (int s = 0; s < n; ++s)
-        if (want >> s & 1u) on |= (uint64_t)vw__sample_linear1(r, x[s], &out[s]) << s;
-    return on;
+/* The dense input box of vw_sample_linear_leaf: voxels lo .. lo + n - 1, x-major. */
+enum { VW_BOX_MAX = 4096 };
+typedef struct vw__box {
+    int32_t lo[3], n[3];
+    float v[VW_BOX_MAX];
+    uint8_t on[VW_BOX_MAX];
+} vw__box;
+
+/* Copies the input over the box, one region lookup per leaf-sized cell it overlaps.
+ * Returns 0 if a tile holds -0.0: the one-region path returns a tile's value as it is,
+ * where a lerp of eight -0.0 gives +0.0 (the box's voxels are lerped). */
+static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
+    int32_t hi[3], nyz = b->n[1] * b->n[2];
+    for (int a = 0; a < 3; ++a)
+        hi[a] = b->lo[a] + b->n[a] - 1;
+    for (int32_t ci = b->lo[0] & ~7; ci <= hi[0]; ci += 8)
+        for (int32_t cj = b->lo[1] & ~7; cj <= hi[1]; cj += 8)
+            for (int32_t ck = b->lo[2] & ~7; ck <= hi[2]; ck += 8) {
+                int32_t s[3] = {ci > b->lo[0] ? ci : b->lo[0], cj > b->lo[1] ? cj : b->lo[1],
+                                ck > b->lo[2] ? ck : b->lo[2]};
+                int32_t e[3] = {ci + 7 < hi[0] ? ci + 7 : hi[0], cj + 7 < hi[1] ? cj + 7 : hi[1],
+                                ck + 7 < hi[2] ? ck + 7 : hi[2]};
+                const vw_nano_region *c = vw__region(r, s[0], s[1], s[2]);
+                if (!c->values) {
+                    uint32_t bits;
+                    memcpy(&bits, c->tile, sizeof bits);
+                    if (bits == 0x80000000u) return 0;
+                }
+                for (int32_t i = s[0]; i <= e[0]; ++i)
+                    for (int32_t j = s[1]; j <= e[1]; ++j) {
+                        int32_t m = (i - b->lo[0]) * nyz + (j - b->lo[1]) * b->n[2] - b->lo[2];
+                        if (!c->values) {
+                            float value = c->tile[0];
+                            for (int32_t k = s[2]; k <= e[2]; ++k)
+                                b->v[m + k] = value;
+                            memset(&b->on[m + s[2]], c->tile_active, (size_t)(e[2] - s[2] + 1));
+                            continue;
+                        }
+                        uint32_t n0 = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3);
+                        uint64_t word = c->mask[n0 >> 6] >> (n0 & 63);
+                        for (int32_t k = s[2]; k <= e[2]; ++k) {
+                            b->v[m + k] = c->values[n0 + (uint32_t)(k & 7)];
+                            b->on[m + k] = (uint8_t)((word >> (k & 7)) & 1u);
+                        }
+                    }
+            }
+    return 1;
+}
+
+/* vw__sample_linear1 from the box that holds the stencil of the snapped x (floor f). */
+static inline int vw__box_sample(const vw__box *b, const double x[3], const int32_t f[3],
+                                 float *out) {
+    double u = x[0] - f[0], v = x[1] - f[1], w = x[2] - f[2];
+    int32_t nz = b->n[2], nyz = b->n[1] * nz;
+    int32_t m = ((f[0] - b->lo[0]) * b->n[1] + (f[1] - b->lo[1])) * nz + (f[2] - b->lo[2]);
+    const float *p = b->v + m;
+    const uint8_t *a = b->on + m;
+    unsigned on = (unsigned)a[0] | (unsigned)a[1] << 1 | (unsigned)a[nz] << 2 |
+                  (unsigned)a[nz + 1] << 3 | (unsigned)a[nyz] << 4 | (unsigned)a[nyz + 1] << 5 |
+                  (unsigned)a[nyz + nz] << 6 | (unsigned)a[nyz + nz + 1] << 7;
+    *out = vw__lerp1(p[0], p[1], p[nz], p[nz + 1], p[nyz], p[nyz + 1], p[nyz + nz], p[nyz + nz + 1],
+                     u, v, w);
+    if (!isfinite(*out)) { /* the nearest voxel, round(x) (vw__point): a corner */
+        int32_t di = (int32_t)round(x[0]) - f[0], dj = (int32_t)round(x[1]) - f[1],
+                dk = (int32_t)round(x[2]) - f[2];
+        *out = p[di * nyz + dj * nz + dk];
+    }
+    return (on & vw__linear_weighing(u, v, w)) != 0;
+}
+
+/* The dense box around the wanted positions p of a leaf (vw_sample_linear_leaf): floor of
+ * their least coordinates .. floor of their greatest + 2 (snapping may raise a floor by
+ * one, the stencil reaches one further). 0 if it holds more than VW_BOX_MAX voxels or a
+ * position lies outside VW_COORD_LIMIT. */
+static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t want[8], vw__box *b) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int row = 0; row < 64; ++row) { /* row (x<<3)|y: 8 bits of want, 8 positions */
+        unsigned bits = (unsigned)(want[row >> 3] >> ((row & 7) * 8)) & 0xFFu;
+        if (!bits) continue;
+        const double(*x)[3] = &p[(row >> 3) * sx + (row & 7) * sy];
+        for (int z = 0; z < 8; ++z)
+            if (bits >> z & 1u)
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = x[z][a] < lo[a] ? x[z][a] : lo[a];
+                    hi[a] = x[z][a] > hi[a] ? x[z][a] : hi[a];
+                }
+    }
+    size_t voxels = 1;
+    for (int a = 0; a < 3; ++a) {
+        if (!(lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
+        b->lo[a] = (int32_t)floor(lo[a]);
+        b->n[a] = (int32_t)floor(hi[a]) - b->lo[a] + 3;
+        voxels *= (size_t)b->n[a];
+        if (voxels > VW_BOX_MAX) return 0;
+    }
+    return 1;
+}
+
+void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
+                           const uint64_t want[8], float out[512], uint64_t on[8]) {
+    vw__box b;
+    int boxed = vw__leaf_box(p, sx, sy, want, &b) && vw__box_fill(r, &b);
+    float background = r->grid->background[0];
+    for (int word = 0; word < 8; ++word) {
+        uint64_t bits = 0;
+        for (int t = 0; t < 64; ++t) {
+            int n = word << 6 | t;
+            out[n] = background;
+            if (!(want[word] >> t & 1u)) continue;
+            const double *x_in = p[word * sx + (t >> 3) * sy + (t & 7)];
+            int active;
+            if (boxed) {
+                double x[3];
+                int32_t f[3];
+                for (int a = 0; a < 3; ++a)
+                    x[a] = vw__snap(x_in[a], &f[a]);
+                active = vw__box_sample(&b, x, f, &out[n]);
+            } else {
+                active = vw__sample_linear1(r, x_in, &out[n]);
+            }
+            bits |= (uint64_t)active << t;
+        }
+        on[word] = bits;
+    }
 }
 
 int vw_sample(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float *out) {

@@ -36,11 +36,14 @@ int vw_sample(vw_nano_reader *r, vw_sampler_kind kind, const double x[3], float 
 /* The same with VW_SAMPLE_* flags. */
 int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const double x[3],
                     float *out);
-/* The linear sampler on a scalar grid at the positions x[s], s < n <= 64, whose bit s of
- * `want` is set: out[s] and bit s of the result are what vw_sample(r, VW_SAMPLER_LINEAR,
- * x[s], &out[s]) gives and returns (the voxel loop's common case, a row at a time). */
-uint64_t vw_sample_linear_row(vw_nano_reader *r, const double (*x)[3], int n, uint64_t want,
-                              float *out);
+/* The linear sampler on a scalar grid at the 512 voxels of an output leaf, voxel
+ * n = (x<<6)|(y<<3)|z at position p[x * sx + y * sy + z], for the n whose bit n of
+ * want[n >> 6] is set: out[n] and bit n of on[n >> 6] are what vw_sample(r,
+ * VW_SAMPLER_LINEAR, position, &out[n]) gives and returns. The other voxels get the
+ * background, inactive. (The voxel loop's common case: when the positions' stencils fit a
+ * small box, the input over it is read into a dense copy first, one lookup per leaf.) */
+void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
+                           const uint64_t want[8], float out[512], uint64_t on[8]);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
  * c from a sample at x + 1/2 e_c. */

@@ -165,7 +165,8 @@ static void vw__leaf_wanted(vw__worker *w, int lx, int ly, int lz, uint64_t want
             for (int z = 0; z < 8; ++z) {
                 if (culled[z]) continue;
                 const double *pos = l->pos[at + z];
-                if (!(isfinite(pos[0]) && isfinite(pos[1]) && isfinite(pos[2]))) {
+                /* finite: x - x is 0; inf and NaN make it NaN */
+                if (!((pos[0] - pos[0]) + (pos[1] - pos[1]) + (pos[2] - pos[2]) == 0.0)) {
                     w->unresolved++;
                     continue;
                 }
@@ -178,7 +179,7 @@ static void vw__leaf_wanted(vw__worker *w, int lx, int ly, int lz, uint64_t want
 
 /* A grid whose voxels are the linear sampler's value and active state and nothing else
  * (a scalar grid, no density scaling, no clip; a level set's band scale comes after):
- * sampled a row of 8 voxels at a time (vw_sample_linear_row). */
+ * sampled a leaf at a time (vw_sample_linear_leaf). */
 static int vw__row_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
     return kind == VW_SAMPLER_LINEAR && g->info[q]->components == 1 && !g->staggered[q] &&
            !g->transform_vectors[q] && !g->scale_density[q] && !g->clip;
@@ -186,24 +187,13 @@ static int vw__row_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
 
 static void vw__sample_rows(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
                             float *v, uint64_t mask[8]) {
-    const vw_lattice *l = &w->lattice;
     const vw__group *g = w->s->g;
-    float background = g->info[q]->background[0];
-    for (int n = 0; n < 512; ++n)
-        v[n] = background;
-    for (int x = 0; x < 8; ++x) {
-        mask[x] = 0;
-        for (int y = 0; y < 8; ++y) {
-            uint64_t row = (want[x] >> (y * 8)) & 0xFFu;
-            if (!row) continue;
-            int at = vw_lattice_index(lx * 8 + x, ly * 8 + y, lz * 8);
-            mask[x] |= vw_sample_linear_row(&w->readers[q], (const double(*)[3]) & l->pos[at], 8,
-                                            row, v + (x << 6 | y << 3))
-                       << (y * 8);
-        }
-    }
+    const double(*p)[3] =
+        (const double(*)[3]) & w->lattice.pos[vw_lattice_index(lx * 8, ly * 8, lz * 8)];
+    vw_sample_linear_leaf(&w->readers[q], p, VW_LATTICE * VW_LATTICE, VW_LATTICE, want, v, mask);
     double scale = g->level_set_scale[q];
     if (scale == 1.0) return;
+    float background = g->info[q]->background[0];
     for (int n = 0; n < 512; ++n)
         if (mask[n >> 6] >> (n & 63) & 1u && !vw_scale_distance(&v[n], scale, background))
             mask[n >> 6] &= ~((uint64_t)1 << (n & 63));
