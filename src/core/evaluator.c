@@ -155,8 +155,9 @@ int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const doub
 
 void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
                                const vw_affine *post) {
-    vw_affine t = vw_affine_compose(&piece->map, pre);
-    piece->map = vw_affine_compose(post, &t);
+    vw_pieces_outside moved = {1, piece->map};
+    vw_pieces_outside_conjugate(&moved, pre, post);
+    piece->map = moved.map;
     for (int r = 0; r < 4; ++r) { /* plane(pre(p)) = plane · (M p + t) + plane[3] */
         double n[4] = {0.0, 0.0, 0.0, piece->plane[r][3]};
         for (int q = 0; q < 3; ++q) {
@@ -168,9 +169,16 @@ void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
     }
 }
 
+void vw_pieces_outside_conjugate(vw_pieces_outside *outside, const vw_affine *pre,
+                                 const vw_affine *post) {
+    vw_affine t = vw_affine_compose(&outside->map, pre);
+    outside->map = vw_affine_compose(post, &t);
+}
+
 int vw_fieldset_affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
-                              vw_affine_piece *pieces) {
+                              vw_affine_piece *pieces, vw_pieces_outside *outside) {
+    memset(outside, 0, sizeof *outside);
     return f->methods && f->methods->affine_pieces
-               ? f->methods->affine_pieces(f, lo, hi, max, pieces)
+               ? f->methods->affine_pieces(f, lo, hi, max, pieces, outside)
                : -1;
 }

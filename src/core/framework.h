@@ -92,6 +92,17 @@ typedef struct vw_affine_piece {
     int next[4];
 } vw_affine_piece;
 
+/* What the map is at the points of a box that lie in none of the pieces affine_pieces
+ * listed for it (and not on one within rounding: see the sampler). described = 1: at each
+ * such p, map(p) = `map`(p), or no point maps to p (NaN), without saying which (a cage's
+ * outside: the identity off the rest mesh, nothing on it). Where the box's image under
+ * `map` misses the input, both readings show background, so the sampler culls those points
+ * without evaluating them. described = 0: not described (they are evaluated). */
+typedef struct vw_pieces_outside {
+    int described;
+    vw_affine map;
+} vw_pieces_outside;
+
 /* Whole-set methods, each optional; they receive the set (and its `self`). */
 typedef struct vw_fieldset_methods {
     /* out = the map the set defines, at p (D for inverse sets, F for forward ones). */
@@ -123,12 +134,13 @@ typedef struct vw_fieldset_methods {
     /* The pieces of a piecewise-affine map that meet the box [lo, hi] (world, the set's own
      * space), at most `max` of them: for every point p of the box that lies in piece n,
      * map(p) = pieces[n].map(p) (a point on a face between pieces may take either: the map
-     * is continuous there). Points of the box in no piece are not described (the sampler
-     * evaluates them). Returns the count, or -1: more than max, or the box cannot be
-     * described this way (near a fold). The sampler fills a lattice cube that crosses a
-     * few pieces from them, exactly, where affine_over would say no. NULL: never. */
+     * is continuous there). Points of the box in no piece are described by *outside if
+     * the set can (it starts zeroed: not described, the sampler evaluates them). Returns
+     * the count, or -1: more than max, or the box cannot be described this way (near a
+     * fold). The sampler fills a lattice cube that crosses a few pieces from them, exactly,
+     * where affine_over would say no. NULL: never. */
     int (*affine_pieces)(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
-                         vw_affine_piece *pieces);
+                         vw_affine_piece *pieces, vw_pieces_outside *outside);
 } vw_fieldset_methods;
 
 struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */
@@ -223,8 +235,11 @@ int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const doub
 /* The piece moved between spaces: its map becomes post ∘ map ∘ pre and its planes are read
  * at pre(p) (pre: where the piece's points come from; post: where its values go). */
 void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre, const vw_affine *post);
-/* The set's affine_pieces (-1 without one). */
+/* The same move for the map of the points in no piece. */
+void vw_pieces_outside_conjugate(vw_pieces_outside *outside, const vw_affine *pre,
+                                 const vw_affine *post);
+/* The set's affine_pieces (-1 without one); *outside is zeroed first. */
 int vw_fieldset_affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
-                              vw_affine_piece *pieces);
+                              vw_affine_piece *pieces, vw_pieces_outside *outside);
 
 #endif

@@ -150,8 +150,10 @@ int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3],
 }
 
 int vw_stack_level_affine_pieces(const vw_stack *s, int level, const double lo[3],
-                                 const double hi[3], int max, vw_affine_piece *pieces) {
+                                 const double hi[3], int max, vw_affine_piece *pieces,
+                                 vw_pieces_outside *outside) {
     const vw_stack_level *l = &s->levels[level];
+    memset(outside, 0, sizeof *outside);
     if (vw_stack_level_solves(l)) return -1;
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
     if (l->local) {
@@ -159,10 +161,12 @@ int vw_stack_level_affine_pieces(const vw_stack *s, int level, const double lo[3
         vw_box3_grow_affine(&box, &in, &l->to_local);
         in = box;
     }
-    int n = vw_fieldset_affine_pieces(&l->fields, in.lo, in.hi, max, pieces);
-    if (l->local)
+    int n = vw_fieldset_affine_pieces(&l->fields, in.lo, in.hi, max, pieces, outside);
+    if (l->local) {
         for (int i = 0; i < n; ++i)
             vw_affine_piece_conjugate(&pieces[i], &l->to_local, &l->to_world);
+        vw_pieces_outside_conjugate(outside, &l->to_local, &l->to_world);
+    }
     return n;
 }
 

@@ -76,7 +76,8 @@ int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3],
 /* The level's pieces over the world box [lo, hi] (vw_fieldset_affine_pieces, in world
  * space): their count, or -1 (no such set, too many, or a level that is solved). */
 int vw_stack_level_affine_pieces(const vw_stack *s, int level, const double lo[3],
-                                 const double hi[3], int max, vw_affine_piece *pieces);
+                                 const double hi[3], int max, vw_affine_piece *pieces,
+                                 vw_pieces_outside *outside);
 /* A world box holding the forward image (input -> output) of [lo, hi] under the level. */
 void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], const double hi[3],
                           double out_lo[3], double out_hi[3]);

@@ -1,4 +1,5 @@
 #include "engine/adaptive.h"
+#include "engine/lattice_fill.h"
 
 #include "core/box3.h"
 
@@ -16,9 +17,6 @@
  * VW_CHECK_FRACTION / 4 of the tolerance: a safety factor of 2 and more. */
 #define VW_CHECK_FRACTION 1.0
 
-/* The piecewise fill (vw__fill_pieces) takes cubes that cross at most this many pieces. */
-enum { VW_PIECES_MAX = 512 };
-
 int vw_lattice_alloc(vw_lattice *l) {
     memset(l, 0, sizeof *l);
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
@@ -29,11 +27,18 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->eval = malloc(sizeof *l->eval);
     l->pieces = malloc(VW_PIECES_MAX * sizeof *l->pieces);
     l->no_piece = malloc(n);
+    size_t rows = (size_t)VW_LATTICE * VW_LATTICE + 1;
+    l->row_start = malloc(rows * sizeof *l->row_start);
+    l->row_fill = malloc(rows * sizeof *l->row_fill);
+    l->row_items = malloc(VW_ROW_ITEMS * sizeof *l->row_items);
+    l->all_pieces = malloc(VW_PIECES_MAX * sizeof *l->all_pieces);
     if (!l->pos || !l->state || !l->culled || !l->folded || !l->eval || !l->pieces ||
-        !l->no_piece) {
+        !l->no_piece || !l->row_start || !l->row_fill || !l->row_items || !l->all_pieces) {
         vw_lattice_free(l);
         return -1;
     }
+    for (int p = 0; p < VW_PIECES_MAX; ++p)
+        l->all_pieces[p] = p;
     vw_stack_eval_init(l->eval);
     return 0;
 }
@@ -46,18 +51,15 @@ void vw_lattice_free(vw_lattice *l) {
     free(l->eval);
     free(l->pieces);
     free(l->no_piece);
+    free(l->row_start);
+    free(l->row_fill);
+    free(l->row_items);
+    free(l->all_pieces);
     memset(l, 0, sizeof *l);
 }
 
-typedef struct vw__ctx {
-    vw_lattice *l;
-    const vw_mapping *m;
-    const int32_t *origin;
-    const vw_adaptive_opts *o;
-} vw__ctx;
-
 /* An exact evaluation at lattice point (i, j, k); `hint` guesses it (NULL: none). */
-static void vw__exact_hinted(vw__ctx *c, int i, int j, int k, const double *hint) {
+static void vw__exact_hinted(vw_fill_ctx *c, int i, int j, int k, const double *hint) {
     int n = vw_lattice_index(i, j, k);
     if (c->l->state[n] == 2) return;
     double y[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
@@ -67,13 +69,13 @@ static void vw__exact_hinted(vw__ctx *c, int i, int j, int k, const double *hint
     c->l->evaluations++;
 }
 
-static void vw__exact(vw__ctx *c, int i, int j, int k) {
+void vw_fill_exact(vw_fill_ctx *c, int i, int j, int k) {
     vw__exact_hinted(c, i, j, k, NULL);
 }
 
 /* Trilinear interpolation of the cube's 8 corners at fractional (u, v, w). */
-static void vw__trilerp(const vw__ctx *c, int i, int j, int k, int s, double u, double v, double w,
-                        double out[3]) {
+static void vw__trilerp(const vw_fill_ctx *c, int i, int j, int k, int s, double u, double v,
+                        double w, double out[3]) {
     const double(*p)[3] = (const double(*)[3])c->l->pos;
     for (int q = 0; q < 3; ++q) {
         double c00 =
@@ -89,7 +91,7 @@ static void vw__trilerp(const vw__ctx *c, int i, int j, int k, int s, double u, 
     }
 }
 
-static int vw__near_sharp(const vw__ctx *c, int i, int j, int k, int s) {
+static int vw__near_sharp(const vw_fill_ctx *c, int i, int j, int k, int s) {
     double centre[3] = {c->origin[0] + i + 0.5 * s, c->origin[1] + j + 0.5 * s,
                         c->origin[2] + k + 0.5 * s};
     return vw_mapping_near_sharp(c->m, centre, 0.5 * s * sqrt(3.0)); /* the cube's ball */
@@ -97,7 +99,7 @@ static int vw__near_sharp(const vw__ctx *c, int i, int j, int k, int s) {
 
 /* 1 if the box of mapped positions, padded by `extra`, the tolerance and the sampler's
  * reach, misses every input grid's active region. */
-static int vw__misses_input(const vw__ctx *c, const vw_box3 *box, double extra) {
+int vw_fill_misses_input(const vw_fill_ctx *c, const vw_box3 *box, double extra) {
     const vw_adaptive_opts *o = c->o;
     if (!o->occupancy) return 0;
     int64_t a[3], b[3];
@@ -117,15 +119,15 @@ static int vw__misses_input(const vw__ctx *c, const vw_box3 *box, double extra) 
     return 1;
 }
 
-static int vw__cull(const vw__ctx *c, int i, int j, int k, int s) {
+static int vw__cull(const vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_box3 box = vw_box3_empty();
     for (int n = 0; n < 8; ++n)
         vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
                                                       k + ((n & 4) ? s : 0))]);
-    return vw__misses_input(c, &box, 0.0);
+    return vw_fill_misses_input(c, &box, 0.0);
 }
 
-static void vw__mark_culled(vw__ctx *c, int i, int j, int k, int s) {
+void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s) {
     for (int a = i; a < i + s && a < VW_BLOCK; ++a)
         for (int b = j; b < j + s && b < VW_BLOCK; ++b)
             memset(&c->l->culled[(a * VW_BLOCK + b) * VW_BLOCK + k], 1,
@@ -136,7 +138,7 @@ static void vw__mark_culled(vw__ctx *c, int i, int j, int k, int s) {
 /* The cube's trilinear interpolant at every lattice point not yet set, row by row: along
  * each row (a, b) it is linear in d, so its two ends (bilinear in the end faces) and a
  * step give every point with three multiply-adds. */
-static void vw__interpolate(vw__ctx *c, int i, int j, int k, int s) {
+static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
     double inv = 1.0 / s;
     const double(*p)[3] = (const double(*)[3])c->l->pos;
     for (int a = 0; a <= s; ++a)
@@ -171,7 +173,7 @@ static void vw__interpolate(vw__ctx *c, int i, int j, int k, int s) {
  * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
  * lattice border or a feature far from the volume otherwise forces exact evaluations all
  * through empty space. */
-static int vw__cull_before_split(const vw__ctx *c, int i, int j, int k, int s) {
+static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int s) {
     int h = s / 2;
     vw_box3 box = vw_box3_empty();
     for (int a = 0; a <= 2; ++a)
@@ -181,17 +183,17 @@ static int vw__cull_before_split(const vw__ctx *c, int i, int j, int k, int s) {
     double spread = 0.0;
     for (int q = 0; q < 3; ++q)
         spread = fmax(spread, box.hi[q] - box.lo[q]);
-    return vw__misses_input(c, &box, spread);
+    return vw_fill_misses_input(c, &box, spread);
 }
 
 /* Culls the cube's leaves (8³ sub-cubes) whose corners' images miss the input: the
  * lattice is exactly affine over each, so its image is the hull of its corners'. */
-static int vw__cull_leaves(vw__ctx *c, int i, int j, int k, int s) {
+static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s) {
     int culled = 0;
     for (int a = i; a < i + s; a += 8)
         for (int b = j; b < j + s; b += 8)
             for (int d = k; d < k + s; d += 8)
-                if (vw__cull(c, a, b, d, 8)) vw__mark_culled(c, a, b, d, 8), ++culled;
+                if (vw__cull(c, a, b, d, 8)) vw_fill_mark_culled(c, a, b, d, 8), ++culled;
     return culled;
 }
 
@@ -199,7 +201,7 @@ static int vw__cull_leaves(vw__ctx *c, int i, int j, int k, int s) {
  * affine warp whose piece holds the whole cube) is filled from that map, with no checks
  * and no exact evaluations: where the affine fill of a whole block applies to the whole
  * block, this applies to the cubes of one piece. Returns 0 if the mapping cannot tell. */
-static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
+static int vw__fill_exactly_affine(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (!c->m->piecewise_affine) return 0;
     double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
     double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s};
@@ -218,7 +220,7 @@ static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
                     l->state[n] = 1;
                 }
         if (pass == 0 && vw__cull(c, i, j, k, s)) {
-            vw__mark_culled(c, i, j, k, s);
+            vw_fill_mark_culled(c, i, j, k, s);
             return 1;
         }
     }
@@ -226,134 +228,10 @@ static int vw__fill_exactly_affine(vw__ctx *c, int i, int j, int k, int s) {
     return 1;
 }
 
-/* 1 if the image of every point of the cube's lattice, in a box, misses the input: for a
- * lattice filled exactly (not interpolated), where the corners alone do not bound it. A NaN
- * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does. */
-static int vw__cull_points(const vw__ctx *c, int i, int j, int k, int s) {
-    vw_box3 box = vw_box3_empty();
-    for (int a = i; a <= i + s; ++a)
-        for (int b = j; b <= j + s; ++b) {
-            const double(*p)[3] = &c->l->pos[vw_lattice_index(a, b, k)];
-            for (int d = 0; d <= s; ++d)
-                for (int q = 0; q < 3; ++q) {
-                    if (p[d][q] < box.lo[q]) box.lo[q] = p[d][q];
-                    if (p[d][q] > box.hi[q]) box.hi[q] = p[d][q];
-                }
-        }
-    return vw__misses_input(c, &box, 0.0);
-}
-
-/* The values of piece p's planes at y. */
-static void vw__planes_at(const vw_affine_piece *p, const double y[3], double v[4]) {
-    for (int r = 0; r < 4; ++r)
-        v[r] =
-            p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + p->plane[r][2] * y[2] + p->plane[r][3];
-}
-
-static int vw__inside_planes(const double v[4]) {
-    return v[0] >= 0.0 && v[1] >= 0.0 && v[2] >= 0.0 && v[3] >= 0.0;
-}
-
-/* The piece holding y and its plane values there, or -1: a walk from `first` across the
- * plane of the most negative value (next[]: a step or two between lattice neighbours),
- * then `other` (the previous row's piece, if any), then every piece. */
-static int vw__piece_of(const vw_affine_piece *pc, int n, int first, int other, const double y[3],
-                        double v[4]) {
-    for (int p = first, step = 0; p >= 0 && step < 4; ++step) {
-        vw__planes_at(&pc[p], y, v);
-        if (vw__inside_planes(v)) return p;
-        int worst = 0;
-        for (int r = 1; r < 4; ++r)
-            if (v[r] < v[worst]) worst = r;
-        p = pc[p].next[worst];
-    }
-    if (other >= 0) {
-        vw__planes_at(&pc[other], y, v);
-        if (vw__inside_planes(v)) return other;
-    }
-    for (int p = 0; p < n; ++p) {
-        vw__planes_at(&pc[p], y, v);
-        if (vw__inside_planes(v)) return p;
-    }
-    return -1;
-}
-
-/* A cube that crosses a few pieces of a piecewise-affine mapping (vw_mapping_affine_pieces:
- * a cage's tetrahedra) is filled point by point from the piece each lattice point lies in,
- * which is D there exactly: no checks, no tolerance spent. It is asked only for a cube the
- * refinement would split (its 27 exact points are known and it was not culled), and only
- * if those 27 lie in pieces (a cube that leaves them, across a cage's boundary, is refined
- * as before: every point in no piece would need an evaluation). Along each row of the
- * lattice the planes and the position step by constant increments while the piece holds;
- * points in no piece are evaluated. The cube (or each of its 8³ leaves) is culled from the
- * box of all its points, as the lattice between its corners is not affine. Returns 0 if
- * the mapping cannot tell. */
-static int vw__fill_pieces(vw__ctx *c, int i, int j, int k, int s) {
-    vw_lattice *l = c->l;
-    if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
-    for (int n = 0; n < 8; ++n)                /* a corner a larger cube found in no piece */
-        if (l->no_piece[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
-                                         k + ((n & 4) ? s : 0))])
-            return 0;
-    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
-    double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s}, v[4];
-    vw_affine_piece *pc = l->pieces;
-    int n = vw_mapping_affine_pieces(c->m, lo, hi, VW_PIECES_MAX, pc);
-    if (n <= 0) return 0;
-    int p = 0, h = s / 2;
-    for (int a = 0; a <= s; a += h)
-        for (int b = 0; b <= s; b += h)
-            for (int d = 0; d <= s; d += h) {
-                double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
-                if ((p = vw__piece_of(pc, n, p < 0 ? 0 : p, -1, y, v)) < 0) {
-                    l->no_piece[vw_lattice_index(i + a, j + b, k + d)] = 1;
-                    return 0;
-                }
-            }
-    int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
-    for (int d = 0; d <= s; ++d)
-        row[d] = -1;
-    for (int a = 0; a <= s; ++a)
-        for (int b = 0; b <= s; ++b) {
-            double y[3] = {lo[0] + a, lo[1] + b, lo[2]}, x[3];
-            p = vw__piece_of(pc, n, row[0] >= 0 ? row[0] : p < 0 ? 0 : p, -1, y, v);
-            if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
-            for (int d = 0;;) {
-                int at = vw_lattice_index(i + a, j + b, k + d);
-                row[d] = p;
-                if (!l->state[at]) {
-                    if (p >= 0) {
-                        l->pos[at][0] = x[0], l->pos[at][1] = x[1], l->pos[at][2] = x[2];
-                        l->state[at] = 1;
-                    } else {
-                        vw__exact(c, i + a, j + b, k + d);
-                    }
-                }
-                if (++d > s) break;
-                y[2] = lo[2] + d;
-                if (p >= 0) { /* one step along the row, in the same piece while it holds */
-                    for (int r = 0; r < 4; ++r)
-                        v[r] += pc[p].plane[r][2];
-                    for (int q = 0; q < 3; ++q)
-                        x[q] += pc[p].map.m[q][2];
-                    if (vw__inside_planes(v)) continue;
-                }
-                p = vw__piece_of(pc, n, p >= 0 ? p : 0, row[d], y, v);
-                if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
-            }
-        }
-    int e = s < 8 ? s : 8;
-    for (int a = i; a < i + s; a += 8)
-        for (int b = j; b < j + s; b += 8)
-            for (int d = k; d < k + s; d += 8)
-                if (vw__cull_points(c, a, b, d, e)) vw__mark_culled(c, a, b, d, e);
-    return 1;
-}
-
-static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
+static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
     if (s == 1) {
-        if (vw__cull(c, i, j, k, 1)) vw__mark_culled(c, i, j, k, 1);
+        if (vw__cull(c, i, j, k, 1)) vw_fill_mark_culled(c, i, j, k, 1);
         return;
     }
     int h = s / 2;
@@ -382,7 +260,7 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
         double tol = VW_CHECK_FRACTION * c->o->tolerance;
         if (sqrt(err) <= tol) {
             if (vw__cull(c, i, j, k, s)) {
-                vw__mark_culled(c, i, j, k, s);
+                vw_fill_mark_culled(c, i, j, k, s);
                 return;
             }
             for (int n = 0; n < 8; ++n)
@@ -395,10 +273,10 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
         }
     }
     if (vw__cull_before_split(c, i, j, k, s)) {
-        vw__mark_culled(c, i, j, k, s);
+        vw_fill_mark_culled(c, i, j, k, s);
         return;
     }
-    if (vw__fill_pieces(c, i, j, k, s)) return;
+    if (vw_fill_pieces(c, i, j, k, s)) return;
     for (int n = 0; n < 8; ++n)
         vw__refine(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0), k + ((n & 4) ? h : 0), h);
 }
@@ -408,11 +286,11 @@ static void vw__refine(vw__ctx *c, int i, int j, int k, int s) {
  * corner difference over the block. The image of any sub-cube is then the hull of its
  * corners' images, so culling goes down to single leaves (8³): a thin level-set band or a
  * sphere's edge leaves most of its blocks' leaves unsampled. */
-static int vw__fill_affine(vw__ctx *c) {
-    vw__exact(c, 0, 0, 0);
-    vw__exact(c, VW_BLOCK, 0, 0);
-    vw__exact(c, 0, VW_BLOCK, 0);
-    vw__exact(c, 0, 0, VW_BLOCK);
+static int vw__fill_affine(vw_fill_ctx *c) {
+    vw_fill_exact(c, 0, 0, 0);
+    vw_fill_exact(c, VW_BLOCK, 0, 0);
+    vw_fill_exact(c, 0, VW_BLOCK, 0);
+    vw_fill_exact(c, 0, 0, VW_BLOCK);
     vw_lattice *l = c->l;
     const double *x0 = l->pos[vw_lattice_index(0, 0, 0)];
     double step[3][3];
@@ -429,7 +307,7 @@ static int vw__fill_affine(vw__ctx *c) {
                 x0[q] + i * step[0][q] + j * step[1][q] + k * step[2][q];
     }
     if (vw__cull(c, 0, 0, 0, VW_BLOCK)) {
-        vw__mark_culled(c, 0, 0, 0, VW_BLOCK);
+        vw_fill_mark_culled(c, 0, 0, 0, VW_BLOCK);
         return 1;
     }
     for (int i = 0; i <= VW_BLOCK; ++i)
@@ -455,19 +333,19 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     memset(l->no_piece, 0, n);
     uint64_t culled_before = l->culled_voxels;
     vw_stack_eval_new_block(l->eval); /* the block's solutions follow from the block alone */
-    vw__ctx c = {l, m, origin, opts};
+    vw_fill_ctx c = {l, m, origin, opts};
     if (opts->exact) {
         for (int i = 0; i <= VW_BLOCK; ++i)
             for (int j = 0; j <= VW_BLOCK; ++j)
                 for (int k = 0; k <= VW_BLOCK; ++k)
-                    vw__exact(&c, i, j, k);
+                    vw_fill_exact(&c, i, j, k);
         return 0;
     }
     if (m->affine) return vw__fill_affine(&c);
     if (vw__fill_exactly_affine(&c, 0, 0, 0, VW_BLOCK))
         return l->culled_voxels - culled_before == (uint64_t)VW_BLOCK * VW_BLOCK * VW_BLOCK;
     for (int a = 0; a < 8; ++a)
-        vw__exact(&c, (a & 1) ? VW_BLOCK : 0, (a & 2) ? VW_BLOCK : 0, (a & 4) ? VW_BLOCK : 0);
+        vw_fill_exact(&c, (a & 1) ? VW_BLOCK : 0, (a & 2) ? VW_BLOCK : 0, (a & 4) ? VW_BLOCK : 0);
     vw__refine(&c, 0, 0, 0, VW_BLOCK);
     return l->culled_voxels - culled_before == (uint64_t)VW_BLOCK * VW_BLOCK * VW_BLOCK;
 }

@@ -22,13 +22,17 @@
 enum { VW_BLOCK_LOG2 = 5, VW_BLOCK = 1 << VW_BLOCK_LOG2, VW_LATTICE = VW_BLOCK + 1 };
 
 typedef struct vw_lattice {
-    double (*pos)[3];        /* VW_LATTICE^3 input index positions, x-major */
-    uint8_t *state;          /* 0 unknown, 1 interpolated, 2 exact */
-    uint8_t *culled;         /* VW_BLOCK^3 voxels: 1 if culled */
-    uint8_t *folded;         /* per lattice point: 1 if a forward warp folds there */
-    vw_stack_eval *eval;     /* the thread's inversion state and counters */
-    vw_affine_piece *pieces; /* room for VW_PIECES_MAX (adaptive.c) */
-    uint8_t *no_piece;       /* per lattice point: 1 if found in no piece (vw__fill_pieces) */
+    double (*pos)[3];    /* VW_LATTICE^3 input index positions, x-major */
+    uint8_t *state;      /* 0 unknown, 1 interpolated, 2 exact */
+    uint8_t *culled;     /* VW_BLOCK^3 voxels: 1 if culled */
+    uint8_t *folded;     /* per lattice point: 1 if a forward warp folds there */
+    vw_stack_eval *eval; /* the thread's inversion state and counters */
+    /* the piecewise fill's scratch (piece_fill.c, lattice_fill.h) */
+    vw_affine_piece *pieces;   /* room for VW_PIECES_MAX */
+    uint8_t *no_piece;         /* per lattice point: in no piece / in the pieces' outside */
+    int *row_start, *row_fill; /* VW_LATTICE^2 + 1: the rows' piece lists, */
+    int *row_items;            /* VW_ROW_ITEMS of them, */
+    int *all_pieces;           /* and 0 .. VW_PIECES_MAX - 1 for a cube without them */
     uint64_t evaluations;
     uint64_t culled_voxels;
 } vw_lattice;

@@ -98,7 +98,8 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
 }
 
 int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const double hi[3], int max,
-                             vw_affine_piece *pieces) {
+                             vw_affine_piece *pieces, vw_pieces_outside *outside) {
+    memset(outside, 0, sizeof *outside);
     if (!m->has_pieces) return -1;
     const vw_stack *s = m->stack;
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
@@ -114,10 +115,11 @@ int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const doub
                 post = vw_affine_compose(&a, &post);
             if (i > 0) vw_box3_grow_affine(&next, &box, &a);
         } else if (n < 0) {
-            n = vw_stack_level_affine_pieces(s, i, box.lo, box.hi, max, pieces);
-            if (n <= 0) return -1;
+            n = vw_stack_level_affine_pieces(s, i, box.lo, box.hi, max, pieces, outside);
+            if (n < 0 || (n == 0 && !outside->described)) return -1;
             for (int k = 0; k < n && i > 0; ++k)
                 vw_box3_grow_affine(&next, &box, &pieces[k].map);
+            if (outside->described && i > 0) vw_box3_grow_affine(&next, &box, &outside->map);
         } else {
             return -1; /* a second level that is not affine here */
         }
@@ -127,5 +129,6 @@ int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const doub
     post = vw_affine_compose(&m->world_to_in_index, &post);
     for (int k = 0; k < n; ++k)
         vw_affine_piece_conjugate(&pieces[k], &pre, &post);
+    vw_pieces_outside_conjugate(outside, &pre, &post);
     return n;
 }

@@ -50,6 +50,6 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
  * mapping cannot be described so (always -1 unless m->has_pieces; -1 too when no level is
  * piecewise over the box: vw_mapping_affine_over says yes then). */
 int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const double hi[3], int max,
-                             vw_affine_piece *pieces);
+                             vw_affine_piece *pieces, vw_pieces_outside *outside);
 
 #endif

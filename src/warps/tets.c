@@ -286,7 +286,9 @@ static int vw__affine_over(const vw_fieldset *f, const double lo[3], const doubl
 
 /* The pieces over a box: the deformed tetrahedra whose boxes meet it (not the flat ones,
  * which no evaluation picks either), each with its barycentric coordinates as planes and
- * to_rest as map; points of the box outside the deformed mesh are left to evaluation. */
+ * to_rest as map. The list holds every tetrahedron that reaches the box, so a point of
+ * the box in none lies outside the deformed mesh: D is the identity there or, inside the
+ * rest mesh, nothing (vw__evaluate), which is the outside the sampler may cull. */
 typedef struct vw__pieces {
     const vw__tets *t;
     int max, n;
@@ -319,7 +321,7 @@ static int vw__hash_slot(const int *keys, int tet) {
 }
 
 static int vw__affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
-                             vw_affine_piece *pieces) {
+                             vw_affine_piece *pieces, vw_pieces_outside *outside) {
     const vw__tets *t = ((const vw__fields *)f->self)->t;
     if (t->inverted_count) { /* a fold: the voxels are evaluated one by one, and counted */
         double c[3], r2 = 0.0;
@@ -345,6 +347,8 @@ static int vw__affine_pieces(const vw_fieldset *f, const double lo[3], const dou
             pieces[i].next[r] = h >= 0 && keys[h] >= 0 ? index[h] : -1;
         }
     }
+    outside->described = 1;
+    outside->map = vw_affine_identity();
     return pc.n;
 }
 

@@ -2,7 +2,7 @@
 // inputs (docs/performance.md says what is measured and how to read it).
 //
 //   vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--inputs fog,levelset,bunny]
-//            [--reps N] [--verify] [--no-memory] [--no-error] [--keep] [--dir DIR]
+//            [--reps N] [--all-reps] [--verify] [--no-memory] [--no-error] [--keep] [--dir DIR]
 //            [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages]
 //            [--no-ffd] [--bunny FOG.vdb] [--wait-quiet S]
 //
@@ -1398,6 +1398,7 @@ int main(int argc, char** argv)
         else if (a == "--threads") cfg.threads = parseInts(value(), "thread");
         else if (a == "--features") cfg.features = parseInts(value(), "feature");
         else if (a == "--reps") cfg.maxReps = parseInts(value(), "repetition")[0];
+        else if (a == "--all-reps") cfg.minRepSeconds = 1e30; // every case best of --reps runs
         else if (a == "--inputs") {
             cfg.inputs.clear();
             std::stringstream ss(value());
@@ -1424,7 +1425,7 @@ int main(int argc, char** argv)
         else if (a == "--wait-quiet") cfg.waitQuiet = std::atof(value().c_str());
         else if (a == "--help" || a == "-h") {
             std::printf("usage: vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--smooth 16] "
-                        "[--inputs fog,levelset] [--reps N] [--verify] [--no-memory] "
+                        "[--inputs fog,levelset] [--reps N] [--all-reps] [--verify] [--no-memory] "
                         "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--no-ffd] [--bunny FOG.vdb] [--wait-quiet SECONDS]\n");
             return 0;
         } else die("unknown option %s (try --help)", a.c_str());
@@ -1582,10 +1583,14 @@ int main(int argc, char** argv)
                 "(bunny input only; OpenVDB: GridResampler + a functor "
                 "inverting the bench's own Bernstein FFD by damped Newton) (%s)\n",
                 dir.c_str());
-    std::printf("- timing: wall clock of the warp call only (best of up to %d runs while under "
-                "%.0f s); voxwarp 'warp' = vw_warp_file minus its finishing step "
+    const std::string reps = cfg.minRepSeconds > 1e29
+                                 ? fmt("best of %d runs, every case", cfg.maxReps)
+                                 : fmt("best of up to %d runs while under %.0f s", cfg.maxReps,
+                                       cfg.minRepSeconds);
+    std::printf("- timing: wall clock of the warp call only (%s); voxwarp 'warp' = "
+                "vw_warp_file minus its finishing step "
                 "(vw_out_grid_finish: prune / level-set renormalisation)\n\n",
-                cfg.maxReps, cfg.minRepSeconds);
+                reps.c_str());
     std::fflush(stdout);
 
     // ---- runs

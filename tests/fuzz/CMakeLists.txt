@@ -55,6 +55,7 @@ list(REMOVE_ITEM vw_volume_cxx ${PROJECT_SOURCE_DIR}/volume/vw_validate.cpp)
 set_source_files_properties(
   ${PROJECT_SOURCE_DIR}/src/engine/warp.c ${PROJECT_SOURCE_DIR}/src/core/sampler.c
   ${PROJECT_SOURCE_DIR}/src/core/nano_reader.c ${PROJECT_SOURCE_DIR}/src/engine/adaptive.c
+  ${PROJECT_SOURCE_DIR}/src/engine/piece_fill.c
   ${vw_volume_cxx}
   DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 target_link_options(voxwarp_core INTERFACE -fsanitize=address,undefined)

@@ -6,6 +6,7 @@
 
 #include "engine/adaptive.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,16 +17,21 @@ typedef struct result {
     uint64_t evaluations, voxels;
 } result;
 
-static result measure(const char *json, double tolerance, int blocks_per_axis) {
-    vw_scene scene;
-    vw_stack stack;
+/* The scene's mapping over a grid of 0.05 world units a voxel, index origin at the world's. */
+static void build_mapping(const char *json, vw_scene *scene, vw_stack *stack, vw_mapping *m) {
     const double voxel = 0.05;
-    tu_build(json, voxel, &scene, &stack);
+    tu_build(json, voxel, scene, stack);
     vw_affine i2w = vw_affine_identity(), w2i = vw_affine_identity();
     for (int k = 0; k < 3; ++k)
         i2w.m[k][k] = voxel, w2i.m[k][k] = 1.0 / voxel;
+    assert_int_equal(vw_mapping_init(m, stack, &i2w, &w2i), 0);
+}
+
+static result measure(const char *json, double tolerance, int blocks_per_axis) {
+    vw_scene scene;
+    vw_stack stack;
     vw_mapping m;
-    assert_int_equal(vw_mapping_init(&m, &stack, &i2w, &w2i), 0);
+    build_mapping(json, &scene, &stack, &m);
     vw_lattice l;
     assert_int_equal(vw_lattice_alloc(&l), 0);
     vw_adaptive_opts o = {tolerance, 0, 1, NULL, 0};
@@ -203,6 +209,16 @@ static void write_twisted_mesh(const char *dir, char *json, size_t size) {
              path[0], path[1], path[2]);
 }
 
+static void remove_mesh(const char *dir) {
+    const char *names[] = {"m.node", "m.ele", "d.node"};
+    for (int q = 0; q < 3; ++q) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s", dir, names[q]);
+        remove(path);
+    }
+    rmdir(dir);
+}
+
 static void test_tets_pieces_exact(void **state) {
     (void)state;
     char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
@@ -219,13 +235,95 @@ static void test_tets_pieces_exact(void **state) {
                   (double)r.voxels / (double)r.evaluations);
     assert_true(r.max_error <= 1e-9);
     assert_true(r.evaluations * 8 <= r.voxels);
-    const char *names[] = {"m.node", "m.ele", "d.node"};
-    for (int q = 0; q < 3; ++q) {
-        char p[512];
-        snprintf(p, sizeof p, "%s/%s", dir, names[q]);
-        remove(p);
+    remove_mesh(dir);
+}
+
+/* The same mesh over an input whose only active voxels are one occupancy cell: the cubes
+ * that cross the deformed mesh's boundary away from it have their outside points culled
+ * unevaluated (the identity or no preimage: background either way, vw_pieces_outside).
+ * Every voxel the fill keeps must hold D exactly, and every voxel it culls must show
+ * nothing of the input: no preimage, or one whose stencil, padded as the sampler pads it,
+ * misses the active cell. */
+typedef struct culled_result {
+    uint64_t kept, culled, wrongly_culled, evaluations;
+    double max_error;
+} culled_result;
+
+static culled_result fill_over_cell(const char *json, const int32_t cell_origin[3], int log2cell) {
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(json, &scene, &stack, &m);
+    const double tolerance = 0.1;
+    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* prefix sums of the one occupied cell */
+    vw_occupancy occ = {
+        {cell_origin[0], cell_origin[1], cell_origin[2]}, {1, 1, 1}, log2cell, sat, 0};
+    const vw_occupancy *grids[1] = {&occ};
+    vw_adaptive_opts o = {tolerance, 0, 1, grids, 1};
+    vw_lattice l;
+    assert_int_equal(vw_lattice_alloc(&l), 0);
+    culled_result r = {0, 0, 0, 0, 0.0};
+    for (int b = 0; b < 8; ++b) { /* 64^3 voxels over [-1.6, 1.6]^3 */
+        int32_t origin[3] = {(b & 1) ? 0 : -VW_BLOCK, (b & 2) ? 0 : -VW_BLOCK,
+                             (b & 4) ? 0 : -VW_BLOCK};
+        vw_lattice_fill(&l, &m, origin, &o);
+        for (int i = 0; i < VW_BLOCK; ++i)
+            for (int j = 0; j < VW_BLOCK; ++j)
+                for (int k = 0; k < VW_BLOCK; ++k) {
+                    double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
+                    vw_mapping_eval(&m, y, x);
+                    if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) {
+                        r.culled++;
+                        if (!isfinite(x[0])) continue;
+                        int64_t lo[3],
+                            hi[3]; /* the stencil's reach (1), padded as vw_fill_misses_input */
+                        for (int q = 0; q < 3; ++q) {
+                            lo[q] = (int64_t)floor(x[q] - (tolerance + 1 + 1));
+                            hi[q] = (int64_t)ceil(x[q] + (tolerance + 1 + 1));
+                        }
+                        r.wrongly_culled += (uint64_t)vw_occupancy_any(&occ, lo, hi);
+                        continue;
+                    }
+                    r.kept++;
+                    const double *p = l.pos[vw_lattice_index(i, j, k)];
+                    for (int q = 0; q < 3; ++q)
+                        r.max_error = fmax(r.max_error, fabs(p[q] - x[q]));
+                }
     }
-    rmdir(dir);
+    r.evaluations = l.evaluations;
+    print_message("cell at %d,%d,%d (%d voxels): %llu voxels kept (max error %.2g), %llu "
+                  "culled, %llu evaluations\n",
+                  cell_origin[0], cell_origin[1], cell_origin[2], 1 << log2cell,
+                  (unsigned long long)r.kept, r.max_error, (unsigned long long)r.culled,
+                  (unsigned long long)r.evaluations);
+    vw_lattice_free(&l);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    return r;
+}
+
+static void test_tets_outside_culled(void **state) {
+    (void)state;
+    char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
+    assert_non_null(mkdtemp(dir));
+    write_twisted_mesh(dir, json, sizeof json);
+    /* a 16^3 cell about the centre, deep in the rest mesh (its faces near ±28 voxels): the
+     * boundary's cubes all cull their outside, so evaluations are few */
+    const int32_t centre[3] = {-8, -8, -8};
+    culled_result r = fill_over_cell(json, centre, 4);
+    assert_int_equal(r.wrongly_culled, 0);
+    assert_true(r.max_error <= 1e-9);
+    assert_true(r.kept > 0 && r.culled > r.kept);
+    assert_true(r.evaluations * 100 <= r.kept + r.culled); /* 42 043 without the outside */
+    /* a 32^3 cell across the +x face (x from 16 to 48): outside points that the identity
+     * takes into it must be kept (a rule that culled every outside point fails here) */
+    const int32_t across[3] = {16, -16, -16};
+    r = fill_over_cell(json, across, 5);
+    assert_int_equal(r.wrongly_culled, 0);
+    assert_true(r.max_error <= 1e-9);
+    assert_true(r.kept > 0 && r.culled > 0);
+    remove_mesh(dir);
 }
 
 /* A map with no preimage anywhere (NaN at every point, as inside a cage's rest mesh that the
@@ -272,6 +370,7 @@ int main(void) {
         cmocka_unit_test(test_error_bound_many_sharp_features),
         cmocka_unit_test(test_affine_exact),
         cmocka_unit_test(test_tets_pieces_exact),
+        cmocka_unit_test(test_tets_outside_culled),
         cmocka_unit_test(test_no_preimage_block_culled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,314 @@
+/* The piecewise-affine fill of a lattice cube (adaptive.c asks it for a cube it would
+ * split): a cage's tetrahedra, as vw_mapping_affine_pieces lists them over the cube, give
+ * D exactly at every lattice point inside them; points outside every piece are culled
+ * unevaluated where the mapping says what the outside is and that it shows nothing. */
+#include "engine/lattice_fill.h"
+
+#include "core/affine.h"
+
+#include <math.h>
+#include <string.h>
+
+/* A point in no piece but within this of one (its plane values, a tetrahedron's
+ * barycentric coordinates, all above -VW_PIECE_SLACK) is evaluated rather than taken for
+ * the pieces' outside: the set's own location test has a slack of its own (tets: 1e-10). */
+#define VW_PIECE_SLACK 1e-9
+
+/* vw_lattice.no_piece per lattice point */
+enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
+
+/* 1 if the image of every point of the cube's lattice, in a box, misses the input: for a
+ * lattice filled exactly (not interpolated), where the corners alone do not bound it. A NaN
+ * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does; so is
+ * a point of the pieces' outside (culled on its own, vw__cull_outside). */
+static int vw__cull_points(const vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw_box3 box = vw_box3_empty();
+    for (int a = i; a <= i + s; ++a)
+        for (int b = j; b <= j + s; ++b) {
+            const double(*p)[3] = &c->l->pos[vw_lattice_index(a, b, k)];
+            const uint8_t *outside = &c->l->no_piece[vw_lattice_index(a, b, k)];
+            for (int d = 0; d <= s; ++d)
+                for (int q = 0; q < 3 && outside[d] != VW_PIECES_OUTSIDE; ++q) {
+                    if (p[d][q] < box.lo[q]) box.lo[q] = p[d][q];
+                    if (p[d][q] > box.hi[q]) box.hi[q] = p[d][q];
+                }
+        }
+    return vw_fill_misses_input(c, &box, 0.0);
+}
+
+/* Culls the cube's voxels that lie in the pieces' outside (vw__fill_pieces checked that
+ * they show background whichever the outside's two readings holds). */
+static void vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw_lattice *l = c->l;
+    for (int a = i; a < i + s && a < VW_BLOCK; ++a)
+        for (int b = j; b < j + s && b < VW_BLOCK; ++b)
+            for (int d = k; d < k + s && d < VW_BLOCK; ++d) {
+                uint8_t *culled = &l->culled[(a * VW_BLOCK + b) * VW_BLOCK + d];
+                if (l->no_piece[vw_lattice_index(a, b, d)] != VW_PIECES_OUTSIDE || *culled)
+                    continue;
+                *culled = 1;
+                l->culled_voxels++;
+            }
+}
+
+/* The values of piece p's planes at y. */
+static void vw__planes_at(const vw_affine_piece *p, const double y[3], double v[4]) {
+    for (int r = 0; r < 4; ++r)
+        v[r] =
+            p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + p->plane[r][2] * y[2] + p->plane[r][3];
+}
+
+static int vw__inside_planes(const double v[4]) {
+    return v[0] >= 0.0 && v[1] >= 0.0 && v[2] >= 0.0 && v[3] >= 0.0;
+}
+
+/* The piece holding y and its plane values there, or -1: a walk from `first` across the
+ * plane of the most negative value (next[]: a step or two between lattice neighbours),
+ * then `other` (the previous row's piece, if any), then the row's pieces. On -1, *near says
+ * whether y lies within VW_PIECE_SLACK of a piece. */
+static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int first, int other,
+                        const double y[3], double v[4], int *near) {
+    for (int p = first, step = 0; p >= 0 && step < 4; ++step) {
+        vw__planes_at(&pc[p], y, v);
+        if (vw__inside_planes(v)) return p;
+        int worst = 0;
+        for (int r = 1; r < 4; ++r)
+            if (v[r] < v[worst]) worst = r;
+        p = pc[p].next[worst];
+    }
+    if (other >= 0) {
+        vw__planes_at(&pc[other], y, v);
+        if (vw__inside_planes(v)) return other;
+    }
+    *near = 0;
+    for (int e = 0; e < n; ++e) {
+        int p = list[e];
+        vw__planes_at(&pc[p], y, v);
+        if (vw__inside_planes(v)) return p;
+        *near |= v[0] >= -VW_PIECE_SLACK && v[1] >= -VW_PIECE_SLACK && v[2] >= -VW_PIECE_SLACK &&
+                 v[3] >= -VW_PIECE_SLACK;
+    }
+    return -1;
+}
+
+/* How far along the row (+z) from y, a point in no piece and not near one, the row stays
+ * so: the first step t >= 1 at which some piece's planes, each linear in t, could all reach
+ * -VW_PIECE_SLACK (rounded down, so that no point in or near a piece is skipped), or
+ * left + 1. The points before it need no search. */
+static int vw__outside_run(const vw_affine_piece *pc, const int *list, int n, const double y[3],
+                           int left) {
+    double first = left + 1;
+    for (int e = 0; e < n; ++e) {
+        int p = list[e];
+        double v[4], enter = 1.0, leave = INFINITY;
+        vw__planes_at(&pc[p], y, v);
+        for (int r = 0; r < 4 && enter <= leave; ++r) {
+            double g = pc[p].plane[r][2], t = (-VW_PIECE_SLACK - v[r]) / g;
+            if (g > 0.0)
+                enter = fmax(enter, t);
+            else if (g < 0.0)
+                leave = fmin(leave, t);
+            else if (v[r] < -VW_PIECE_SLACK)
+                leave = -INFINITY; /* parallel to the row, and off this side of the plane */
+        }
+        if (enter <= leave + 1.0) first = fmin(first, fmax(1.0, floor(enter)));
+    }
+    return (int)first;
+}
+
+/* The pieces each lattice row of the cube (a, b: points (a, b, 0..s)) may meet: those
+ * whose box reaches the row, so that a search visits a handful of a cube's pieces, not
+ * all. */
+typedef struct vw__rows {
+    int stride;       /* s + 1 */
+    const int *start; /* row r's pieces: items[start[r] .. start[r + 1]) */
+    const int *items; /* NULL: every row may meet every piece (all[0 .. n)) */
+    const int *all;
+    int n;
+} vw__rows;
+
+static int vw__row_pieces(const vw__rows *rows, int a, int b, const int **list) {
+    if (!rows->items) {
+        *list = rows->all;
+        return rows->n;
+    }
+    int r = a * rows->stride + b;
+    *list = rows->items + rows->start[r];
+    return rows->start[r + 1] - rows->start[r];
+}
+
+/* The box of a piece that is a tetrahedron, from its vertices (each where three of its
+ * planes meet); 0 if its planes do not bound one (the vertices' centroid is not inside
+ * all four: an unbounded piece, which may meet every row). */
+static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
+    double vert[4][3], centre[3] = {0.0, 0.0, 0.0}, v[4];
+    for (int r = 0; r < 4; ++r) {
+        double M[3][3], inv[3][3], rhs[3];
+        for (int q = 0, row = 0; q < 4; ++q) {
+            if (q == r) continue;
+            memcpy(M[row], p->plane[q], sizeof M[row]);
+            rhs[row++] = -p->plane[q][3];
+        }
+        if (vw_mat3_invert(M, inv)) return 0;
+        for (int q = 0; q < 3; ++q) {
+            vert[r][q] = inv[q][0] * rhs[0] + inv[q][1] * rhs[1] + inv[q][2] * rhs[2];
+            centre[q] += 0.25 * vert[r][q];
+        }
+    }
+    vw__planes_at(p, centre, v);
+    if (!(v[0] > 0.0 && v[1] > 0.0 && v[2] > 0.0 && v[3] > 0.0)) return 0;
+    for (int q = 0; q < 3; ++q) {
+        lo[q] = fmin(fmin(vert[0][q], vert[1][q]), fmin(vert[2][q], vert[3][q]));
+        hi[q] = fmax(fmax(vert[0][q], vert[1][q]), fmax(vert[2][q], vert[3][q]));
+    }
+    return 1;
+}
+
+/* Lists each piece under the rows its box reaches (widened by far more than the slack
+ * of vw__piece_of moves a face), counting first, then filling (a CSR layout). */
+static void vw__rows_build(vw_lattice *l, const vw_affine_piece *pc, int n, const double lo[3],
+                           int s, vw__rows *rows) {
+    int range[VW_PIECES_MAX][4]; /* a0, a1, b0, b1 */
+    int stride = s + 1, total = 0, *start = l->row_start;
+    *rows = (vw__rows){stride, start, NULL, l->all_pieces, n};
+    for (int p = 0; p < n; ++p) {
+        double blo[3], bhi[3];
+        if (!vw__piece_box(&pc[p], blo, bhi)) return; /* every piece in every row */
+        for (int q = 0; q < 2; ++q) {
+            double pad = 1e-6 * (1.0 + bhi[q] - blo[q]);
+            double first = ceil(blo[q] - lo[q] - pad), last = floor(bhi[q] - lo[q] + pad);
+            range[p][2 * q] = first < 0.0 ? 0 : first > s ? s + 1 : (int)first;
+            range[p][2 * q + 1] = last > s ? s : last < 0.0 ? -1 : (int)last;
+        }
+        int rows_a = range[p][1] - range[p][0] + 1, rows_b = range[p][3] - range[p][2] + 1;
+        if (rows_a > 0 && rows_b > 0) total += rows_a * rows_b;
+        if (total > VW_ROW_ITEMS) return;
+    }
+    memset(start, 0, (size_t)(stride * stride + 1) * sizeof *start);
+    for (int p = 0; p < n; ++p)
+        for (int a = range[p][0]; a <= range[p][1]; ++a)
+            for (int b = range[p][2]; b <= range[p][3]; ++b)
+                start[a * stride + b + 1]++;
+    for (int r = 0; r < stride * stride; ++r)
+        start[r + 1] += start[r];
+    int *fill = l->row_fill;
+    memcpy(fill, start, (size_t)(stride * stride) * sizeof *fill);
+    for (int p = 0; p < n; ++p)
+        for (int a = range[p][0]; a <= range[p][1]; ++a)
+            for (int b = range[p][2]; b <= range[p][3]; ++b)
+                l->row_items[fill[a * stride + b]++] = p;
+    rows->items = l->row_items;
+}
+
+/* A cube that crosses a few pieces of a piecewise-affine mapping (vw_mapping_affine_pieces:
+ * a cage's tetrahedra) is filled point by point from the piece each lattice point lies in,
+ * which is D there exactly: no checks, no tolerance spent. It is asked only for a cube the
+ * refinement would split (its 27 exact points are known and it was not culled). Points in
+ * no piece are the pieces' outside: where the mapping describes it (a cage's outside maps
+ * by the identity or has no preimage) and the cube's image under it misses the input, they
+ * show background either way and are culled unevaluated; otherwise they are evaluated, and
+ * a cube whose 27 points leave the pieces is refined as before. Along each row of the
+ * lattice the planes and the position step by constant increments while the piece holds.
+ * The cube (or each of its 8³ leaves) is culled from the box of all its points in pieces,
+ * as the lattice between its corners is not affine. Returns 0 if the mapping cannot tell. */
+int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw_lattice *l = c->l;
+    if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
+    for (int n = 0; n < 8; ++n)                /* a corner a larger cube found in no piece */
+        if (l->no_piece[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
+                                         k + ((n & 4) ? s : 0))] == VW_NO_PIECE_FOUND)
+            return 0;
+    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
+    double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s}, v[4];
+    vw_affine_piece *pc = l->pieces;
+    vw_pieces_outside outside;
+    int n = vw_mapping_affine_pieces(c->m, lo, hi, VW_PIECES_MAX, pc, &outside);
+    if (n < 0) return 0;
+    int cull_outside = 0; /* the outside shows background all over the cube */
+    if (outside.described) {
+        vw_box3 cube = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, image = vw_box3_empty();
+        vw_box3_grow_affine(&image, &cube, &outside.map);
+        cull_outside = vw_fill_misses_input(c, &image, 0.0);
+    }
+    if (n == 0) { /* the cube lies in the outside */
+        if (!cull_outside) return 0;
+        vw_fill_mark_culled(c, i, j, k, s);
+        return 1;
+    }
+    vw__rows rows;
+    vw__rows_build(l, pc, n, lo, s, &rows);
+    const int *list;
+    int p = 0, h = s / 2, near, any_outside = 0;
+    for (int a = 0; a <= s; a += h)
+        for (int b = 0; b <= s; b += h)
+            for (int d = 0; d <= s; d += h) {
+                double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
+                int m = vw__row_pieces(&rows, a, b, &list);
+                int q = vw__piece_of(pc, list, m, p < 0 ? 0 : p, -1, y, v, &near);
+                uint8_t *flag = &l->no_piece[vw_lattice_index(i + a, j + b, k + d)];
+                if (q >= 0) {
+                    p = q;
+                } else if (cull_outside && !near) { /* evaluated, but culled as outside */
+                    *flag = VW_PIECES_OUTSIDE, any_outside = 1;
+                } else {
+                    *flag = VW_NO_PIECE_FOUND;
+                    return 0;
+                }
+            }
+    int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
+    for (int d = 0; d <= s; ++d)
+        row[d] = -1;
+    for (int a = 0; a <= s; ++a)
+        for (int b = 0; b <= s; ++b) {
+            double y[3] = {lo[0] + a, lo[1] + b, lo[2]}, x[3];
+            int m = vw__row_pieces(&rows, a, b, &list);
+            p = vw__piece_of(pc, list, m, row[0] >= 0 ? row[0] : p < 0 ? 0 : p, -1, y, v, &near);
+            if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
+            int outside_to = p < 0 && !near ? vw__outside_run(pc, list, m, y, s) : 0;
+            for (int d = 0;;) {
+                int at = vw_lattice_index(i + a, j + b, k + d);
+                row[d] = p;
+                if (!l->state[at]) {
+                    if (p >= 0) {
+                        l->pos[at][0] = x[0], l->pos[at][1] = x[1], l->pos[at][2] = x[2];
+                        l->state[at] = 1;
+                    } else if (cull_outside && !near) {
+                        vw_affine_apply(&outside.map, y, l->pos[at]);
+                        l->state[at] = 1;
+                        l->no_piece[at] = VW_PIECES_OUTSIDE;
+                        any_outside = 1;
+                    } else {
+                        vw_fill_exact(c, i + a, j + b, k + d);
+                    }
+                }
+                if (++d > s) break;
+                y[2] = lo[2] + d;
+                if (p >= 0) { /* one step along the row, in the same piece while it holds */
+                    for (int r = 0; r < 4; ++r)
+                        v[r] += pc[p].plane[r][2];
+                    for (int q = 0; q < 3; ++q)
+                        x[q] += pc[p].map.m[q][2];
+                    if (vw__inside_planes(v)) continue;
+                }
+                if (d < outside_to) { /* still in the outside run: no search */
+                    p = -1, near = 0;
+                    continue;
+                }
+                p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
+                if (p >= 0)
+                    vw_affine_apply(&pc[p].map, y, x);
+                else if (!near)
+                    outside_to = d + vw__outside_run(pc, list, m, y, s - d);
+            }
+        }
+    int e = s < 8 ? s : 8;
+    for (int a = i; a < i + s; a += 8)
+        for (int b = j; b < j + s; b += 8)
+            for (int d = k; d < k + s; d += 8) {
+                if (vw__cull_points(c, a, b, d, e))
+                    vw_fill_mark_culled(c, a, b, d, e);
+                else if (any_outside)
+                    vw__cull_outside(c, a, b, d, e);
+            }
+    return 1;
+}
