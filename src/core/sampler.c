@@ -327,6 +327,32 @@ static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
     return 1;
 }
 
+/* 1 if every leaf-sized cell of the box lies in a tile of one value (bit for bit) and one
+ * active state: then every stencil in it gives that value and state (a lerp of eight equal
+ * values is the value; an infinite one falls back to the nearest voxel, the same value),
+ * except -0.0, which a lerp makes +0.0 (left to vw__box_fill). Stops at the first cell
+ * that differs. */
+static int vw__box_uniform(vw_nano_reader *r, const vw__box *b, float *value, int *active) {
+    uint32_t first = 0x80000000u;
+    for (int32_t ci = b->lo[0] & ~7; ci < b->lo[0] + b->n[0]; ci += 8)
+        for (int32_t cj = b->lo[1] & ~7; cj < b->lo[1] + b->n[1]; cj += 8)
+            for (int32_t ck = b->lo[2] & ~7; ck < b->lo[2] + b->n[2]; ck += 8) {
+                const vw_nano_region *c =
+                    vw__region(r, ci > b->lo[0] ? ci : b->lo[0], cj > b->lo[1] ? cj : b->lo[1],
+                               ck > b->lo[2] ? ck : b->lo[2]);
+                uint32_t bits;
+                if (c->values) return 0;
+                memcpy(&bits, c->tile, sizeof bits);
+                if (first == 0x80000000u) { /* the first cell (a -0.0 one stops here too) */
+                    first = bits, *value = c->tile[0], *active = c->tile_active;
+                    if (bits == 0x80000000u) return 0;
+                } else if (bits != first || c->tile_active != *active) {
+                    return 0;
+                }
+            }
+    return 1;
+}
+
 /* vw__sample_linear1 from the box that holds the stencil of the snapped x (floor f). */
 static inline int vw__box_sample(const vw__box *b, const double x[3], const int32_t f[3],
                                  float *out) {
@@ -379,8 +405,16 @@ static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t wan
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
                            const uint64_t want[8], float out[512], uint64_t on[8]) {
     vw__box b;
-    int boxed = vw__leaf_box(p, sx, sy, want, &b) && vw__box_fill(r, &b);
-    float background = r->grid->background[0];
+    float background = r->grid->background[0], value = 0.0f;
+    int boxed = vw__leaf_box(p, sx, sy, want, &b), active = 0;
+    if (boxed && vw__box_uniform(r, &b, &value, &active)) { /* inside one tile's value */
+        for (int n = 0; n < 512; ++n)
+            out[n] = want[n >> 6] >> (n & 63) & 1u ? value : background;
+        for (int word = 0; word < 8; ++word)
+            on[word] = active ? want[word] : 0;
+        return;
+    }
+    boxed = boxed && vw__box_fill(r, &b);
     for (int word = 0; word < 8; ++word) {
         uint64_t bits = 0;
         for (int t = 0; t < 64; ++t) {
@@ -388,7 +422,6 @@ void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int 
             out[n] = background;
             if (!(want[word] >> t & 1u)) continue;
             const double *x_in = p[word * sx + (t >> 3) * sy + (t & 7)];
-            int active;
             if (boxed) {
                 double x[3];
                 int32_t f[3];

@@ -7,8 +7,9 @@
  * operations, the active state of the corners that weigh, the nearest voxel where the lerp
  * is not finite.
  *
- * The input is made for it: a 48³ region of leaves with random values (some ±inf, some
- * -0.0) and random active masks, active tiles (one -0.0, one +inf) and background cells,
+ * The input is made for it: a 64³ region of leaves with random values (some ±inf, some
+ * -0.0) and random active masks, active tiles (one -0.0, one +inf), background cells and
+ * blocks of tiles of one value (see block_value),
  * written through the volume layer from the empty fuzz seed's grid and read back, so the
  * samplers see it through NanoVDB as the warp does. Positions: random, on leaf and tile
  * boundaries (floor ≡ 7 mod 8), at integers and within 1e-9 of them (snapping; weight-zero
@@ -23,7 +24,21 @@
 #include <string.h>
 #include <unistd.h>
 
-enum { CELLS = 6, LO = -24 }; /* cells of 8³ from LO along each axis */
+enum { CELLS = 8, LO = -32 }; /* cells of 8³ from LO along each axis */
+
+/* Four blocks of 3³ cells of one tile value each, where a leaf's dense box can lie in one
+ * value: 0.75 active; -0.0 (a lerp gives +0.0, the one-tile path -0.0); 0.0 = the
+ * background, active in two layers and background (inactive) in the third; +inf. */
+static const float block_value[4] = {0.75f, -0.0f, 0.0f, INFINITY};
+static const int block_cell[4][3] = {{0, 0, 0}, {0, 0, 5}, {5, 0, 0}, {5, 5, 5}};
+
+static int block_of(int a, int b, int c) {
+    for (int q = 0; q < 4; ++q)
+        if (a - block_cell[q][0] >= 0 && a - block_cell[q][0] < 3 && b - block_cell[q][1] >= 0 &&
+            b - block_cell[q][1] < 3 && c - block_cell[q][2] >= 0 && c - block_cell[q][2] < 3)
+            return q;
+    return -1;
+}
 
 typedef struct fixture {
     vw_file *file;
@@ -58,8 +73,11 @@ static void make_fixture(fixture *fx, const char *seed, int nc) {
         for (int b = 0; b < CELLS; ++b)
             for (int c = 0; c < CELLS; ++c) {
                 int32_t origin[3] = {LO + 8 * a, LO + 8 * b, LO + 8 * c};
-                int kind = cell_kind(a, b, c);
-                if (kind == 2) {
+                int kind = cell_kind(a, b, c), block = block_of(a, b, c);
+                if (block >= 0) {
+                    float v[3] = {block_value[block], block_value[block], block_value[block]};
+                    if (block != 2 || c - block_cell[2][2] < 2) vw_out_grid_add_tile(g, origin, v);
+                } else if (kind == 2) {
                     float v[3];
                     for (int q = 0; q < nc; ++q)
                         v[q] = (float)tu_rand(&s, -1.0, 1.0);
@@ -250,13 +268,18 @@ static void check_leaves(const fixture *fx) {
     uint64_t s = 4242;
     static double pos[8 * 33 * 33][3];
     coverage cv = {0};
+    int in_blocks[4] = {0};
     for (int t = 0; t < 3000; ++t) {
         int sx = t % 2 ? 33 * 33 : 64, sy = t % 2 ? 33 : 8, scattered = t % 5 == 4;
         double x0[3], m[3][3];
         random_position(&s, x0);
+        int in_block = t % 4 == 1 ? (t / 4) % 4 : -1; /* a leaf's box inside block in_block */
+        for (int a = 0; a < 3 && in_block >= 0; ++a)
+            x0[a] = LO + 8 * block_cell[in_block][a] + 6 + tu_rand(&s, 0.0, 3.0);
         for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b)
                 m[a][b] = (a == b ? 1.0 : 0.0) + tu_rand(&s, -0.4, 0.4);
+        if (in_block >= 0) scattered = 0;
         if (t % 7 == 3) /* integer steps from an integer or near-integer corner: snapping */
             for (int a = 0; a < 3; ++a)
                 for (int b = 0; b < 3; ++b)
@@ -276,6 +299,17 @@ static void check_leaves(const fixture *fx) {
         for (int w = 0; w < 8; ++w)
             want[w] = t % 3 ? ~(uint64_t)0 : (s ^ (uint64_t)w) * 0x9E3779B97F4A7C15ull;
         vw_sample_linear_leaf(&r, (const double(*)[3])pos, sx, sy, want, out, on);
+        if (in_block >= 0) { /* does the dense box lie in the block? */
+            int inside = 1;
+            for (int n = 0; n < 512; ++n) {
+                const double *p = pos[(n >> 6) * sx + ((n >> 3) & 7) * sy + (n & 7)];
+                for (int a = 0; a < 3; ++a) {
+                    double lo = LO + 8 * block_cell[in_block][a];
+                    inside &= floor(p[a]) >= lo && floor(p[a]) + 2 < lo + 24;
+                }
+            }
+            in_blocks[in_block] += inside;
+        }
         for (int n = 0; n < 512; ++n) {
             int v[3] = {n >> 6, (n >> 3) & 7, n & 7};
             const double *p = pos[v[0] * sx + v[1] * sy + v[2]];
@@ -291,6 +325,8 @@ static void check_leaves(const fixture *fx) {
         }
     }
     expect_coverage(&cv);
+    for (int q = 0; q < 4; ++q)
+        assert_true(in_blocks[q] > 5);
 }
 
 static void test_scalar(void **state) {
