@@ -282,6 +282,7 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
 enum { VW_BOX_MAX = 4096 };
 typedef struct vw__box {
     int32_t lo[3], n[3];
+    int all_on; /* every voxel of the box is active (vw__box_fill) */
     float v[VW_BOX_MAX];
     uint8_t on[VW_BOX_MAX];
 } vw__box;
@@ -293,6 +294,7 @@ static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
     int32_t hi[3], nyz = b->n[1] * b->n[2];
     for (int a = 0; a < 3; ++a)
         hi[a] = b->lo[a] + b->n[a] - 1;
+    b->all_on = 1;
     for (int32_t ci = b->lo[0] & ~7; ci <= hi[0]; ci += 8)
         for (int32_t cj = b->lo[1] & ~7; cj <= hi[1]; cj += 8)
             for (int32_t ck = b->lo[2] & ~7; ck <= hi[2]; ck += 8) {
@@ -311,6 +313,7 @@ static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
                         int32_t m = (i - b->lo[0]) * nyz + (j - b->lo[1]) * b->n[2] - b->lo[2];
                         if (!c->values) {
                             float value = c->tile[0];
+                            b->all_on &= c->tile_active;
                             for (int32_t k = s[2]; k <= e[2]; ++k)
                                 b->v[m + k] = value;
                             memset(&b->on[m + s[2]], c->tile_active, (size_t)(e[2] - s[2] + 1));
@@ -318,6 +321,8 @@ static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
                         }
                         uint32_t n0 = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3);
                         uint64_t word = c->mask[n0 >> 6] >> (n0 & 63);
+                        unsigned run = (2u << (e[2] - s[2])) - 1u; /* the bits of k = s .. e */
+                        b->all_on &= ((unsigned)(word >> (s[2] & 7)) & run) == run;
                         for (int32_t k = s[2]; k <= e[2]; ++k) {
                             b->v[m + k] = c->values[n0 + (uint32_t)(k & 7)];
                             b->on[m + k] = (uint8_t)((word >> (k & 7)) & 1u);
@@ -361,9 +366,11 @@ static inline int vw__box_sample(const vw__box *b, const double x[3], const int3
     int32_t m = ((f[0] - b->lo[0]) * b->n[1] + (f[1] - b->lo[1])) * nz + (f[2] - b->lo[2]);
     const float *p = b->v + m;
     const uint8_t *a = b->on + m;
-    unsigned on = (unsigned)a[0] | (unsigned)a[1] << 1 | (unsigned)a[nz] << 2 |
-                  (unsigned)a[nz + 1] << 3 | (unsigned)a[nyz] << 4 | (unsigned)a[nyz + 1] << 5 |
-                  (unsigned)a[nyz + nz] << 6 | (unsigned)a[nyz + nz + 1] << 7;
+    unsigned on = 0xFFu; /* corner 0 always weighs: all active, the voxel is */
+    if (!b->all_on)
+        on = (unsigned)a[0] | (unsigned)a[1] << 1 | (unsigned)a[nz] << 2 |
+             (unsigned)a[nz + 1] << 3 | (unsigned)a[nyz] << 4 | (unsigned)a[nyz + 1] << 5 |
+             (unsigned)a[nyz + nz] << 6 | (unsigned)a[nyz + nz + 1] << 7;
     *out = vw__lerp1(p[0], p[1], p[nz], p[nz + 1], p[nyz], p[nyz + 1], p[nyz + nz], p[nyz + nz + 1],
                      u, v, w);
     if (!isfinite(*out)) { /* the nearest voxel, round(x) (vw__point): a corner */
@@ -375,9 +382,10 @@ static inline int vw__box_sample(const vw__box *b, const double x[3], const int3
 }
 
 /* The dense box around the wanted positions p of a leaf (vw_sample_linear_leaf): floor of
- * their least coordinates .. floor of their greatest + 2 (snapping may raise a floor by
- * one, the stencil reaches one further). 0 if it holds more than VW_BOX_MAX voxels or a
- * position lies outside VW_COORD_LIMIT. */
+ * their least coordinates .. floor of their greatest + VW_SNAP (snapping raises the floor
+ * of a coordinate within VW_SNAP below an integer to it, never lowers one) + 1 (the
+ * stencil's reach); twice VW_SNAP for the rounding of the sum. 0 if it holds more than VW_BOX_MAX
+ * voxels or a position lies outside VW_COORD_LIMIT. */
 static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t want[8], vw__box *b) {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int row = 0; row < 64; ++row) { /* row (x<<3)|y: 8 bits of want, 8 positions */
@@ -395,7 +403,7 @@ static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t wan
     for (int a = 0; a < 3; ++a) {
         if (!(lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
         b->lo[a] = (int32_t)floor(lo[a]);
-        b->n[a] = (int32_t)floor(hi[a]) - b->lo[a] + 3;
+        b->n[a] = (int32_t)floor(hi[a] + 2.0 * VW_SNAP) - b->lo[a] + 2;
         voxels *= (size_t)b->n[a];
         if (voxels > VW_BOX_MAX) return 0;
     }
