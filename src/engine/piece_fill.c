@@ -164,19 +164,30 @@ static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
     return 1;
 }
 
-/* Lists each piece under the rows its box reaches (widened by far more than the slack
- * of vw__piece_of moves a face), counting first, then filling (a CSR layout). */
-static void vw__rows_build(vw_lattice *l, const vw_affine_piece *pc, int n, const double lo[3],
-                           int s, vw__rows *rows) {
+/* Every piece's box, widened by far more than the slack of vw__piece_of moves a face;
+ * 0 if some piece is not a tetrahedron. */
+static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
+    for (int p = 0; p < n; ++p) {
+        if (!vw__piece_box(&pc[p], box[p].lo, box[p].hi)) return 0;
+        for (int q = 0; q < 3; ++q) {
+            double pad = 1e-6 * (1.0 + box[p].hi[q] - box[p].lo[q]);
+            box[p].lo[q] -= pad, box[p].hi[q] += pad;
+        }
+    }
+    return 1;
+}
+
+/* Lists each piece under the rows its box reaches, counting first, then filling (a CSR
+ * layout). box: the pieces' boxes (vw__piece_boxes), or NULL. */
+static void vw__rows_build(vw_lattice *l, const vw_box3 *box, int n, const double lo[3], int s,
+                           vw__rows *rows) {
     int range[VW_PIECES_MAX][4]; /* a0, a1, b0, b1 */
     int stride = s + 1, total = 0, *start = l->row_start;
     *rows = (vw__rows){stride, start, NULL, l->all_pieces, n};
+    if (!box) return; /* an unbounded piece: every piece in every row */
     for (int p = 0; p < n; ++p) {
-        double blo[3], bhi[3];
-        if (!vw__piece_box(&pc[p], blo, bhi)) return; /* every piece in every row */
         for (int q = 0; q < 2; ++q) {
-            double pad = 1e-6 * (1.0 + bhi[q] - blo[q]);
-            double first = ceil(blo[q] - lo[q] - pad), last = floor(bhi[q] - lo[q] + pad);
+            double first = ceil(box[p].lo[q] - lo[q]), last = floor(box[p].hi[q] - lo[q]);
             range[p][2 * q] = first < 0.0 ? 0 : first > s ? s + 1 : (int)first;
             range[p][2 * q + 1] = last > s ? s : last < 0.0 ? -1 : (int)last;
         }
@@ -198,6 +209,62 @@ static void vw__rows_build(vw_lattice *l, const vw_affine_piece *pc, int n, cons
             for (int b = range[p][2]; b <= range[p][3]; ++b)
                 l->row_items[fill[a * stride + b]++] = p;
     rows->items = l->row_items;
+}
+
+/* The cube's leaves (e³ sub-cubes, e = min(s, 8)) whose points cannot show anything of
+ * the input, found before filling them: the box of a leaf's images holds, for each piece
+ * whose box meets the leaf's, that piece's map of the overlap, and the outside's map of
+ * the leaf unless the outside is culled anyway; this holds every position the fill would
+ * give the leaf's points, so it culls no more than vw__cull_points would after filling.
+ * culled[(la * nl + lb) * nl + ld] = 1 for those; returns their count. */
+static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const vw_box3 *box, int n,
+                              const vw_pieces_outside *outside, int cull_outside,
+                              const double lo[3], int ijk[3], int s, uint8_t *culled) {
+    int e = s < 8 ? s : 8, nl = s / e, count = 0;
+    for (int la = 0; la < nl; ++la)
+        for (int lb = 0; lb < nl; ++lb)
+            for (int ld = 0; ld < nl; ++ld) {
+                int leaf[3] = {la, lb, ld};
+                vw_box3 L, image = vw_box3_empty();
+                for (int q = 0; q < 3; ++q)
+                    L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+                if (!cull_outside) vw_box3_grow_affine(&image, &L, &outside->map);
+                for (int p = 0; p < n; ++p) {
+                    vw_box3 part;
+                    int meets = 1;
+                    for (int q = 0; q < 3; ++q) {
+                        part.lo[q] = fmax(L.lo[q], box[p].lo[q]);
+                        part.hi[q] = fmin(L.hi[q], box[p].hi[q]);
+                        meets &= part.lo[q] <= part.hi[q];
+                    }
+                    if (meets) vw_box3_grow_affine(&image, &part, &pc[p].map);
+                }
+                uint8_t *miss = &culled[(la * nl + lb) * nl + ld];
+                if ((*miss = (uint8_t)vw_fill_misses_input(c, &image, 0.0))) {
+                    vw_fill_mark_culled(c, ijk[0] + la * e, ijk[1] + lb * e, ijk[2] + ld * e, e);
+                    ++count;
+                }
+            }
+    return count;
+}
+
+/* The points d of row (a, b) that lie in the closed box of a leaf that is not culled (a
+ * voxel reads its own point and, for a Jacobian, its forward neighbours), as bits. */
+static uint64_t vw__row_needed(const uint8_t *culled, int log2e, int nl, int s, int a, int b) {
+    int first[2], last[2], at[2] = {a, b}, e = 1 << log2e;
+    for (int q = 0; q < 2; ++q) {
+        last[q] = (at[q] >> log2e) < nl ? at[q] >> log2e : nl - 1;
+        first[q] = (at[q] & (e - 1)) == 0 && at[q] > 0 ? (at[q] >> log2e) - 1 : last[q];
+    }
+    uint64_t open = 0; /* bit ld: leaf ld along the row is kept by some (la, lb) */
+    for (int la = first[0]; la <= last[0]; ++la)
+        for (int lb = first[1]; lb <= last[1]; ++lb)
+            for (int ld = 0; ld < nl; ++ld)
+                if (!culled[(la * nl + lb) * nl + ld]) open |= (uint64_t)1 << ld;
+    uint64_t need = 0;
+    for (int ld = 0; ld < nl; ++ld) /* leaf ld's closed range of points: e ld .. e (ld + 1) */
+        if (open >> ld & 1) need |= (((uint64_t)2 << e) - 1) << (ld * e);
+    return need & ((((uint64_t)1 << s) << 1) - 1);
 }
 
 /* A cube that crosses a few pieces of a piecewise-affine mapping (vw_mapping_affine_pieces:
@@ -235,8 +302,10 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
         vw_fill_mark_culled(c, i, j, k, s);
         return 1;
     }
+    vw_box3 box[VW_PIECES_MAX];
+    int bounded = vw__piece_boxes(pc, n, box);
     vw__rows rows;
-    vw__rows_build(l, pc, n, lo, s, &rows);
+    vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
     const int *list;
     int p = 0, h = s / 2, near, any_outside = 0;
     for (int a = 0; a <= s; a += h)
@@ -255,17 +324,28 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     return 0;
                 }
             }
+    /* leaves culled before they are filled (only where every position has a known box:
+     * an outside left to evaluation has none) */
+    int e = s < 8 ? s : 8, nl = s / e, ijk[3] = {i, j, k}, log2e = e == 8 ? 3 : e == 4 ? 2 : 1;
+    uint8_t culled[64] = {0};
+    int any_culled = bounded && (cull_outside || outside.described) &&
+                     vw__precull_leaves(c, pc, box, n, &outside, cull_outside, lo, ijk, s, culled);
     int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
     for (int d = 0; d <= s; ++d)
         row[d] = -1;
     for (int a = 0; a <= s; ++a)
         for (int b = 0; b <= s; ++b) {
-            double y[3] = {lo[0] + a, lo[1] + b, lo[2]}, x[3];
+            uint64_t need = any_culled ? vw__row_needed(culled, log2e, nl, s, a, b) : ~(uint64_t)0;
+            int d = 0;
+            while (d <= s && !(need >> d & 1))
+                ++d;
+            if (d > s) continue; /* the row lies in culled leaves */
+            double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d}, x[3];
             int m = vw__row_pieces(&rows, a, b, &list);
-            p = vw__piece_of(pc, list, m, row[0] >= 0 ? row[0] : p < 0 ? 0 : p, -1, y, v, &near);
+            p = vw__piece_of(pc, list, m, row[d] >= 0 ? row[d] : p < 0 ? 0 : p, -1, y, v, &near);
             if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
-            int outside_to = p < 0 && !near ? vw__outside_run(pc, list, m, y, s) : 0;
-            for (int d = 0;;) {
+            int outside_to = p < 0 && !near ? d + vw__outside_run(pc, list, m, y, s - d) : 0;
+            for (;;) {
                 int at = vw_lattice_index(i + a, j + b, k + d);
                 row[d] = p;
                 if (!l->state[at]) {
@@ -282,6 +362,18 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     }
                 }
                 if (++d > s) break;
+                if (!(need >> d & 1)) { /* into culled leaves: jump */
+                    while (d <= s && !(need >> d & 1))
+                        ++d;
+                    if (d > s) break;
+                    y[2] = lo[2] + d;
+                    p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
+                    if (p >= 0)
+                        vw_affine_apply(&pc[p].map, y, x);
+                    else if (!near)
+                        outside_to = d + vw__outside_run(pc, list, m, y, s - d);
+                    continue;
+                }
                 y[2] = lo[2] + d;
                 if (p >= 0) { /* one step along the row, in the same piece while it holds */
                     for (int r = 0; r < 4; ++r)
@@ -301,10 +393,11 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     outside_to = d + vw__outside_run(pc, list, m, y, s - d);
             }
         }
-    int e = s < 8 ? s : 8;
-    for (int a = i; a < i + s; a += 8)
-        for (int b = j; b < j + s; b += 8)
-            for (int d = k; d < k + s; d += 8) {
+    for (int la = 0; la < nl; ++la)
+        for (int lb = 0; lb < nl; ++lb)
+            for (int ld = 0; ld < nl; ++ld) {
+                int a = i + la * e, b = j + lb * e, d = k + ld * e;
+                if (culled[(la * nl + lb) * nl + ld]) continue;
                 if (vw__cull_points(c, a, b, d, e))
                     vw_fill_mark_culled(c, a, b, d, e);
                 else if (any_outside)
