@@ -385,9 +385,10 @@ static inline int vw__box_sample(const vw__box *b, const double x[3], const int3
  * their least coordinates .. floor of their greatest + VW_SNAP (snapping raises the floor
  * of a coordinate within VW_SNAP below an integer to it, never lowers one) + 1 (the
  * stencil's reach); twice VW_SNAP for the rounding of the sum. 0 if it holds more than VW_BOX_MAX
- * voxels or a position lies outside VW_COORD_LIMIT. */
+ * voxels, or a position lies outside VW_COORD_LIMIT or is not a number. */
 static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t want[8], vw__box *b) {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    int nan = 0;
     for (int row = 0; row < 64; ++row) { /* row (x<<3)|y: 8 bits of want, 8 positions */
         unsigned bits = (unsigned)(want[row >> 3] >> ((row & 7) * 8)) & 0xFFu;
         if (!bits) continue;
@@ -397,11 +398,13 @@ static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t wan
                 for (int a = 0; a < 3; ++a) {
                     lo[a] = x[z][a] < lo[a] ? x[z][a] : lo[a];
                     hi[a] = x[z][a] > hi[a] ? x[z][a] : hi[a];
+                    nan |= x[z][a] != x[z][a];
                 }
     }
     size_t voxels = 1;
     for (int a = 0; a < 3; ++a) {
-        if (!(lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
+        /* none wanted (lo > hi), or one far out or not a number: no box */
+        if (nan || !(lo[a] <= hi[a] && lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
         b->lo[a] = (int32_t)floor(lo[a]);
         b->n[a] = (int32_t)floor(hi[a] + 2.0 * VW_SNAP) - b->lo[a] + 2;
         voxels *= (size_t)b->n[a];

@@ -180,12 +180,12 @@ static void vw__leaf_wanted(vw__worker *w, int lx, int ly, int lz, uint64_t want
 /* A grid whose voxels are the linear sampler's value and active state and nothing else
  * (a scalar grid, no density scaling, no clip; a level set's band scale comes after):
  * sampled a leaf at a time (vw_sample_linear_leaf). */
-static int vw__row_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
+static int vw__leaf_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
     return kind == VW_SAMPLER_LINEAR && g->info[q]->components == 1 && !g->staggered[q] &&
            !g->transform_vectors[q] && !g->scale_density[q] && !g->clip;
 }
 
-static void vw__sample_rows(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
+static void vw__sample_leaf(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
                             float *v, uint64_t mask[8]) {
     const vw__group *g = w->s->g;
     const double(*p)[3] =
@@ -202,7 +202,7 @@ static void vw__sample_rows(vw__worker *w, int q, int lx, int ly, int lz, const 
 /* The other grids' voxels, one at a time (vectors turned by the Jacobian, staggered faces,
  * densities scaled, clipped, other samplers). */
 static void vw__sample_voxels(vw__worker *w, const int32_t block[3], int lx, int ly, int lz,
-                              const uint64_t want[8], const uint8_t *row_sampled, float *scratch,
+                              const uint64_t want[8], const uint8_t *leaf_sampled, float *scratch,
                               uint64_t (*masks)[8]) {
     vw__shared *s = w->s;
     vw__group *g = s->g;
@@ -224,7 +224,7 @@ static void vw__sample_voxels(vw__worker *w, const int32_t block[3], int lx, int
         double J[3][3];
         int have_j = 0;
         for (int q = 0; q < g->count; ++q) {
-            if (row_sampled[q]) continue;
+            if (leaf_sampled[q]) continue;
             int nc = g->info[q]->components;
             float *v = scratch + (size_t)q * 512 * 3 + (size_t)n * (size_t)nc;
             if (!sampled) {
@@ -268,17 +268,17 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
     for (int x = 0; x < 8; ++x)
         some |= want[x];
     if (!some) return; /* culled or without preimages: nothing is written */
-    uint8_t row_sampled[VW_MAX_GROUP];
+    uint8_t leaf_sampled[VW_MAX_GROUP];
     int voxels = 0;
     for (int q = 0; q < g->count; ++q) {
         memset(masks[q], 0, sizeof masks[q]);
-        row_sampled[q] = (uint8_t)vw__row_sampled(g, s->opts->sampler, q);
-        if (row_sampled[q])
-            vw__sample_rows(w, q, lx, ly, lz, want, scratch + (size_t)q * 512 * 3, masks[q]);
+        leaf_sampled[q] = (uint8_t)vw__leaf_sampled(g, s->opts->sampler, q);
+        if (leaf_sampled[q])
+            vw__sample_leaf(w, q, lx, ly, lz, want, scratch + (size_t)q * 512 * 3, masks[q]);
         else
             voxels = 1;
     }
-    if (voxels) vw__sample_voxels(w, block, lx, ly, lz, want, row_sampled, scratch, masks);
+    if (voxels) vw__sample_voxels(w, block, lx, ly, lz, want, leaf_sampled, scratch, masks);
     if (g->map && keep) vw__map_leaf(w, block, lx, ly, lz, masks);
     for (int q = 0; q < g->count; ++q) {
         uint64_t any = 0, count = 0;

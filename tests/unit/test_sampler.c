@@ -294,10 +294,12 @@ static void check_leaves(const fixture *fx) {
             for (int a = 0; a < 3; ++a)
                 p[a] = x0[a] + m[a][0] * v[0] + m[a][1] * v[1] + m[a][2] * v[2];
         }
+        if (t % 11 == 5) pos[3 * sx + 4 * sy + 5][t % 3] = NAN; /* no box: one by one */
         uint64_t want[8], on[8];
         float out[512];
         for (int w = 0; w < 8; ++w)
             want[w] = t % 3 ? ~(uint64_t)0 : (s ^ (uint64_t)w) * 0x9E3779B97F4A7C15ull;
+        if (t % 13 == 7) memset(want, 0, sizeof want); /* nothing wanted: all background */
         vw_sample_linear_leaf(&r, (const double(*)[3])pos, sx, sy, want, out, on);
         if (in_block >= 0) { /* does the dense box lie in the block? */
             int inside = 1;
