@@ -92,6 +92,66 @@ static void vw__eq3(const vw_fieldset *f, const double y[3], double x[3]) {
         x[k] = y[k] + s.acc[k] / s.wsum;
 }
 
+/* Eq. 3 and its Jacobian in one pass over the terms that reach y. With g_i = s_i (T_i(y) −
+ * y), W = Σ w_i, N = Σ w_i g_i, the map is y + N / W (summed as vw__eq3 sums it, so the
+ * same bits) and
+ *   ∂map/∂y = I + Σ w_i s_i (A_i − I) / W + (Σ g_i ∇w_iᵀ − (N / W) (Σ ∇w_i)ᵀ) / W,
+ * A_i the linear part of T_i (of s_i · T_i for composition). ok = 0 if a term reaching y has
+ * a strength or transformation field or a weight without a gradient, or W is not a finite
+ * positive number (the caller then differences). */
+typedef struct vw__grad_sum {
+    vw__sum sum;
+    double M[3][3], G[3][3], grad_w[3];
+    int ok;
+} vw__grad_sum;
+
+static void vw__add_term_grad(void *user, int i) {
+    vw__grad_sum *g = user;
+    const vw_term *t = &g->sum.f->terms[i];
+    if (t->strength_fn || t->transform_fn || (t->weight_fn && !t->weight_grad_fn)) {
+        g->ok = 0;
+        return;
+    }
+    double grad[3] = {0.0, 0.0, 0.0};
+    double w = t->weight_fn ? t->weight_grad_fn(t->ctx, g->sum.y, grad) : 1.0;
+    for (int k = 0; k < 3; ++k)
+        g->grad_w[k] += grad[k];
+    if (!(w > 0.0) && grad[0] == 0.0 && grad[1] == 0.0 && grad[2] == 0.0) return;
+    vw_affine E = t->transform;
+    double s = t->strength;
+    if (g->sum.f->method == VW_SCALE_COMPOSITION && s != 1.0)
+        E = vw_affine_scaled(&t->transform, s, VW_SCALE_COMPOSITION), s = 1.0;
+    double gi[3], ty[3];
+    if (w > 0.0) { /* as vw__add_term: the same sums */
+        vw__accumulate(g->sum.f, t, w, g->sum.y, g->sum.acc);
+        g->sum.wsum += w;
+    }
+    vw_affine_apply(&E, g->sum.y, ty);
+    for (int r = 0; r < 3; ++r) {
+        gi[r] = s * (ty[r] - g->sum.y[r]);
+        for (int c = 0; c < 3; ++c) {
+            g->M[r][c] += w * s * (E.m[r][c] - (r == c));
+            g->G[r][c] += gi[r] * grad[c];
+        }
+    }
+}
+
+static int vw__eq3_jacobian(const vw_fieldset *f, const double y[3], double x[3], double J[3][3]) {
+    if (f->methods && f->methods->evaluate) return 0;
+    vw__grad_sum g;
+    memset(&g, 0, sizeof g);
+    g.sum.f = f, g.sum.y = y, g.ok = 1;
+    vw__visit_all(&g.sum, vw__add_term_grad);
+    double W = g.sum.wsum;
+    if (!g.ok || !(W > 0.0 && W < INFINITY)) return 0;
+    for (int r = 0; r < 3; ++r) {
+        x[r] = y[r] + g.sum.acc[r] / W;
+        for (int c = 0; c < 3; ++c)
+            J[r][c] = (r == c) + g.M[r][c] / W + (g.G[r][c] - g.sum.acc[r] / W * g.grad_w[c]) / W;
+    }
+    return 1;
+}
+
 void vw_fieldset_evaluate(const vw_fieldset *f, const double p[3], double out[3]) {
     if (f->methods && f->methods->evaluate) {
         double q[3] = {p[0], p[1], p[2]};
@@ -110,6 +170,8 @@ void vw_fieldset_jacobian(const vw_fieldset *f, const double p[3], double h, dou
         f->methods->jacobian(f, p, J);
         return;
     }
+    double x[3];
+    if (vw__eq3_jacobian(f, p, x, J)) return;
     for (int c = 0; c < 3; ++c) { /* central differences, column by column */
         double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]}, fa[3], fb[3];
         a[c] += h, b[c] -= h;
@@ -126,6 +188,7 @@ void vw_fieldset_evaluate_jacobian(const vw_fieldset *f, const double p[3], doub
         f->methods->evaluate_jacobian(f, p, out, J);
         return;
     }
+    if (!(f->methods && f->methods->jacobian) && vw__eq3_jacobian(f, p, out, J)) return;
     vw_fieldset_evaluate(f, p, out);
     vw_fieldset_jacobian(f, p, h, J);
 }

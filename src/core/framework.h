@@ -44,6 +44,8 @@ struct json_t; /* jansson's; only src/warps and src/scene read JSON */
 
 /* A weighting or strength field: value at world point y. */
 typedef double (*vw_field_fn)(const void *ctx, const double y[3]);
+/* A weighting field with its gradient: returns w(y) and writes ∇w(y) (world units). */
+typedef double (*vw_field_grad_fn)(const void *ctx, const double y[3], double grad[3]);
 /* A transformation field (Eq. 4): the affine map T_i(y) that applies at y. */
 typedef void (*vw_transform_field_fn)(const void *ctx, const double y[3], vw_affine *T);
 
@@ -52,6 +54,11 @@ typedef struct vw_term {
     double strength;     /* s_i when strength_fn is NULL */
     vw_field_fn strength_fn;
     vw_field_fn weight_fn; /* w_i; NULL means the constant 1 */
+    /* w_i (the same bits as weight_fn) and ∇w_i, optional: where every weighted term that
+     * reaches y has one (and no term has a strength or transformation field), J of the
+     * set's map is computed in closed form with the map (vw_fieldset_evaluate_jacobian:
+     * Newton's steps for a forward warp) instead of by central differences. */
+    vw_field_grad_fn weight_grad_fn;
     /* ln w_i, optional: the evaluator falls back on it when Σ w_j overflows or
      * underflows double (steep weights, e.g. large p or b), since ŵ_i = w_i / Σ w_j
      * only depends on the differences of the logarithms. */

@@ -42,6 +42,16 @@ static double vw__falloff(double t, double a, double b) {
     return 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
 }
 
+/* f_ab(t) (the same bits as vw__falloff) and f'_ab(t) = −30 u²(1 − u)² / (b − a) inside. */
+static double vw__falloff_slope(double t, double a, double b, double *slope) {
+    *slope = 0.0;
+    if (t <= a) return 1.0;
+    if (t >= b) return 0.0;
+    double u = (t - a) / (b - a);
+    *slope = -30.0 * u * u * (1.0 - u) * (1.0 - u) / (b - a);
+    return 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+}
+
 typedef struct vw__term_ctx {
     const vw__mesh *m;
     int i;
@@ -54,6 +64,27 @@ static double vw__weight(const void *ctx, const double x[3]) {
     double w = vw__falloff(vw_norm(d) / v->scale, v->alpha, v->beta);
     for (int k = 0; k < v->count && w > 0.0; ++k)
         w *= vw__falloff(vw_dot(d, c->m->edge_dir[v->first + k]), v->gamma, v->mu);
+    return w;
+}
+
+/* w_i and ∇w_i by the product rule, factor by factor in vw__weight's order (the same w):
+ * ∇(P f(t)) = f ∇P + P f'(t) ∇t, with ∇t = d / (|d| |E_i|) for the radial factor and
+ * e_ij / |e_ij|² for the edges'. Once a factor is 0 (t >= b, where f' = 0 too) both stay 0. */
+static double vw__weight_grad(const void *ctx, const double x[3], double grad[3]) {
+    const vw__term_ctx *c = ctx;
+    const vw__vertex *v = &c->m->vert[c->i];
+    double d[3] = {x[0] - v->v[0], x[1] - v->v[1], x[2] - v->v[2]}, slope, len = vw_norm(d);
+    double w = vw__falloff_slope(len / v->scale, v->alpha, v->beta, &slope);
+    for (int q = 0; q < 3; ++q) /* slope != 0 only for t > alpha >= 0, so len > 0 */
+        grad[q] = slope != 0.0 ? slope * d[q] / (len * v->scale) : 0.0;
+    for (int k = 0; k < v->count && w > 0.0; ++k) {
+        const double *e = c->m->edge_dir[v->first + k];
+        double f = vw__falloff_slope(vw_dot(d, e), v->gamma, v->mu, &slope);
+        for (int q = 0; q < 3; ++q)
+            grad[q] = grad[q] * f + w * slope * e[q];
+        w *= f;
+    }
+    if (!(w > 0.0)) grad[0] = grad[1] = grad[2] = 0.0;
     return w;
 }
 
@@ -232,6 +263,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
         t->transform = m->T[i];
         t->strength = 1.0;
         t->weight_fn = vw__weight;
+        t->weight_grad_fn = vw__weight_grad;
         t->ctx = &s->ctx[n - 1];
         t->has_support = 1;
         for (int q = 0; q < 3; ++q) {

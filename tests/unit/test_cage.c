@@ -191,19 +191,18 @@ static void test_undeformed_is_identity(void **state) {
     }
 }
 
-/* A hand-made .node/.ele mesh (no TetGen): a cube of 5 tetrahedra with moved corners. The
- * forward map found by brute force over the rest tetrahedra must be undone by D. */
-static void test_tets_node_ele_inverse_matches_forward(void **state) {
-    (void)state;
-    static const double P[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
-                                   {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
-    static const int T[5][4] = {
-        {0, 1, 2, 4}, {1, 3, 2, 7}, {1, 4, 5, 7}, {2, 4, 7, 6}, {1, 2, 4, 7}};
-    double Q[8][3];
-    uint64_t s = 17;
+/* A hand-made .node/.ele mesh (no TetGen): a cube of 5 tetrahedra, its corners moved to Q. */
+static const double cube_P[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
+                                    {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+static const int cube_T[5][4] = {
+    {0, 1, 2, 4}, {1, 3, 2, 7}, {1, 4, 5, 7}, {2, 4, 7, 6}, {1, 2, 4, 7}};
+
+static void write_cube_mesh(double Q[8][3], uint64_t *s) {
+    const double(*P)[3] = cube_P;
+    const int(*T)[4] = cube_T;
     for (int i = 0; i < 8; ++i)
         for (int k = 0; k < 3; ++k)
-            Q[i][k] = P[i][k] + tu_rand(&s, -0.15, 0.15);
+            Q[i][k] = P[i][k] + tu_rand(s, -0.15, 0.15);
     FILE *f = fopen(tmp("c.node"), "w");
     fprintf(f, "8 3 0 0\n");
     for (int i = 0; i < 8; ++i)
@@ -219,15 +218,30 @@ static void test_tets_node_ele_inverse_matches_forward(void **state) {
     for (int i = 0; i < 5; ++i)
         fprintf(f, "%d %d %d %d %d\n", i + 1, T[i][0] + 1, T[i][1] + 1, T[i][2] + 1, T[i][3] + 1);
     fclose(f);
+}
+
+/* A warp of `type` (tets, mesh) over the cube mesh write_cube_mesh wrote. */
+static void build_cube_scene(const char *type, vw_scene *scene, vw_stack *stack) {
     char json[2048];
-    snprintf(
-        json, sizeof json,
-        "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\",\"ele\":\"%s\"},"
-        "\"deformed\":\"%s\"}]}",
-        tmp("c.node"), tmp("c.ele"), tmp("d.node"));
+    snprintf(json, sizeof json,
+             "{\"voxwarp\":1,\"warps\":[{\"type\":\"%s\",\"mesh\":{\"node\":\"%s\",\"ele\":"
+             "\"%s\"},\"deformed\":\"%s\"}]}",
+             type, tmp("c.node"), tmp("c.ele"), tmp("d.node"));
+    tu_build(json, 0.01, scene, stack);
+}
+
+/* The forward map of the cube mesh, found by brute force over the rest tetrahedra, must be
+ * undone by D. */
+static void test_tets_node_ele_inverse_matches_forward(void **state) {
+    (void)state;
+    const double(*P)[3] = cube_P;
+    const int(*T)[4] = cube_T;
+    double Q[8][3];
+    uint64_t s = 17;
+    write_cube_mesh(Q, &s);
     vw_scene scene;
     vw_stack stack;
-    tu_build(json, 0.01, &scene, &stack);
+    build_cube_scene("tets", &scene, &stack);
     int checked = 0;
     for (int n = 0; n < 500; ++n) {
         double x[3] = {tu_rand(&s, 0.01, 0.99), tu_rand(&s, 0.01, 0.99), tu_rand(&s, 0.01, 0.99)};
@@ -262,6 +276,55 @@ static void test_tets_node_ele_inverse_matches_forward(void **state) {
     assert_near(x[0], 3, 0);
     assert_near(x[1], 3, 0);
     assert_near(x[2], 3, 0);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+/* The mesh warp's Jacobian in closed form (the weights' gradients, vw_term.weight_grad_fn,
+ * src/core/evaluator.c) against central differences of its own map, at points inside, on
+ * the edge of and outside the cage, where the supports overlap and fall off. */
+static void test_mesh_jacobian_closed_form(void **state) {
+    (void)state;
+    double Q[8][3];
+    uint64_t s = 29;
+    write_cube_mesh(Q, &s);
+    vw_scene scene;
+    vw_stack stack;
+    build_cube_scene("mesh", &scene, &stack);
+    const vw_fieldset *f = &stack.levels[0].fields;
+    double worst = 0.0, largest = 0.0, coarse = 0.0;
+    for (int n = 0; n < 400; ++n) {
+        double p[3] = {tu_rand(&s, -0.6, 1.6), tu_rand(&s, -0.6, 1.6), tu_rand(&s, -0.6, 1.6)};
+        double J[3][3], x[3], plain[3];
+        /* a coarse step: differencing with it would be far off, the closed form ignores it */
+        vw_fieldset_evaluate_jacobian(f, p, 0.3, x, J);
+        vw_fieldset_evaluate(f, p, plain);
+        for (int k = 0; k < 3; ++k) /* the map itself, bit for bit */
+            assert_true(x[k] == plain[k]);
+        const double h = 1e-5;
+        for (int c = 0; c < 3; ++c) {
+            double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]}, fa[3], fb[3];
+            a[c] += h, b[c] -= h;
+            vw_fieldset_evaluate(f, a, fa);
+            vw_fieldset_evaluate(f, b, fb);
+            double ca[3] = {p[0], p[1], p[2]}, cb[3] = {p[0], p[1], p[2]}, ga[3], gb[3];
+            ca[c] += 0.3, cb[c] -= 0.3;
+            vw_fieldset_evaluate(f, ca, ga);
+            vw_fieldset_evaluate(f, cb, gb);
+            for (int r = 0; r < 3; ++r) {
+                double fd = (fa[r] - fb[r]) / (2.0 * h);
+                worst = fmax(worst, fabs(fd - J[r][c]));
+                largest = fmax(largest, fabs(J[r][c] - (r == c)));
+                coarse = fmax(coarse, fabs((ga[r] - gb[r]) / 0.6 - fd));
+            }
+        }
+    }
+    assert_true(coarse > 1e-3); /* what differencing at the coarse step would have given */
+    print_message("mesh warp: closed-form J off central differences by at most %.2g (largest "
+                  "|J - I| entry %.2f)\n",
+                  worst, largest);
+    assert_true(largest > 0.05); /* the warp does bend here */
+    assert_true(worst < 1e-6);
     vw_stack_free(&stack);
     vw_scene_free(&scene);
 }
@@ -508,6 +571,7 @@ int main(void) {
         cmocka_unit_test(test_mesh_affine_cage_is_affine),
         cmocka_unit_test(test_undeformed_is_identity),
         cmocka_unit_test(test_tets_node_ele_inverse_matches_forward),
+        cmocka_unit_test(test_mesh_jacobian_closed_form),
         cmocka_unit_test(test_bad_cages_refused),
         cmocka_unit_test(test_bad_meshes_refused),
         cmocka_unit_test(test_readers_agree),
