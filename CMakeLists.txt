@@ -34,6 +34,10 @@ if(VOXWARP_WERROR)
 endif()
 if(VOXWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # gcc's -fsanitize=undefined leaves out float-cast-overflow (clang's includes it): the C
+  # engine casts positions to voxel indices, where a NaN or huge value must never reach
+  add_compile_options($<$<COMPILE_LANGUAGE:C>:-fsanitize=float-cast-overflow>
+                      $<$<COMPILE_LANGUAGE:C>:-fno-sanitize-recover=float-cast-overflow>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(VOXWARP_TSAN)

@@ -110,16 +110,28 @@ void renormalize_band(FloatGrid &grid, float half_width) {
     trim_to_band(tree, bg);
 }
 
+/* The band's half width in voxels, no wider than the grid's active box spans: a level set
+ * whose background is a "far" value (1e38, or a fixed domain's largest distance) over small
+ * voxels has a half width of 1e40 voxels or inf, which no band needs (and whose ceil does
+ * not fit an int: the fuzzer's regressions/vdb/levelset-background-1e38.vdb). */
+float band_half_width(const FloatTree &tree, double half_width) {
+    openvdb::CoordBBox box;
+    const double span =
+        tree.evalActiveVoxelBoundingBox(box) ? double(box.dim().asVec3d().length()) + 1.0 : 1.0;
+    return float(half_width > 0.0 && half_width < span ? half_width : span);
+}
+
 } // namespace
 
 namespace vw {
 
 void finish_level_set(FloatGrid &grid, double half_width, vw_levelset_finish method) {
     const float background = grid.background();
+    const float width = band_half_width(grid.tree(), half_width);
     if (method == VW_LEVELSET_REBUILD)
-        rebuild_through_mesh(grid, float(half_width));
+        rebuild_through_mesh(grid, width);
     else
-        renormalize_band(grid, float(half_width));
+        renormalize_band(grid, width);
     if (grid.background() != background)
         openvdb::tools::changeLevelSetBackground(grid.tree(), background);
 }

@@ -303,17 +303,13 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
         return 1;
     }
     vw_box3 box[VW_PIECES_MAX];
-    int bounded = vw__piece_boxes(pc, n, box);
-    vw__rows rows;
-    vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
-    const int *list;
-    int p = 0, h = s / 2, near, any_outside = 0;
+    const int *list = l->all_pieces; /* the 27 checks search every piece: a cube that fails */
+    int p = 0, h = s / 2, near, any_outside = 0; /* them needs no boxes and row lists */
     for (int a = 0; a <= s; a += h)
         for (int b = 0; b <= s; b += h)
             for (int d = 0; d <= s; d += h) {
                 double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
-                int m = vw__row_pieces(&rows, a, b, &list);
-                int q = vw__piece_of(pc, list, m, p < 0 ? 0 : p, -1, y, v, &near);
+                int q = vw__piece_of(pc, list, n, p < 0 ? 0 : p, -1, y, v, &near);
                 uint8_t *flag = &l->no_piece[vw_lattice_index(i + a, j + b, k + d)];
                 if (q >= 0) {
                     p = q;
@@ -324,6 +320,9 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     return 0;
                 }
             }
+    int bounded = vw__piece_boxes(pc, n, box);
+    vw__rows rows;
+    vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
     /* leaves culled before they are filled (only where every position has a known box:
      * an outside left to evaluation has none) */
     int e = s < 8 ? s : 8, nl = s / e, ijk[3] = {i, j, k}, log2e = e == 8 ? 3 : e == 4 ? 2 : 1;
