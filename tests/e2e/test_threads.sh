@@ -11,7 +11,11 @@ source "$(dirname "$0")/lib.sh"
 "$VW_REF" make levelset-sphere sphere.vdb --radius 1 --voxel 0.02
 affine_scene stretch.json "[[1.3,0,0,0.01],[0,0.8,0,0],[0,0,1,0]]"
 
-# busy_threads THREADS FINISH: prints how many threads of one warp used > 30 ms of CPU
+# busy_threads THREADS FINISH [SHARE]: prints how many threads of one warp used > 30 ms of
+# CPU and, with SHARE, more than 1/SHARE of the busiest thread's. The one-thread check asks
+# for a twentieth: under ASan (every run 2-3x slower) a short-lived thread near the end of
+# the run, of 40-60 ms against the main thread's 4.5 s, crossed the plain 30 ms line in 2 of
+# 5 runs on a loaded machine; it is not the work a farm slot's limit is about.
 busy_threads() {
   "$VOXWARP" warp stretch.json sphere.vdb out.vdb --threads "$1" --levelset-finish "$2" \
     --quiet &
@@ -28,14 +32,19 @@ busy_threads() {
     sleep 0.01
   done
   wait $pid
-  local busy=0 t
+  local busy=0 t most=0 share=${3:-0}
   for t in "${!cpu[@]}"; do
-    if [ $((cpu[$t] * 1000 / tick)) -gt 30 ]; then busy=$((busy + 1)); fi
+    if [ "${cpu[$t]}" -gt "$most" ]; then most=${cpu[$t]}; fi
+  done
+  for t in "${!cpu[@]}"; do
+    if [ $((cpu[$t] * 1000 / tick)) -gt 30 ] && [ $((cpu[$t] * share)) -ge $((most * (share > 0))) ]; then
+      busy=$((busy + 1))
+    fi
   done
   echo "$busy"
 }
 for finish in renormalize rebuild; do
-  n1=$(busy_threads 1 "$finish")
+  n1=$(busy_threads 1 "$finish" 20)
   check "--threads 1, --levelset-finish $finish: one busy thread (saw $n1)" test "$n1" -eq 1
   if [ "$(nproc)" -ge 2 ]; then
     # the measurement does see a second busy thread when there is one
