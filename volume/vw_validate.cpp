@@ -139,6 +139,18 @@ struct GridModel {
     TreeModel tree{};
 };
 
+/* One value of the tree's type. In bool and mask trees it is read into a bool, where
+ * anything but 0 or 1 is undefined behaviour once OpenVDB uses it (fuzz_vdb: a background
+ * byte of 133, loaded by io::readCompressedValues). */
+void check_value(Cursor &c, const GridModel &g, const char *what) {
+    if (g.tree.leaf == LeafKind::Values) {
+        c.skip(g.tree.value_bytes, what);
+        return;
+    }
+    const unsigned v = uint8_t(c.get<char>(what));
+    if (v > 1) throw Corrupt(std::string("a bool ") + what + " holds " + std::to_string(v));
+}
+
 /* Blosc decompression trusts the chunk's own header: it must describe this chunk.
  * openvdb::compression pads buffers below 128 bytes to 128 before compressing them. */
 void check_blosc_header(const char *chunk, uint64_t chunk_bytes, uint64_t expected_bytes,
@@ -214,9 +226,9 @@ void check_node_values(Cursor &c, const GridModel &g, uint32_t num_values, uint6
     const int8_t meta = c.get<int8_t>("node value header");
     const uint32_t vs = g.tree.value_bytes;
     if (meta == ONE_INACTIVE || meta == MASK_ONE_INACTIVE || meta == MASK_TWO_INACTIVE) {
-        c.skip(vs, "inactive value");
+        check_value(c, g, "inactive value");
     }
-    if (meta == MASK_TWO_INACTIVE) c.skip(vs, "inactive value");
+    if (meta == MASK_TWO_INACTIVE) check_value(c, g, "inactive value");
     if (meta == MASK_NO_INACTIVE || meta == MASK_ONE_INACTIVE || meta == MASK_TWO_INACTIVE) {
         c.skip(num_values / 8, "selection mask");
     }
@@ -286,13 +298,13 @@ std::array<int32_t, 3> check_root_origin(Cursor &c) {
  * read for the children left in that map. */
 void check_tree(Cursor &c, const GridModel &g) {
     c.skip(4, "tree header");
-    c.skip(g.tree.value_bytes, "background");
+    check_value(c, g, "background");
     const uint32_t tiles = c.get<uint32_t>("root node");
     const uint32_t children = c.get<uint32_t>("root node");
     c.need(uint64_t(tiles) * (12 + g.tree.value_bytes + 1), "root tiles");
     for (uint32_t i = 0; i < tiles; ++i) {
         check_root_origin(c);
-        c.skip(g.tree.value_bytes, "root tile");
+        check_value(c, g, "root tile value");
         /* read into a bool: anything but 0 or 1 is undefined behaviour */
         if (uint8_t(c.get<char>("root tile")) > 1) throw Corrupt("bad root tile state");
     }
