@@ -10,23 +10,27 @@ static double vw__strength(const vw_term *t, const double y[3]) {
     return t->strength_fn ? t->strength_fn(t->ctx, y) : t->strength;
 }
 
-/* acc += w · ((s_i · T_i)(y) − y): the displacement form of one term (§3.3); a
- * transformation field (Eq. 4) is asked for T_i at y first. */
-static void vw__accumulate(const vw_fieldset *f, const vw_term *t, double w, const double y[3],
-                           double acc[3]) {
-    double s = vw__strength(t, y), ty[3];
-    vw_affine field;
-    const vw_affine *T = &t->transform;
-    if (t->transform_fn) t->transform_fn(t->ctx, y, &field), T = &field;
-    if (f->method == VW_SCALE_COMPOSITION && s != 1.0) {
-        vw_affine st = vw_affine_scaled(T, s, VW_SCALE_COMPOSITION);
-        vw_affine_apply(&st, y, ty);
-        s = 1.0;
-    } else {
-        vw_affine_apply(T, y, ty);
-    }
+/* One term at y in the displacement form (§3.3): the affine map E that applies (T_i, a
+ * transformation field's T_i(y) (Eq. 4), or s_i · T_i for composition), the strength s left
+ * to multiply by (1 after composition) and d = E(y) − y, so the term adds s · d. */
+static void vw__term_at(const vw_fieldset *f, const vw_term *t, const double y[3], vw_affine *E,
+                        double *s, double d[3]) {
+    *s = vw__strength(t, y);
+    if (t->transform_fn)
+        t->transform_fn(t->ctx, y, E);
+    else
+        *E = t->transform;
+    if (f->method == VW_SCALE_COMPOSITION && *s != 1.0)
+        *E = vw_affine_scaled(E, *s, VW_SCALE_COMPOSITION), *s = 1.0;
+    vw_affine_apply(E, y, d);
     for (int k = 0; k < 3; ++k)
-        acc[k] += w * s * (ty[k] - y[k]);
+        d[k] -= y[k];
+}
+
+/* acc += w · ((s_i · T_i)(y) − y), in that order of operations (every sum the same bits). */
+static void vw__accumulate(double w, double s, const double d[3], double acc[3]) {
+    for (int k = 0; k < 3; ++k)
+        acc[k] += w * s * d[k];
 }
 
 /* One pass of Eq. 3 over the terms that reach y: plain weights, or (log_pass) the weights
@@ -50,7 +54,10 @@ static void vw__add_term(void *user, int i) {
         s->all_log &= t->log_weight_fn != NULL;
     }
     if (!(w > 0.0)) return;
-    vw__accumulate(s->f, t, w, s->y, s->acc);
+    vw_affine E;
+    double strength, d[3];
+    vw__term_at(s->f, t, s->y, &E, &strength, d);
+    vw__accumulate(w, strength, d, s->acc);
     s->wsum += w;
 }
 
@@ -117,23 +124,18 @@ static void vw__add_term_grad(void *user, int i) {
     for (int k = 0; k < 3; ++k)
         g->grad_w[k] += grad[k];
     if (!(w > 0.0) && grad[0] == 0.0 && grad[1] == 0.0 && grad[2] == 0.0) return;
-    vw_affine E = t->transform;
-    double s = t->strength;
-    if (g->sum.f->method == VW_SCALE_COMPOSITION && s != 1.0)
-        E = vw_affine_scaled(&t->transform, s, VW_SCALE_COMPOSITION), s = 1.0;
-    double gi[3], ty[3];
+    vw_affine E;
+    double s, d[3];
+    vw__term_at(g->sum.f, t, g->sum.y, &E, &s, d);
     if (w > 0.0) { /* as vw__add_term: the same sums */
-        vw__accumulate(g->sum.f, t, w, g->sum.y, g->sum.acc);
+        vw__accumulate(w, s, d, g->sum.acc);
         g->sum.wsum += w;
     }
-    vw_affine_apply(&E, g->sum.y, ty);
-    for (int r = 0; r < 3; ++r) {
-        gi[r] = s * (ty[r] - g->sum.y[r]);
+    for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) {
             g->M[r][c] += w * s * (E.m[r][c] - (r == c));
-            g->G[r][c] += gi[r] * grad[c];
+            g->G[r][c] += s * d[r] * grad[c];
         }
-    }
 }
 
 static int vw__eq3_jacobian(const vw_fieldset *f, const double y[3], double x[3], double J[3][3]) {
@@ -216,11 +218,15 @@ int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const doub
     return f->methods && f->methods->affine_over ? f->methods->affine_over(f, lo, hi, A) : 0;
 }
 
+/* map ← post ∘ map ∘ pre */
+static void vw__conjugate_map(vw_affine *map, const vw_affine *pre, const vw_affine *post) {
+    vw_affine t = vw_affine_compose(map, pre);
+    *map = vw_affine_compose(post, &t);
+}
+
 void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
                                const vw_affine *post) {
-    vw_pieces_outside moved = {1, piece->map};
-    vw_pieces_outside_conjugate(&moved, pre, post);
-    piece->map = moved.map;
+    vw__conjugate_map(&piece->map, pre, post);
     for (int r = 0; r < 4; ++r) { /* plane(pre(p)) = plane · (M p + t) + plane[3] */
         double n[4] = {0.0, 0.0, 0.0, piece->plane[r][3]};
         for (int q = 0; q < 3; ++q) {
@@ -234,8 +240,7 @@ void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
 
 void vw_pieces_outside_conjugate(vw_pieces_outside *outside, const vw_affine *pre,
                                  const vw_affine *post) {
-    vw_affine t = vw_affine_compose(&outside->map, pre);
-    outside->map = vw_affine_compose(post, &t);
+    vw__conjugate_map(&outside->map, pre, post);
 }
 
 int vw_fieldset_affine_pieces(const vw_fieldset *f, const double lo[3], const double hi[3], int max,

@@ -35,14 +35,7 @@ typedef struct vw__mesh {
     vw_affine *T;
 } vw__mesh;
 
-static double vw__falloff(double t, double a, double b) {
-    if (t <= a) return 1.0;
-    if (t >= b) return 0.0;
-    double u = (t - a) / (b - a);
-    return 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-}
-
-/* f_ab(t) (the same bits as vw__falloff) and f'_ab(t) = −30 u²(1 − u)² / (b − a) inside. */
+/* f_ab(t) and its derivative f'_ab(t) = −30 u²(1 − u)² / (b − a) between a and b. */
 static double vw__falloff_slope(double t, double a, double b, double *slope) {
     *slope = 0.0;
     if (t <= a) return 1.0;
@@ -50,6 +43,11 @@ static double vw__falloff_slope(double t, double a, double b, double *slope) {
     double u = (t - a) / (b - a);
     *slope = -30.0 * u * u * (1.0 - u) * (1.0 - u) / (b - a);
     return 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+}
+
+static double vw__falloff(double t, double a, double b) {
+    double unused; /* inlined: the compiler drops the slope */
+    return vw__falloff_slope(t, a, b, &unused);
 }
 
 typedef struct vw__term_ctx {
