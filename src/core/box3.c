@@ -16,12 +16,19 @@ void vw_box3_grow(vw_box3 *b, const double p[3]) {
     }
 }
 
+/* Each coordinate of a(p) is linear in p, so its least and greatest values over the box
+ * are sums of each term's least and greatest: the bbox of the 8 mapped corners without
+ * mapping them (the piecewise fill bounds every leaf's image by its pieces' maps). */
 void vw_box3_grow_affine(vw_box3 *out, const vw_box3 *in, const vw_affine *a) {
-    for (int c = 0; c < 8; ++c) {
-        double p[3] = {(c & 1) ? in->hi[0] : in->lo[0], (c & 2) ? in->hi[1] : in->lo[1],
-                       (c & 4) ? in->hi[2] : in->lo[2]},
-               q[3];
-        vw_affine_apply(a, p, q);
-        vw_box3_grow(out, q);
+    double lo[3], hi[3];
+    for (int q = 0; q < 3; ++q) {
+        lo[q] = hi[q] = a->m[q][3];
+        for (int r = 0; r < 3; ++r) {
+            double u = a->m[q][r] * in->lo[r], v = a->m[q][r] * in->hi[r];
+            lo[q] += u < v ? u : v;
+            hi[q] += u < v ? v : u;
+        }
     }
+    vw_box3_grow(out, lo);
+    vw_box3_grow(out, hi);
 }

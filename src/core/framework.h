@@ -92,7 +92,10 @@ typedef struct vw_fieldset vw_fieldset;
  * plane[r][0] p0 + plane[r][1] p1 + plane[r][2] p2 + plane[r][3] >= 0 for r = 0..3 (a
  * tetrahedron's barycentric coordinates; a row {0, 0, 0, 1} holds everywhere), on which the
  * map is `map` exactly. next[r]: the piece (its index in the same list) across plane r, or
- * -1 if it is not in the list or not known (a hint: the sampler walks with it). */
+ * -1 if it is not in the list or not known (a hint: the sampler walks with it), or
+ * VW_PIECE_BOUNDARY if the set has no piece across it at all (the face lies on the set's
+ * boundary: a box that meets no boundary piece lies inside the pieces or outside all). */
+enum { VW_PIECE_BOUNDARY = -2 };
 typedef struct vw_affine_piece {
     vw_affine map;
     double plane[4][4];

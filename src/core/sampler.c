@@ -381,11 +381,25 @@ static inline int vw__box_sample(const vw__box *b, const double x[3], const int3
     return (on & vw__linear_weighing(u, v, w)) != 0;
 }
 
-/* The dense box around the wanted positions p of a leaf (vw_sample_linear_leaf): floor of
- * their least coordinates .. floor of their greatest + VW_SNAP (snapping raises the floor
- * of a coordinate within VW_SNAP below an integer to it, never lowers one) + 1 (the
- * stencil's reach); twice VW_SNAP for the rounding of the sum. 0 if it holds more than VW_BOX_MAX
- * voxels, or a position lies outside VW_COORD_LIMIT or is not a number. */
+/* The dense box for positions whose coordinates lie in [lo, hi]: floor of lo .. floor of
+ * hi + VW_SNAP (snapping raises the floor of a coordinate within VW_SNAP below an integer
+ * to it, never lowers one) + 1 (the stencil's reach); twice VW_SNAP for the rounding of
+ * the sum. 0 if it holds more than VW_BOX_MAX voxels, or lies outside VW_COORD_LIMIT, or
+ * is empty or not a number. */
+static int vw__box_of(const double lo[3], const double hi[3], vw__box *b) {
+    size_t voxels = 1;
+    for (int a = 0; a < 3; ++a) {
+        if (!(lo[a] <= hi[a] && lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
+        b->lo[a] = (int32_t)floor(lo[a]);
+        b->n[a] = (int32_t)floor(hi[a] + 2.0 * VW_SNAP) - b->lo[a] + 2;
+        voxels *= (size_t)b->n[a];
+        if (voxels > VW_BOX_MAX) return 0;
+    }
+    return 1;
+}
+
+/* The dense box around the wanted positions p of a leaf (vw_sample_linear_leaf), or 0
+ * (vw__box_of; also if none is wanted, or one is not a number). */
 static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t want[8], vw__box *b) {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     int nan = 0;
@@ -401,16 +415,13 @@ static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t wan
                     nan |= x[z][a] != x[z][a];
                 }
     }
-    size_t voxels = 1;
-    for (int a = 0; a < 3; ++a) {
-        /* none wanted (lo > hi), or one far out or not a number: no box */
-        if (nan || !(lo[a] <= hi[a] && lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
-        b->lo[a] = (int32_t)floor(lo[a]);
-        b->n[a] = (int32_t)floor(hi[a] + 2.0 * VW_SNAP) - b->lo[a] + 2;
-        voxels *= (size_t)b->n[a];
-        if (voxels > VW_BOX_MAX) return 0;
-    }
-    return 1;
+    return !nan && vw__box_of(lo, hi, b);
+}
+
+int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double hi[3],
+                             float *value, int *active) {
+    vw__box b;
+    return vw__box_of(lo, hi, &b) && vw__box_uniform(r, &b, value, active);
 }
 
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,

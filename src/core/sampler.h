@@ -44,6 +44,13 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
  * small box, the input over it is read into a dense copy first, one lookup per leaf.) */
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
                            const uint64_t want[8], float out[512], uint64_t on[8]);
+/* 1 if the linear sampler gives one value and active state at every position in the box
+ * [lo, hi] (input index space), in *value and *active: the box's stencils read tiles of
+ * one value alone, as vw_sample_linear_leaf's shortcut for a leaf whose positions lie in
+ * the box (so a leaf known to map into the box needs no positions). 0 if not, or if the
+ * box is not a small finite one. */
+int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double hi[3],
+                             float *value, int *active);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
  * c from a sample at x + 1/2 e_c. */

@@ -331,6 +331,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     memset(l->folded, 0, n);
     memset(l->no_piece, 0, n);
+    memset(l->uniform, 0, sizeof l->uniform);
     uint64_t culled_before = l->culled_voxels;
     vw_stack_eval_new_block(l->eval); /* the block's solutions follow from the block alone */
     vw_fill_ctx c = {l, m, origin, opts};

@@ -20,6 +20,10 @@
 #include <stdint.h>
 
 enum { VW_BLOCK_LOG2 = 5, VW_BLOCK = 1 << VW_BLOCK_LOG2, VW_LATTICE = VW_BLOCK + 1 };
+enum {
+    VW_LEAVES_PER_AXIS = VW_BLOCK / 8,
+    VW_LEAVES = VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS
+};
 
 typedef struct vw_lattice {
     double (*pos)[3];    /* VW_LATTICE^3 input index positions, x-major */
@@ -35,6 +39,17 @@ typedef struct vw_lattice {
     int *all_pieces;           /* and 0 .. VW_PIECES_MAX - 1 for a cube without them */
     uint64_t evaluations;
     uint64_t culled_voxels;
+    /* Leaves (8³ voxels, leaf (a, b, c) of the block at (a * 4 + b) * 4 + c) that the fill
+     * proved to show one value without filling their positions: every voxel of the leaf
+     * has a preimage, in uniform_box[leaf] (input index space), and uniform_fn said the
+     * input is uniform over that box. The leaf's lattice points are then not set (except
+     * those it shares with other leaves). uniform_fn is the owner's (NULL: never; the
+     * voxel loop sets it only where a leaf's values follow from that box alone). */
+    int (*uniform_fn)(void *user, const double lo[3], const double hi[3]);
+    void *uniform_user;
+    uint8_t uniform[VW_LEAVES];
+    double uniform_box[VW_LEAVES][2][3];
+    uint64_t uniform_leaves; /* counter */
 } vw_lattice;
 
 typedef struct vw_adaptive_opts {
@@ -54,6 +69,11 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
 
 static inline int vw_lattice_index(int i, int j, int k) {
     return (i * VW_LATTICE + j) * VW_LATTICE + k;
+}
+
+/* The number of the block's leaf that holds voxel (i, j, k) of the block. */
+static inline int vw_lattice_leaf(int i, int j, int k) {
+    return ((i >> 3) * VW_LEAVES_PER_AXIS + (j >> 3)) * VW_LEAVES_PER_AXIS + (k >> 3);
 }
 
 #endif

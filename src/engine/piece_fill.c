@@ -22,17 +22,21 @@ enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
  * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does; so is
  * a point of the pieces' outside (culled on its own, vw__cull_outside). */
 static int vw__cull_points(const vw_fill_ctx *c, int i, int j, int k, int s) {
-    vw_box3 box = vw_box3_empty();
+    double lo0 = INFINITY, lo1 = INFINITY, lo2 = INFINITY;
+    double hi0 = -INFINITY, hi1 = -INFINITY, hi2 = -INFINITY;
     for (int a = i; a <= i + s; ++a)
         for (int b = j; b <= j + s; ++b) {
             const double(*p)[3] = &c->l->pos[vw_lattice_index(a, b, k)];
             const uint8_t *outside = &c->l->no_piece[vw_lattice_index(a, b, k)];
-            for (int d = 0; d <= s; ++d)
-                for (int q = 0; q < 3 && outside[d] != VW_PIECES_OUTSIDE; ++q) {
-                    if (p[d][q] < box.lo[q]) box.lo[q] = p[d][q];
-                    if (p[d][q] > box.hi[q]) box.hi[q] = p[d][q];
-                }
+            for (int d = 0; d <= s; ++d) { /* x < lo ? x : lo keeps lo for a NaN x */
+                if (outside[d] == VW_PIECES_OUTSIDE) continue;
+                double x = p[d][0], y = p[d][1], z = p[d][2];
+                lo0 = x < lo0 ? x : lo0, hi0 = x > hi0 ? x : hi0;
+                lo1 = y < lo1 ? y : lo1, hi1 = y > hi1 ? y : hi1;
+                lo2 = z < lo2 ? z : lo2, hi2 = z > hi2 ? z : hi2;
+            }
         }
+    vw_box3 box = {{lo0, lo1, lo2}, {hi0, hi1, hi2}};
     return vw_fill_misses_input(c, &box, 0.0);
 }
 
@@ -211,46 +215,85 @@ static void vw__rows_build(vw_lattice *l, const vw_box3 *box, int n, const doubl
     rows->items = l->row_items;
 }
 
-/* The cube's leaves (e³ sub-cubes, e = min(s, 8)) whose points cannot show anything of
- * the input, found before filling them: the box of a leaf's images holds, for each piece
+static int vw__on_boundary(const vw_affine_piece *p) {
+    return p->next[0] == VW_PIECE_BOUNDARY || p->next[1] == VW_PIECE_BOUNDARY ||
+           p->next[2] == VW_PIECE_BOUNDARY || p->next[3] == VW_PIECE_BOUNDARY;
+}
+
+/* A leaf L (8³ voxels, one of the voxel loop's) that meets no piece on the set's boundary
+ * lies in the pieces or outside them all (it is connected, and only boundary faces part
+ * the two): in them if its first point is. Then every position the fill would give its
+ * points lies in `image` (the pieces' maps of their parts of L); where the lattice's owner
+ * says the input shows one value over that box (vw_lattice.uniform_fn), the leaf is marked
+ * uniform and its points are not filled. `at`: the leaf's first lattice point. */
+static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, const vw_box3 *L,
+                            const vw_box3 *image, const int at[3]) {
+    vw_lattice *l = c->l;
+    double v[4], lo[3], hi[3];
+    int near;
+    if (vw__piece_of(pc, l->all_pieces, n, 0, -1, L->lo, v, &near) < 0) return 0;
+    for (int q = 0; q < 3; ++q) { /* the fill's steps round: a margin far above that */
+        double pad = 1e-7 * (1.0 + fabs(image->lo[q]) + fabs(image->hi[q]));
+        lo[q] = image->lo[q] - pad, hi[q] = image->hi[q] + pad;
+    }
+    if (!l->uniform_fn(l->uniform_user, lo, hi)) return 0;
+    int leaf = vw_lattice_leaf(at[0], at[1], at[2]);
+    l->uniform[leaf] = 1;
+    memcpy(l->uniform_box[leaf][0], lo, sizeof lo);
+    memcpy(l->uniform_box[leaf][1], hi, sizeof hi);
+    l->uniform_leaves++;
+    return 1;
+}
+
+/* The cube's leaves (e³ sub-cubes, e = min(s, 8)) that need no filling, found before
+ * filling them: those whose points cannot show anything of the input (culled) and those
+ * that show one value (vw__uniform_leaf). The box of a leaf's images holds, for each piece
  * whose box meets the leaf's, that piece's map of the overlap, and the outside's map of
  * the leaf unless the outside is culled anyway; this holds every position the fill would
  * give the leaf's points, so it culls no more than vw__cull_points would after filling.
- * culled[(la * nl + lb) * nl + ld] = 1 for those; returns their count. */
+ * skip[(la * nl + lb) * nl + ld] = 1 for those; returns their count. */
 static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const vw_box3 *box, int n,
                               const vw_pieces_outside *outside, int cull_outside,
-                              const double lo[3], int ijk[3], int s, uint8_t *culled) {
+                              const double lo[3], int ijk[3], int s, uint8_t *skip) {
     int e = s < 8 ? s : 8, nl = s / e, count = 0;
     for (int la = 0; la < nl; ++la)
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
-                int leaf[3] = {la, lb, ld};
+                int leaf[3] = {la, lb, ld}, at[3], boundary = 0;
                 vw_box3 L, image = vw_box3_empty();
-                for (int q = 0; q < 3; ++q)
+                for (int q = 0; q < 3; ++q) {
                     L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
-                if (!cull_outside) vw_box3_grow_affine(&image, &L, &outside->map);
+                    at[q] = ijk[q] + leaf[q] * e;
+                }
                 for (int p = 0; p < n; ++p) {
                     vw_box3 part;
                     int meets = 1;
-                    for (int q = 0; q < 3; ++q) {
-                        part.lo[q] = fmax(L.lo[q], box[p].lo[q]);
-                        part.hi[q] = fmin(L.hi[q], box[p].hi[q]);
+                    for (int q = 0; q < 3; ++q) { /* (no NaN: comparisons, not libm) */
+                        part.lo[q] = L.lo[q] > box[p].lo[q] ? L.lo[q] : box[p].lo[q];
+                        part.hi[q] = L.hi[q] < box[p].hi[q] ? L.hi[q] : box[p].hi[q];
                         meets &= part.lo[q] <= part.hi[q];
                     }
-                    if (meets) vw_box3_grow_affine(&image, &part, &pc[p].map);
+                    if (!meets) continue;
+                    vw_box3_grow_affine(&image, &part, &pc[p].map);
+                    boundary |= vw__on_boundary(&pc[p]);
                 }
-                uint8_t *miss = &culled[(la * nl + lb) * nl + ld];
-                if ((*miss = (uint8_t)vw_fill_misses_input(c, &image, 0.0))) {
-                    vw_fill_mark_culled(c, ijk[0] + la * e, ijk[1] + lb * e, ijk[2] + ld * e, e);
-                    ++count;
+                vw_box3 in_pieces = image;
+                if (!cull_outside) vw_box3_grow_affine(&image, &L, &outside->map);
+                uint8_t *done = &skip[(la * nl + lb) * nl + ld];
+                if (vw_fill_misses_input(c, &image, 0.0)) {
+                    vw_fill_mark_culled(c, at[0], at[1], at[2], e);
+                    *done = 1;
+                } else if (e == 8 && !boundary && c->l->uniform_fn) {
+                    *done = (uint8_t)vw__uniform_leaf(c, pc, n, &L, &in_pieces, at);
                 }
+                count += *done;
             }
     return count;
 }
 
-/* The points d of row (a, b) that lie in the closed box of a leaf that is not culled (a
+/* The points d of row (a, b) that lie in the closed box of a leaf that is not skipped (a
  * voxel reads its own point and, for a Jacobian, its forward neighbours), as bits. */
-static uint64_t vw__row_needed(const uint8_t *culled, int log2e, int nl, int s, int a, int b) {
+static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, int a, int b) {
     int first[2], last[2], at[2] = {a, b}, e = 1 << log2e;
     for (int q = 0; q < 2; ++q) {
         last[q] = (at[q] >> log2e) < nl ? at[q] >> log2e : nl - 1;
@@ -260,7 +303,7 @@ static uint64_t vw__row_needed(const uint8_t *culled, int log2e, int nl, int s, 
     for (int la = first[0]; la <= last[0]; ++la)
         for (int lb = first[1]; lb <= last[1]; ++lb)
             for (int ld = 0; ld < nl; ++ld)
-                if (!culled[(la * nl + lb) * nl + ld]) open |= (uint64_t)1 << ld;
+                if (!skip[(la * nl + lb) * nl + ld]) open |= (uint64_t)1 << ld;
     uint64_t need = 0;
     for (int ld = 0; ld < nl; ++ld) /* leaf ld's closed range of points: e ld .. e (ld + 1) */
         if (open >> ld & 1) need |= (((uint64_t)2 << e) - 1) << (ld * e);
@@ -326,19 +369,19 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     /* leaves culled before they are filled (only where every position has a known box:
      * an outside left to evaluation has none) */
     int e = s < 8 ? s : 8, nl = s / e, ijk[3] = {i, j, k}, log2e = e == 8 ? 3 : e == 4 ? 2 : 1;
-    uint8_t culled[64] = {0};
-    int any_culled = bounded && (cull_outside || outside.described) &&
-                     vw__precull_leaves(c, pc, box, n, &outside, cull_outside, lo, ijk, s, culled);
+    uint8_t skip[64] = {0}; /* leaves culled or uniform: not filled */
+    int any_skipped = bounded && (cull_outside || outside.described) &&
+                      vw__precull_leaves(c, pc, box, n, &outside, cull_outside, lo, ijk, s, skip);
     int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
     for (int d = 0; d <= s; ++d)
         row[d] = -1;
     for (int a = 0; a <= s; ++a)
         for (int b = 0; b <= s; ++b) {
-            uint64_t need = any_culled ? vw__row_needed(culled, log2e, nl, s, a, b) : ~(uint64_t)0;
+            uint64_t need = any_skipped ? vw__row_needed(skip, log2e, nl, s, a, b) : ~(uint64_t)0;
             int d = 0;
             while (d <= s && !(need >> d & 1))
                 ++d;
-            if (d > s) continue; /* the row lies in culled leaves */
+            if (d > s) continue; /* the row lies in skipped leaves */
             double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d}, x[3];
             int m = vw__row_pieces(&rows, a, b, &list);
             p = vw__piece_of(pc, list, m, row[d] >= 0 ? row[d] : p < 0 ? 0 : p, -1, y, v, &near);
@@ -361,7 +404,7 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     }
                 }
                 if (++d > s) break;
-                if (!(need >> d & 1)) { /* into culled leaves: jump */
+                if (!(need >> d & 1)) { /* into skipped leaves: jump */
                     while (d <= s && !(need >> d & 1))
                         ++d;
                     if (d > s) break;
@@ -396,7 +439,7 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
                 int a = i + la * e, b = j + lb * e, d = k + ld * e;
-                if (culled[(la * nl + lb) * nl + ld]) continue;
+                if (skip[(la * nl + lb) * nl + ld]) continue;
                 if (vw__cull_points(c, a, b, d, e))
                     vw_fill_mark_culled(c, a, b, d, e);
                 else if (any_outside)

@@ -185,18 +185,61 @@ static int vw__leaf_sampled(const vw__group *g, vw_sampler_kind kind, int q) {
            !g->transform_vectors[q] && !g->scale_density[q] && !g->clip;
 }
 
-static void vw__sample_leaf(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
-                            float *v, uint64_t mask[8]) {
-    const vw__group *g = w->s->g;
-    const double(*p)[3] =
-        (const double(*)[3]) & w->lattice.pos[vw_lattice_index(lx * 8, ly * 8, lz * 8)];
-    vw_sample_linear_leaf(&w->readers[q], p, VW_LATTICE * VW_LATTICE, VW_LATTICE, want, v, mask);
+/* A level set's sampled distances times its band scale (those that leave the band are
+ * inactive). */
+static void vw__scale_band(const vw__group *g, int q, float *v, uint64_t mask[8]) {
     double scale = g->level_set_scale[q];
     if (scale == 1.0) return;
     float background = g->info[q]->background[0];
     for (int n = 0; n < 512; ++n)
         if (mask[n >> 6] >> (n & 63) & 1u && !vw_scale_distance(&v[n], scale, background))
             mask[n >> 6] &= ~((uint64_t)1 << (n & 63));
+}
+
+static void vw__sample_leaf(vw__worker *w, int q, int lx, int ly, int lz, const uint64_t want[8],
+                            float *v, uint64_t mask[8]) {
+    const double(*p)[3] =
+        (const double(*)[3]) & w->lattice.pos[vw_lattice_index(lx * 8, ly * 8, lz * 8)];
+    vw_sample_linear_leaf(&w->readers[q], p, VW_LATTICE * VW_LATTICE, VW_LATTICE, want, v, mask);
+    vw__scale_band(w->s->g, q, v, mask);
+}
+
+/* Every grid of the group sampled a leaf at a time, and no displacement map: a leaf's
+ * values are the sampler's alone, so a leaf that maps into a uniform box needs no
+ * positions (vw_lattice.uniform_fn). */
+static int vw__group_leaf_sampled(const vw__group *g, vw_sampler_kind kind) {
+    if (g->want_map) return 0;
+    for (int q = 0; q < g->count; ++q)
+        if (!vw__leaf_sampled(g, kind, q)) return 0;
+    return 1;
+}
+
+/* vw_lattice.uniform_fn: 1 if every grid of the group is uniform over the box. */
+static int vw__uniform_over(void *user, const double lo[3], const double hi[3]) {
+    vw__worker *w = user;
+    float value;
+    int active;
+    for (int q = 0; q < w->s->g->count; ++q)
+        if (!vw_sample_linear_uniform(&w->readers[q], lo, hi, &value, &active)) return 0;
+    return 1;
+}
+
+/* A leaf the lattice proved uniform: every voxel has a preimage in the leaf's box, where
+ * each grid reads one value and state (what vw_sample_linear_leaf gives them). */
+static void vw__uniform_leaf_values(vw__worker *w, int leaf, float *scratch, uint64_t (*masks)[8]) {
+    const vw__group *g = w->s->g;
+    const double(*box)[3] = w->lattice.uniform_box[leaf];
+    w->evaluated += 512;
+    for (int q = 0; q < g->count; ++q) {
+        float value = 0.0f, *v = scratch + (size_t)q * 512 * 3;
+        int active = 0;
+        vw_sample_linear_uniform(&w->readers[q], box[0], box[1], &value, &active);
+        for (int n = 0; n < 512; ++n)
+            v[n] = value;
+        for (int word = 0; word < 8; ++word)
+            masks[q][word] = active ? ~(uint64_t)0 : 0;
+        vw__scale_band(g, q, v, masks[q]);
+    }
 }
 
 /* The other grids' voxels, one at a time (vectors turned by the Jacobian, staggered faces,
@@ -263,23 +306,28 @@ static void vw__process_leaf(vw__worker *w, const int32_t block[3], int lx, int 
                              float *scratch, uint64_t (*masks)[8], int keep) {
     vw__shared *s = w->s;
     vw__group *g = s->g;
-    uint64_t want[8], some = 0;
-    vw__leaf_wanted(w, lx, ly, lz, want);
-    for (int x = 0; x < 8; ++x)
-        some |= want[x];
-    if (!some) return; /* culled or without preimages: nothing is written */
-    uint8_t leaf_sampled[VW_MAX_GROUP];
-    int voxels = 0;
-    for (int q = 0; q < g->count; ++q) {
-        memset(masks[q], 0, sizeof masks[q]);
-        leaf_sampled[q] = (uint8_t)vw__leaf_sampled(g, s->opts->sampler, q);
-        if (leaf_sampled[q])
-            vw__sample_leaf(w, q, lx, ly, lz, want, scratch + (size_t)q * 512 * 3, masks[q]);
-        else
-            voxels = 1;
+    int leaf = vw_lattice_leaf(lx * 8, ly * 8, lz * 8);
+    if (w->lattice.uniform[leaf]) {
+        vw__uniform_leaf_values(w, leaf, scratch, masks);
+    } else {
+        uint64_t want[8], some = 0;
+        vw__leaf_wanted(w, lx, ly, lz, want);
+        for (int x = 0; x < 8; ++x)
+            some |= want[x];
+        if (!some) return; /* culled or without preimages: nothing is written */
+        uint8_t leaf_sampled[VW_MAX_GROUP];
+        int voxels = 0;
+        for (int q = 0; q < g->count; ++q) {
+            memset(masks[q], 0, sizeof masks[q]);
+            leaf_sampled[q] = (uint8_t)vw__leaf_sampled(g, s->opts->sampler, q);
+            if (leaf_sampled[q])
+                vw__sample_leaf(w, q, lx, ly, lz, want, scratch + (size_t)q * 512 * 3, masks[q]);
+            else
+                voxels = 1;
+        }
+        if (voxels) vw__sample_voxels(w, block, lx, ly, lz, want, leaf_sampled, scratch, masks);
+        if (g->map && keep) vw__map_leaf(w, block, lx, ly, lz, masks);
     }
-    if (voxels) vw__sample_voxels(w, block, lx, ly, lz, want, leaf_sampled, scratch, masks);
-    if (g->map && keep) vw__map_leaf(w, block, lx, ly, lz, masks);
     for (int q = 0; q < g->count; ++q) {
         uint64_t any = 0, count = 0;
         for (int word = 0; word < 8; ++word)
@@ -447,6 +495,8 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
             vw_nano_reader_init(&ws[t].readers[q], &g->nano[q]);
         if (vw_lattice_alloc(&ws[t].lattice))
             rc = vw_fail(err, 1, "out of memory for the sampling lattice");
+        if (vw__group_leaf_sampled(g, opts->sampler))
+            ws[t].lattice.uniform_fn = vw__uniform_over, ws[t].lattice.uniform_user = &ws[t];
     }
     if (!rc) vw_parallel_run(threads, vw__work, ws, sizeof *ws, NULL);
     if (!rc && vw_work_queue_failed(&s.queue)) rc = vw_fail(err, 1, "out of memory while warping");

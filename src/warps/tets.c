@@ -344,7 +344,9 @@ static int vw__affine_pieces(const vw_fieldset *f, const double lo[3], const dou
         const int *across = t->neighbour[pieces[i].next[0]];
         for (int r = 0; r < 4; ++r) {
             int h = across[r] >= 0 ? vw__hash_slot(keys, across[r]) : -1;
-            pieces[i].next[r] = h >= 0 && keys[h] >= 0 ? index[h] : -1;
+            pieces[i].next[r] = across[r] < 0            ? VW_PIECE_BOUNDARY
+                                : h >= 0 && keys[h] >= 0 ? index[h]
+                                                         : -1;
         }
     }
     outside->described = 1;

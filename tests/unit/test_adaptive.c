@@ -162,8 +162,9 @@ static void test_affine_exact(void **state) {
 /* A twisted and bent structured tetrahedral mesh (n^3 cubes of 6 Kuhn tetrahedra over
  * [-1.4, 1.4]^3, 14 voxels a cube edge) written as .node/.ele files: the lattice cubes that
  * cross its faces are filled from the tetrahedra's own maps (vw_mapping_affine_pieces), so
- * the default mode is exact there, and needs few exact evaluations. */
-static void write_twisted_mesh(const char *dir, char *json, size_t size) {
+ * the default mode is exact there, and needs few exact evaluations. The deformed mesh is
+ * moved by `shift` world units along x. */
+static void write_shifted_twisted_mesh(const char *dir, char *json, size_t size, double shift) {
     enum { n = 4 };
     /* off the voxel lattice: no voxel on a boundary face, where D jumps (to the identity) */
     const double h = 2.8 / n, o[3] = {-1.3877, -1.3929, -1.3963};
@@ -182,8 +183,8 @@ static void write_twisted_mesh(const char *dir, char *json, size_t size) {
                 int id = (i * (n + 1) + j) * (n + 1) + k;
                 double x = o[0] + h * i, y = o[1] + h * j, z = o[2] + h * k, a = 0.35 * z;
                 fprintf(f[0], "%d %.17g %.17g %.17g\n", id, x, y, z);
-                fprintf(f[2], "%d %.17g %.17g %.17g\n", id, x * cos(a) - y * sin(a) + 0.08 * z * z,
-                        x * sin(a) + y * cos(a), z);
+                fprintf(f[2], "%d %.17g %.17g %.17g\n", id,
+                        x * cos(a) - y * sin(a) + 0.08 * z * z + shift, x * sin(a) + y * cos(a), z);
             }
     static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
                                    {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
@@ -207,6 +208,10 @@ static void write_twisted_mesh(const char *dir, char *json, size_t size) {
              "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\","
              "\"ele\":\"%s\"},\"deformed\":\"%s\"}]}",
              path[0], path[1], path[2]);
+}
+
+static void write_twisted_mesh(const char *dir, char *json, size_t size) {
+    write_shifted_twisted_mesh(dir, json, size, 0.0);
 }
 
 static void remove_mesh(const char *dir) {
@@ -326,6 +331,113 @@ static void test_tets_outside_culled(void **state) {
     remove_mesh(dir);
 }
 
+/* Leaves the piecewise fill marks uniform (vw_lattice.uniform) are not filled: each must
+ * be one whose every voxel lies in a piece (not in the pieces' outside) and maps inside the
+ * box it hands on, and that box must be one the owner's uniform_fn accepted. Here uniform_fn
+ * accepts boxes within a region about the centre; the twisted mesh's boundary (±28 voxels, NaN or
+ * the identity beyond it) must keep leaves across it out. */
+typedef struct uniform_region {
+    double lo[3], hi[3];
+    int calls;
+} uniform_region;
+
+static int uniform_inside(void *user, const double lo[3], const double hi[3]) {
+    uniform_region *u = user;
+    u->calls++;
+    for (int q = 0; q < 3; ++q)
+        if (!(lo[q] >= u->lo[q] && hi[q] <= u->hi[q])) return 0;
+    return 1;
+}
+
+/* Is output voxel y in one of the cage's pieces (a deformed tetrahedron), not in their
+ * outside? (The set's own pieces, in world units: 0.05 a voxel, build_mapping.) */
+static int in_some_piece(const vw_stack *stack, const double y[3]) {
+    static vw_affine_piece pieces[64];
+    vw_pieces_outside outside;
+    double w[3] = {0.05 * y[0], 0.05 * y[1], 0.05 * y[2]};
+    int n = vw_stack_level_affine_pieces(stack, 0, w, w, 64, pieces, &outside);
+    assert_true(n >= 0);
+    for (int p = 0; p < n; ++p) {
+        int inside = 1;
+        for (int r = 0; r < 4; ++r)
+            inside &= pieces[p].plane[r][0] * w[0] + pieces[p].plane[r][1] * w[1] +
+                          pieces[p].plane[r][2] * w[2] + pieces[p].plane[r][3] >=
+                      -1e-12;
+        if (inside) return 1;
+    }
+    return 0;
+}
+
+static void test_tets_uniform_leaves(void **state) {
+    (void)state;
+    char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
+    assert_non_null(mkdtemp(dir));
+    /* the deformed mesh moved by 76 voxels along x, off its rest place: the identity of
+     * the output around it (its outside) misses the input, which fills the rest mesh's
+     * region, so the cubes across its boundary cull their outside and reach the leaves */
+    write_shifted_twisted_mesh(dir, json, sizeof json, 76 * 0.05);
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(json, &scene, &stack, &m);
+    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over [-32, 32)³ */
+    vw_occupancy occ = {{-32, -32, -32}, {1, 1, 1}, 6, sat, 0};
+    const vw_occupancy *grids[1] = {&occ};
+    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
+    vw_lattice l;
+    assert_int_equal(vw_lattice_alloc(&l), 0);
+    /* every box in the input's region but those reaching above z = 8: some are refused */
+    uniform_region u = {{-40.0, -40.0, -40.0}, {40.0, 40.0, 8.0}, 0};
+    l.uniform_fn = uniform_inside, l.uniform_user = &u;
+    uint64_t uniform = 0, filled = 0;
+    double max_error = 0.0;
+    for (int b = 0; b < 12; ++b) { /* x from 32 to 128, y and z from -32 to 32 */
+        int32_t origin[3] = {32 + (b % 3) * VW_BLOCK, (b / 3) & 1 ? 0 : -VW_BLOCK,
+                             (b / 6) & 1 ? 0 : -VW_BLOCK};
+        vw_lattice_fill(&l, &m, origin, &o);
+        for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
+            int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
+                         (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
+                         leaf % VW_LEAVES_PER_AXIS * 8};
+            assert_int_equal(vw_lattice_leaf(at[0], at[1], at[2]), leaf);
+            const double(*box)[3] = l.uniform_box[leaf];
+            if (l.uniform[leaf]) {
+                uniform++;
+                for (int q = 0; q < 3; ++q)
+                    assert_true(box[0][q] >= u.lo[q] && box[1][q] <= u.hi[q]);
+            }
+            for (int n = 0; n < 512; ++n) {
+                int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
+                double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
+                vw_mapping_eval(&m, y, x);
+                if (l.uniform[leaf]) {
+                    assert_true(in_some_piece(&stack, y));
+                    for (int q = 0; q < 3; ++q)
+                        if (!(x[q] >= box[0][q] && x[q] <= box[1][q]))
+                            fail_msg("voxel (%g, %g, %g) of a uniform leaf maps to %g, outside "
+                                     "[%g, %g]",
+                                     y[0], y[1], y[2], x[q], box[0][q], box[1][q]);
+                    continue;
+                }
+                if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
+                filled++;
+                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                for (int q = 0; q < 3; ++q)
+                    max_error = fmax(max_error, fabs(p[q] - x[q]));
+            }
+        }
+    }
+    print_message("uniform leaves %llu (%d boxes asked), %llu voxels filled, max error %.2g\n",
+                  (unsigned long long)uniform, u.calls, (unsigned long long)filled, max_error);
+    assert_true(uniform >= 3 && (int)uniform < u.calls && uniform == l.uniform_leaves);
+    assert_true(filled > 0 && max_error <= 1e-9);
+    vw_lattice_free(&l);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    remove_mesh(dir);
+}
+
 /* A map with no preimage anywhere (NaN at every point, as inside a cage's rest mesh that the
  * deformed one left) culls the block whole: the box of its points is empty, which must not
  * reach floor(±inf) → int64 (UB). Before the fix this test ran into "runtime error: inf is
@@ -371,6 +483,7 @@ int main(void) {
         cmocka_unit_test(test_affine_exact),
         cmocka_unit_test(test_tets_pieces_exact),
         cmocka_unit_test(test_tets_outside_culled),
+        cmocka_unit_test(test_tets_uniform_leaves),
         cmocka_unit_test(test_no_preimage_block_culled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

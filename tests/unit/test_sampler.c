@@ -331,12 +331,57 @@ static void check_leaves(const fixture *fx) {
         assert_true(in_blocks[q] > 5);
 }
 
+/* vw_sample_linear_uniform over boxes: where it says one value, the plain sampler gives
+ * that value and state at the box's corners and at random points in it; it must say so
+ * for boxes inside the blocks of one value (but the -0.0 one, where a lerp gives +0.0),
+ * and not for boxes not a number or far out. */
+static void check_uniform_boxes(const fixture *fx) {
+    vw_nano_reader r, ref;
+    vw_nano_reader_init(&r, &fx->nano);
+    vw_nano_reader_init(&ref, &fx->nano);
+    uint64_t s = 9191;
+    int uniform_in[4] = {0}, uniform = 0;
+    for (int t = 0; t < 4000; ++t) {
+        double lo[3], hi[3];
+        int in_block = t % 2 ? (t / 2) % 4 : -1;
+        random_position(&s, lo);
+        for (int a = 0; a < 3; ++a) {
+            if (in_block >= 0) lo[a] = LO + 8 * block_cell[in_block][a] + tu_rand(&s, 0.0, 10.0);
+            hi[a] = lo[a] + (t % 7 == 0 ? 0.0 : tu_rand(&s, 0.0, 12.0));
+        }
+        float value = 0.0f;
+        int active = 0;
+        if (!vw_sample_linear_uniform(&r, lo, hi, &value, &active)) continue;
+        uniform++;
+        if (in_block >= 0) uniform_in[in_block]++;
+        for (int n = 0; n < 208; ++n) {
+            double x[3];
+            for (int a = 0; a < 3; ++a)
+                x[a] = n < 8 ? (n >> a & 1 ? hi[a] : lo[a]) : tu_rand(&s, lo[a], hi[a]);
+            float want;
+            int want_on = ref_linear(&ref, x, &want);
+            expect_same(&value, active, &want, want_on, 1, x, "vw_sample_linear_uniform");
+        }
+    }
+    print_message("uniform boxes: %d, in the blocks %d %d %d %d\n", uniform, uniform_in[0],
+                  uniform_in[1], uniform_in[2], uniform_in[3]);
+    assert_true(uniform_in[0] > 20 && uniform_in[2] > 20 && uniform_in[3] > 20);
+    assert_int_equal(uniform_in[1], 0); /* -0.0 */
+    double lo[3] = {LO + 2.0, LO + 2.0, NAN}, hi[3] = {LO + 3.0, LO + 3.0, LO + 3.0}, far = 2e9;
+    float value;
+    int active;
+    assert_int_equal(vw_sample_linear_uniform(&r, lo, hi, &value, &active), 0);
+    lo[2] = -far, hi[2] = far;
+    assert_int_equal(vw_sample_linear_uniform(&r, lo, hi, &value, &active), 0);
+}
+
 static void test_scalar(void **state) {
     (void)state;
     fixture fx;
     make_fixture(&fx, VW_SOURCE_DIR "/tests/fuzz/corpus_vdb/empty.vdb", 1);
     check_voxels(&fx);
     check_leaves(&fx);
+    check_uniform_boxes(&fx);
     vw_file_close(fx.file);
 }
 
