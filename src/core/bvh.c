@@ -1,5 +1,5 @@
 /* A BVH built by median splits along the longest axis of the boxes' centres: depth
- * O(log n), build O(n log² n), no allocation during queries. */
+ * O(log n), build O(n log n), no allocation during queries. */
 #include "core/bvh.h"
 
 #include <math.h>
@@ -42,12 +42,55 @@ static void vw__bounds(const vw__build *s, int first, int count, vw_bvh_node *n)
     }
 }
 
-/* Builds node k over order[first .. first+count−1]; children are allocated in pairs. */
+/* The comparator's order: the centre along the axis, then the index (a total order). */
+static int vw__before(const vw__build *s, int a, int b) {
+    double ca = s->centre[a][s->axis], cb = s->centre[b][s->axis];
+    return ca < cb || (ca == cb && a < b);
+}
+
+/* Reorders o[0 .. n) so that its first k are the k least by vw__before (quickselect,
+ * Hoare's partition about a median of three): O(n) on average where a sort is
+ * O(n log n). */
+static void vw__select(const vw__build *s, int *o, int n, int k) {
+    int lo = 0, hi = n - 1;
+    while (lo < hi) {
+        int a = o[lo], b = o[lo + (hi - lo) / 2], c = o[hi], pivot;
+        if (vw__before(s, a, b))
+            pivot = vw__before(s, b, c) ? b : vw__before(s, a, c) ? c : a;
+        else
+            pivot = vw__before(s, a, c) ? a : vw__before(s, b, c) ? c : b;
+        int i = lo, j = hi;
+        while (i <= j) {
+            while (vw__before(s, o[i], pivot))
+                ++i;
+            while (vw__before(s, pivot, o[j]))
+                --j;
+            if (i <= j) {
+                int t = o[i];
+                o[i++] = o[j], o[j--] = t;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return;
+    }
+}
+
+static int vw__is_leaf(int count, int depth) {
+    return count <= VW_BVH_LEAF_SIZE || depth >= VW_BVH_MAX_DEPTH - 1;
+}
+
+/* Builds node k over order[first .. first+count−1]; children are allocated in pairs. The
+ * split puts the lesser half by the longest axis first; a child that is a leaf keeps its
+ * primitives sorted along it (the order a sort of the whole node would leave). */
 static void vw__split(vw__build *s, int k, int first, int count, int depth) {
     vw_bvh_node *n = &s->b->nodes[k];
     n->first = first, n->count = count, n->left = -1;
     vw__bounds(s, first, count, n);
-    if (count <= VW_BVH_LEAF_SIZE || depth >= VW_BVH_MAX_DEPTH - 1) return;
+    if (vw__is_leaf(count, depth)) return;
     double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int i = first; i < first + count; ++i)
         for (int q = 0; q < 3; ++q) {
@@ -59,8 +102,11 @@ static void vw__split(vw__build *s, int k, int first, int count, int depth) {
         if (chi[q] - clo[q] > chi[axis] - clo[axis]) axis = q;
     s->axis = axis;
     vw__sorting = s;
-    qsort(s->b->order + first, (size_t)count, sizeof(int), vw__by_centre);
-    int half = count / 2, left = s->b->node_count;
+    int half = count / 2, left = s->b->node_count, *o = s->b->order + first;
+    vw__select(s, o, count, half);
+    if (vw__is_leaf(half, depth + 1)) qsort(o, (size_t)half, sizeof(int), vw__by_centre);
+    if (vw__is_leaf(count - half, depth + 1))
+        qsort(o + half, (size_t)(count - half), sizeof(int), vw__by_centre);
     s->b->node_count += 2;
     n->left = left;
     vw__split(s, left, first, half, depth + 1);

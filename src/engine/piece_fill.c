@@ -95,6 +95,27 @@ static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int f
     return -1;
 }
 
+/* The steps along the row (+z) from a point inside piece p (its plane values v) that
+ * surely stay in it: the least v_r / -g_r over the planes that fall along z (g_r < 0),
+ * less a margin far above the rounding of the stepped positions (the checks resume after
+ * it), at most `left`. */
+static int vw__steps_inside(const vw_affine_piece *p, const double v[4], int left) {
+    double t = left;
+    for (int r = 0; r < 4; ++r) {
+        double g = p->plane[r][2], tr = (v[r] - VW_PIECE_SLACK) / -g;
+        if (g < 0.0 && tr < t) t = tr;
+    }
+    return t > 0.0 ? (int)t : 0;
+}
+
+/* Entering piece p at point d of a row, at y (v: its plane values there): x = its map
+ * there; returns the last point through which it surely holds. */
+static int vw__enter(const vw_affine_piece *p, const double y[3], const double v[4], int d, int s,
+                     double x[3]) {
+    vw_affine_apply(&p->map, y, x);
+    return d + vw__steps_inside(p, v, s - d);
+}
+
 /* How far along the row (+z) from y, a point in no piece and not near one, the row stays
  * so: the first step t >= 1 at which some piece's planes, each linear in t, could all reach
  * -VW_PIECE_SLACK (rounded down, so that no point in or near a piece is skipped), or
@@ -318,13 +339,18 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
  * by the identity or has no preimage) and the cube's image under it misses the input, they
  * show background either way and are culled unevaluated; otherwise they are evaluated, and
  * a cube whose 27 points leave the pieces is refined as before. Along each row of the
- * lattice the planes and the position step by constant increments while the piece holds.
+ * lattice the position steps by constant increments while the piece holds (its planes are
+ * checked only where it may end).
  * The cube (or each of its 8³ leaves) is culled from the box of all its points in pieces,
  * as the lattice between its corners is not affine. Returns 0 if the mapping cannot tell. */
 int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
     if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
-    for (int n = 0; n < 8; ++n)                /* a corner a larger cube found in no piece */
+    /* Points in no piece whose outside is not culled are evaluated one by one in a 4-cube
+     * (refined, it would evaluate all its 125 points); a larger cube is refined, where
+     * the outside may be interpolated over whole sub-cubes. */
+    int evaluate_outside = s <= 4;
+    for (int n = 0; n < 8 && !evaluate_outside; ++n) /* a corner a larger cube found in no piece */
         if (l->no_piece[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
                                          k + ((n & 4) ? s : 0))] == VW_NO_PIECE_FOUND)
             return 0;
@@ -360,7 +386,7 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     *flag = VW_PIECES_OUTSIDE, any_outside = 1;
                 } else {
                     *flag = VW_NO_PIECE_FOUND;
-                    return 0;
+                    if (!evaluate_outside) return 0;
                 }
             }
     int bounded = vw__piece_boxes(pc, n, box);
@@ -378,14 +404,12 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     for (int a = 0; a <= s; ++a)
         for (int b = 0; b <= s; ++b) {
             uint64_t need = any_skipped ? vw__row_needed(skip, log2e, nl, s, a, b) : ~(uint64_t)0;
-            int d = 0;
-            while (d <= s && !(need >> d & 1))
-                ++d;
-            if (d > s) continue; /* the row lies in skipped leaves */
+            if (!need) continue; /* the row lies in skipped leaves (need has no bit past s) */
+            int d = __builtin_ctzll(need);
             double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d}, x[3];
             int m = vw__row_pieces(&rows, a, b, &list);
             p = vw__piece_of(pc, list, m, row[d] >= 0 ? row[d] : p < 0 ? 0 : p, -1, y, v, &near);
-            if (p >= 0) vw_affine_apply(&pc[p].map, y, x);
+            int sure = p >= 0 ? vw__enter(&pc[p], y, v, d, s, x) : -1; /* p holds through it */
             int outside_to = p < 0 && !near ? d + vw__outside_run(pc, list, m, y, s - d) : 0;
             for (;;) {
                 int at = vw_lattice_index(i + a, j + b, k + d);
@@ -405,24 +429,30 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                 }
                 if (++d > s) break;
                 if (!(need >> d & 1)) { /* into skipped leaves: jump */
-                    while (d <= s && !(need >> d & 1))
-                        ++d;
-                    if (d > s) break;
+                    if (!(need >> d)) break;
+                    d += __builtin_ctzll(need >> d);
                     y[2] = lo[2] + d;
                     p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
                     if (p >= 0)
-                        vw_affine_apply(&pc[p].map, y, x);
+                        sure = vw__enter(&pc[p], y, v, d, s, x);
                     else if (!near)
                         outside_to = d + vw__outside_run(pc, list, m, y, s - d);
                     continue;
                 }
                 y[2] = lo[2] + d;
                 if (p >= 0) { /* one step along the row, in the same piece while it holds */
-                    for (int r = 0; r < 4; ++r)
-                        v[r] += pc[p].plane[r][2];
                     for (int q = 0; q < 3; ++q)
                         x[q] += pc[p].map.m[q][2];
-                    if (vw__inside_planes(v)) continue;
+                    if (d <= sure) continue;
+                    vw__planes_at(&pc[p], y, v);
+                    if (vw__inside_planes(v)) {
+                        sure = d + vw__steps_inside(&pc[p], v, s - d);
+                        continue;
+                    }
+                    int worst = 0; /* the walk starts across the plane the step left by */
+                    for (int r = 1; r < 4; ++r)
+                        if (v[r] < v[worst]) worst = r;
+                    if (pc[p].next[worst] >= 0) p = pc[p].next[worst];
                 }
                 if (d < outside_to) { /* still in the outside run: no search */
                     p = -1, near = 0;
@@ -430,7 +460,7 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                 }
                 p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
                 if (p >= 0)
-                    vw_affine_apply(&pc[p].map, y, x);
+                    sure = vw__enter(&pc[p], y, v, d, s, x);
                 else if (!near)
                     outside_to = d + vw__outside_run(pc, list, m, y, s - d);
             }
