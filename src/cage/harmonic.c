@@ -52,10 +52,33 @@ typedef struct vw__entry {
     double v;
 } vw__entry;
 
-static int vw__by_row_col(const void *pa, const void *pb) {
-    const vw__entry *a = pa, *b = pb;
-    if (a->row != b->row) return (a->row > b->row) - (a->row < b->row);
-    return (a->col > b->col) - (a->col < b->col);
+/* Sorts the entries by row, then column, keeping the order of equal ones (so duplicates
+ * are summed in the order the tetrahedra gave them): counted into rows, then each row's
+ * few dozen entries by insertion. -1 if out of memory. */
+static int vw__sort_entries(vw__entry *e, int ne, int rows) {
+    int *next = calloc((size_t)rows + 1, sizeof *next);
+    vw__entry *by_row = malloc((size_t)(ne ? ne : 1) * sizeof *by_row);
+    if (!next || !by_row) {
+        free(next), free(by_row);
+        return -1;
+    }
+    for (int k = 0; k < ne; ++k)
+        next[e[k].row + 1]++;
+    for (int r = 0; r < rows; ++r)
+        next[r + 1] += next[r];
+    for (int k = 0; k < ne; ++k)
+        by_row[next[e[k].row]++] = e[k]; /* next[r]: the end of row r, then */
+    for (int r = 0, first = 0; r < rows; first = next[r++])
+        for (int k = first + 1; k < next[r]; ++k) {
+            vw__entry t = by_row[k];
+            int j = k;
+            for (; j > first && by_row[j - 1].col > t.col; --j)
+                by_row[j] = by_row[j - 1];
+            by_row[j] = t;
+        }
+    memcpy(e, by_row, (size_t)ne * sizeof *e);
+    free(next), free(by_row);
+    return 0;
 }
 
 typedef struct vw__csr {
@@ -135,7 +158,7 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
             }
         }
     }
-    qsort(e, (size_t)ne, sizeof *e, vw__by_row_col);
+    int sorted = vw__sort_entries(e, ne, nfree);
     vw__csr A = {.n = nfree};
     A.start = calloc((size_t)nfree + 1, sizeof *A.start);
     A.col = malloc((size_t)(ne ? ne : 1) * sizeof *A.col);
@@ -144,7 +167,7 @@ int vw_cage_harmonic(vw_tetmesh *m, char *msg, size_t n) {
     double *x = malloc((size_t)nfree * sizeof *x), *b = malloc((size_t)nfree * sizeof *b);
     double *work = malloc(4 * (size_t)nfree * sizeof *work);
     int rc = 0;
-    if (!A.start || !A.col || !A.v || !A.diag || !x || !b || !work) {
+    if (sorted || !A.start || !A.col || !A.v || !A.diag || !x || !b || !work) {
         rc = vw_cage_say(msg, n, 1, "out of memory for the harmonic solve");
         goto done;
     }

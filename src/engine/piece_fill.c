@@ -162,24 +162,47 @@ static int vw__row_pieces(const vw__rows *rows, int a, int b, const int **list) 
     return rows->start[r + 1] - rows->start[r];
 }
 
-/* The box of a piece that is a tetrahedron, from its vertices (each where three of its
- * planes meet); 0 if its planes do not bound one (the vertices' centroid is not inside
- * all four: an unbounded piece, which may meet every row). */
-static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
-    double vert[4][3], centre[3] = {0.0, 0.0, 0.0}, v[4];
+/* The vertices of the tetrahedron bounded by piece p's planes (vertex r where the other
+ * three vanish): as M [v_r; 1] ∝ e_r for the planes' matrix M, [v_r; 1] is column r of
+ * M⁻¹ up to a factor, so the adjugate's column r over its last entry gives v_r (one 4x4
+ * adjugate from 2x2 minors, no determinant needed). 0 if a vertex lies at infinity. */
+static int vw__piece_vertices(const vw_affine_piece *p, double vert[4][3]) {
+    const double(*a)[4] = p->plane;
+    double s0 = a[0][0] * a[1][1] - a[1][0] * a[0][1], s1 = a[0][0] * a[1][2] - a[1][0] * a[0][2];
+    double s2 = a[0][0] * a[1][3] - a[1][0] * a[0][3], s3 = a[0][1] * a[1][2] - a[1][1] * a[0][2];
+    double s4 = a[0][1] * a[1][3] - a[1][1] * a[0][3], s5 = a[0][2] * a[1][3] - a[1][2] * a[0][3];
+    double c5 = a[2][2] * a[3][3] - a[3][2] * a[2][3], c4 = a[2][1] * a[3][3] - a[3][1] * a[2][3];
+    double c3 = a[2][1] * a[3][2] - a[3][1] * a[2][2], c2 = a[2][0] * a[3][3] - a[3][0] * a[2][3];
+    double c1 = a[2][0] * a[3][2] - a[3][0] * a[2][2], c0 = a[2][0] * a[3][1] - a[3][0] * a[2][1];
+    double adj[4][4] = {
+        /* adj[i][r]: row i, column r of the adjugate */
+        {a[1][1] * c5 - a[1][2] * c4 + a[1][3] * c3, -a[0][1] * c5 + a[0][2] * c4 - a[0][3] * c3,
+         a[3][1] * s5 - a[3][2] * s4 + a[3][3] * s3, -a[2][1] * s5 + a[2][2] * s4 - a[2][3] * s3},
+        {-a[1][0] * c5 + a[1][2] * c2 - a[1][3] * c1, a[0][0] * c5 - a[0][2] * c2 + a[0][3] * c1,
+         -a[3][0] * s5 + a[3][2] * s2 - a[3][3] * s1, a[2][0] * s5 - a[2][2] * s2 + a[2][3] * s1},
+        {a[1][0] * c4 - a[1][1] * c2 + a[1][3] * c0, -a[0][0] * c4 + a[0][1] * c2 - a[0][3] * c0,
+         a[3][0] * s4 - a[3][1] * s2 + a[3][3] * s0, -a[2][0] * s4 + a[2][1] * s2 - a[2][3] * s0},
+        {-a[1][0] * c3 + a[1][1] * c1 - a[1][2] * c0, a[0][0] * c3 - a[0][1] * c1 + a[0][2] * c0,
+         -a[3][0] * s3 + a[3][1] * s1 - a[3][2] * s0, a[2][0] * s3 - a[2][1] * s1 + a[2][2] * s0}};
     for (int r = 0; r < 4; ++r) {
-        double M[3][3], inv[3][3], rhs[3];
-        for (int q = 0, row = 0; q < 4; ++q) {
-            if (q == r) continue;
-            memcpy(M[row], p->plane[q], sizeof M[row]);
-            rhs[row++] = -p->plane[q][3];
-        }
-        if (vw_mat3_invert(M, inv)) return 0;
-        for (int q = 0; q < 3; ++q) {
-            vert[r][q] = inv[q][0] * rhs[0] + inv[q][1] * rhs[1] + inv[q][2] * rhs[2];
-            centre[q] += 0.25 * vert[r][q];
-        }
+        double w = adj[3][r];
+        if (!(fabs(w) > 0.0)) return 0;
+        for (int q = 0; q < 3; ++q)
+            vert[r][q] = adj[q][r] / w;
+        for (int q = 0; q < 3; ++q)
+            if (!isfinite(vert[r][q])) return 0;
     }
+    return 1;
+}
+
+/* The box of a piece that is a tetrahedron, from its vertices; 0 if its planes do not
+ * bound one (the vertices' centroid is not inside all four: an unbounded piece, which may
+ * meet every row). */
+static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
+    double vert[4][3], centre[3], v[4];
+    if (!vw__piece_vertices(p, vert)) return 0;
+    for (int q = 0; q < 3; ++q)
+        centre[q] = 0.25 * (vert[0][q] + vert[1][q] + vert[2][q] + vert[3][q]);
     vw__planes_at(p, centre, v);
     if (!(v[0] > 0.0 && v[1] > 0.0 && v[2] > 0.0 && v[3] > 0.0)) return 0;
     for (int q = 0; q < 3; ++q) {
