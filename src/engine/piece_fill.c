@@ -109,10 +109,13 @@ static int vw__steps_inside(const vw_affine_piece *p, const double v[4], int lef
 }
 
 /* Entering piece p at point d of a row, at y (v: its plane values there): x = its map
- * there; returns the last point through which it surely holds. */
+ * there, step = its change per step along the row; returns the last point through which
+ * it surely holds. */
 static int vw__enter(const vw_affine_piece *p, const double y[3], const double v[4], int d, int s,
-                     double x[3]) {
+                     double x[3], double step[3]) {
     vw_affine_apply(&p->map, y, x);
+    for (int q = 0; q < 3; ++q)
+        step[q] = p->map.m[q][2];
     return d + vw__steps_inside(p, v, s - d);
 }
 
@@ -421,18 +424,22 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     uint8_t skip[64] = {0}; /* leaves culled or uniform: not filled */
     int any_skipped = bounded && (cull_outside || outside.described) &&
                       vw__precull_leaves(c, pc, box, n, &outside, cull_outside, lo, ijk, s, skip);
-    int row[VW_LATTICE]; /* the piece of each point of the previous row (-1: none) */
+    int row[VW_LATTICE];       /* the piece of each point of the previous row (-1: none), a hint */
+    int first_row[VW_LATTICE]; /* the same for row (a - 1, 0): the hint where b is 0 */
     for (int d = 0; d <= s; ++d)
-        row[d] = -1;
+        row[d] = first_row[d] = -1;
     for (int a = 0; a <= s; ++a)
         for (int b = 0; b <= s; ++b) {
+            if (b == 1) memcpy(first_row, row, (size_t)(s + 1) * sizeof *row);
             uint64_t need = any_skipped ? vw__row_needed(skip, log2e, nl, s, a, b) : ~(uint64_t)0;
             if (!need) continue; /* the row lies in skipped leaves (need has no bit past s) */
             int d = __builtin_ctzll(need);
             double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d}, x[3];
-            int m = vw__row_pieces(&rows, a, b, &list);
-            p = vw__piece_of(pc, list, m, row[d] >= 0 ? row[d] : p < 0 ? 0 : p, -1, y, v, &near);
-            int sure = p >= 0 ? vw__enter(&pc[p], y, v, d, s, x) : -1; /* p holds through it */
+            int m = vw__row_pieces(&rows, a, b, &list), hint = b ? row[d] : first_row[d];
+            p = vw__piece_of(pc, list, m, hint >= 0 ? hint : p < 0 ? 0 : p, -1, y, v, &near);
+            double step[3] = {0.0, 0.0, 0.0};
+            int sure =
+                p >= 0 ? vw__enter(&pc[p], y, v, d, s, x, step) : -1; /* p holds through it */
             int outside_to = p < 0 && !near ? d + vw__outside_run(pc, list, m, y, s - d) : 0;
             for (;;) {
                 int at = vw_lattice_index(i + a, j + b, k + d);
@@ -455,17 +462,22 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     if (!(need >> d)) break;
                     d += __builtin_ctzll(need >> d);
                     y[2] = lo[2] + d;
-                    p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
+                    p = vw__piece_of(pc, list, m,
+                                     row[d] >= 0 ? row[d]
+                                     : p >= 0    ? p
+                                                 : 0,
+                                     p, y, v, &near);
                     if (p >= 0)
-                        sure = vw__enter(&pc[p], y, v, d, s, x);
+                        sure = vw__enter(&pc[p], y, v, d, s, x, step);
                     else if (!near)
                         outside_to = d + vw__outside_run(pc, list, m, y, s - d);
                     continue;
                 }
                 y[2] = lo[2] + d;
                 if (p >= 0) { /* one step along the row, in the same piece while it holds */
-                    for (int q = 0; q < 3; ++q)
-                        x[q] += pc[p].map.m[q][2];
+                    /* (the step is the map's z column, read once per piece: stores to the
+                     * lattice could alias it) */
+                    x[0] += step[0], x[1] += step[1], x[2] += step[2];
                     if (d <= sure) continue;
                     vw__planes_at(&pc[p], y, v);
                     if (vw__inside_planes(v)) {
@@ -483,7 +495,7 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                 }
                 p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
                 if (p >= 0)
-                    sure = vw__enter(&pc[p], y, v, d, s, x);
+                    sure = vw__enter(&pc[p], y, v, d, s, x, step);
                 else if (!near)
                     outside_to = d + vw__outside_run(pc, list, m, y, s - d);
             }
