@@ -21,6 +21,10 @@
 // there), against voxwarp's own affine warp of the same input and against GridResampler with
 // a functor that inverts the same FFD by Newton (its own Bernstein evaluation, written here).
 //
+// Issue 12's own scene: "issue features 16" on the same bunny (with --inputs bunny and
+// features enabled): 16 points and segments at random active voxels moved by up to 4% of
+// its largest side, a = 5% of it; against GridResampler with the reference functor.
+//
 // Exit status: 0 done (targets are reported, PASS or MISS); 1 an error, or the default
 // mode broke its error bound; with --strict also 1 when a speed or memory target is missed.
 
@@ -439,6 +443,7 @@ struct Case {
     bool smooth = false; // a = R/4 instead of 4 voxels
     bool cage = false;   // tets: no OpenVDB side
     bool ffd = false;    // the bunny's 4x4x4 Bernstein FFD: GridResampler + Newton
+    bool onBunny = false; // issue 12's 16 features, placed on the bunny
     openvdb::Mat4d fwdWorldRow; // affine: forward world map, OpenVDB row-vector convention
     vwref::Scene ref;           // features: the reference mapping
     BernsteinFfd ffdIndex;      // ffd: the lattice in the input's index space (OpenVDB's side)
@@ -448,7 +453,7 @@ struct Case {
     bool runsOn(const std::string& input) const
     {
         if (cage) return input == "fog";
-        if (ffd) return input == "bunny";
+        if (ffd || onBunny) return input == "bunny";
         return affine || input != "bunny";
     }
 };
@@ -582,6 +587,45 @@ std::string tetsScene(const Config& c, const std::string& dir)
 // -0.08 rad about the vertical (y) axis through the centre, the upper layer leaning forward
 // (+z) by 0.04 L, every inner point pulled down by 0.03 L and out from the axis by 4 %.
 // Inner points move by 0.03-0.06 L, the volume by up to ~0.02 L; F does not fold.
+// Issue 12's scene on the bunny: 8 points and 8 segments alternately at random active
+// voxels, each moved by up to 4% of the volume's largest side L, segments L/5 long (turned
+// by up to 4 degrees), weights a = 5% of L, b = 2.
+std::string bunnyFeatureScene(const FloatGrid& g)
+{
+    const openvdb::CoordBBox ib = g.evalActiveVoxelBoundingBox();
+    const Vec3d a = g.indexToWorld(ib.min().asVec3d()), b = g.indexToWorld(ib.max().asVec3d());
+    const Vec3d lo = openvdb::math::minComponent(a, b), hi = openvdb::math::maxComponent(a, b);
+    const Vec3d size = hi - lo;
+    const double L = std::max({size[0], size[1], size[2]});
+    Rng rng(0xb0bb1e5ull);
+    const auto acc = g.getConstAccessor();
+    auto inside = [&]() { // a random point of the bbox whose voxel is active
+        for (;;) {
+            const Vec3d p(rng.range(lo[0], hi[0]), rng.range(lo[1], hi[1]), rng.range(lo[2], hi[2]));
+            const Vec3d ip = g.worldToIndex(p);
+            if (acc.isValueOn(openvdb::Coord::round(ip))) return p;
+        }
+    };
+    std::string js = fmt("{\"voxwarp\": 1, \"warps\": [{\"type\": \"features\", "
+                         "\"weight\": {\"a\": %.17g, \"b\": 2}, \"features\": [\n",
+                         0.05 * L);
+    for (int i = 0; i < 16; ++i) {
+        const Vec3d tgt = inside(), move = rng.inBall(0.04 * L);
+        if (i) js += ",\n";
+        if (i % 2 == 0) {
+            js += "  {\"kind\": \"point\", \"source\": {\"origin\": " + jvec(tgt + move) +
+                  "}, \"target\": {\"origin\": " + jvec(tgt) + "}}";
+        } else {
+            const Vec3d dir = rng.unit() * (0.1 * L), axis = rng.unit();
+            const Vec3d sd = rotate(dir, axis, rng.range(-4, 4) * M_PI / 180.0);
+            js += "  {\"kind\": \"segment\", \"source\": {\"from\": " + jvec(tgt + move - sd) +
+                  ", \"to\": " + jvec(tgt + move + sd) + "}, \"target\": {\"from\": " +
+                  jvec(tgt - dir) + ", \"to\": " + jvec(tgt + dir) + "}}";
+        }
+    }
+    return js + "\n]}]}\n";
+}
+
 BernsteinFfd ffdLattice(const FloatGrid& g)
 {
     const openvdb::CoordBBox ib = g.evalActiveVoxelBoundingBox();
@@ -1549,6 +1593,17 @@ int main(int argc, char** argv)
         }
     }
     for (const Input& in : inputs) {
+        if (in.name != "bunny" || cfg.features.empty()) continue;
+        Case c;
+        c.name = "issue features 16";
+        c.features = 16;
+        c.onBunny = true;
+        c.scenePath = dir + "/bunny_features16.json";
+        writeText(c.scenePath, bunnyFeatureScene(*in.grid));
+        c.ref = vwref::loadScene(c.scenePath);
+        cases.push_back(std::move(c));
+    }
+    for (const Input& in : inputs) {
         if (in.name != "bunny" || !cfg.ffd) continue;
         Case c;
         c.name = "ffd 4x4x4";
@@ -2000,6 +2055,18 @@ int main(int argc, char** argv)
                                fmt("%.2fx (warp only %.2fx)", f16 / aff, selfW), f16 / aff >= 0.5});
             }
         }
+    // issue 12: its own 16 features on the bunny fog, the warp against GridResampler's
+    for (const Row& r : rows) {
+        if (r.kase != "issue features 16" || !cfg.openvdb || !r.ovdb.seconds) continue;
+        const double w = mvps(r.def.stats.voxels_active_out, r.def.warp()) /
+                         mvps(r.ovdb.active, r.ovdb.seconds);
+        targets.push_back({fmt("bunny %dt: issue features 16, warp >= 25x GridResampler", r.threads),
+                           fmt("%.1fx (%.3f s against %.3f s; whole call %.1fx)", w, r.def.warp(),
+                               r.ovdb.seconds,
+                               mvps(r.def.stats.voxels_active_out, r.def.seconds) /
+                                   mvps(r.ovdb.active, r.ovdb.seconds)),
+                           w >= 25.0});
+    }
     // issue 12: level sets end to end, both sides finished (1 M active voxels at full size)
     for (const Row& r : rows) {
         if (r.input != "levelset" || !cfg.openvdb || r.threads != 2) continue;
@@ -2070,6 +2137,11 @@ int main(int argc, char** argv)
                     if (r.input == in.name && r.kase == c.name) act = r.def.stats.voxels_active_out;
                 const double vpe = e.evaluations ? double(act) / double(e.evaluations) : 0;
                 // the 50x target is for smooth scenes; sharp ones only have to hold the bound
+                if (c.onBunny)
+                    targets.push_back({fmt("%s %s: >= 30 output voxels per exact evaluation, error <= %.2g",
+                                           in.name.c_str(), c.name.c_str(), cfg.tolerance),
+                                       fmt("%.0f voxels/eval, max error %.4f", vpe, e.maxError),
+                                       vpe >= 30 && e.maxError <= cfg.tolerance});
                 const bool smoothScene = c.affine || c.smooth || c.ffd;
                 targets.push_back({fmt(smoothScene ? "%s %s: >= 50 output voxels per exact evaluation, error <= %.2g"
                                                    : "%s %s (sharp): error <= %.2g",
