@@ -16,6 +16,7 @@ extern "C" vw_grid_view *vw_grid_view_new(const vw_out_grid *g, char *err, size_
     try {
         auto v = std::make_unique<vw_grid_view>();
         v->grid = vw::make_input_grid(g->base());
+        vw::load_nanovdb(*v->grid); /* a view exists to be sampled */
         /* the view reads only the NanoVDB copy: keep no second owner of the tree */
         v->grid->grid = v->grid->grid->copyGridWithNewTree();
         v->grid->tree_dropped = true;

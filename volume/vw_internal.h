@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <streambuf>
 #include <string>
@@ -38,7 +39,9 @@ struct InputGrid {
      * (tree_dropped), the tree then lives on only in `nano`. */
     openvdb::GridBase::Ptr grid;
     bool tree_dropped = false;
-    NanoHandle nano;
+    bool released = false; /* vw_file_release_grid_data: no tree, no copy, for good */
+    NanoHandle nano;       /* empty until vw_grid_load */
+    std::mutex load_mutex; /* vw_grid_load's: one conversion per grid */
     std::string name;
     std::string type_name;
     vw_grid_info info{};
@@ -91,9 +94,12 @@ ReadResult read_vdb_image(const char *data, size_t size);
  * memory while reading the VDB file". Call from a catch block. */
 std::string describe_read_failure();
 
-/* The input-side view of a grid: its vw_grid_info and, for float and vec3 grids, the
- * NanoVDB copy (whose tree it may drop when the grid is its only owner). */
+/* The input-side view of a grid: its vw_grid_info; the NanoVDB copy of a float or vec3
+ * grid is made by load_nanovdb (vw_grid_load), on first use. */
 std::unique_ptr<InputGrid> make_input_grid(const openvdb::GridBase::Ptr &grid);
+/* Converts a warpable grid to NanoVDB if not yet done and, where no other grid shares its
+ * tree, drops the OpenVDB tree. Throws on failure. The caller holds in.load_mutex. */
+void load_nanovdb(InputGrid &in);
 
 /* ---- vw_validate.cpp ---- */
 

@@ -169,22 +169,6 @@ void describe_activity(const openvdb::GridBase &g, vw_grid_info &info) {
     }
 }
 
-/* Converts a warpable grid to NanoVDB and, where that is safe, drops its OpenVDB tree
- * (vw_file_write rebuilds it from the NanoVDB copy if the grid is copied through). */
-void attach_nanovdb(InputGrid &in) {
-    if (in.info.kind == VW_GRID_OTHER || !in.info.linear_transform) return;
-    in.nano = vw::to_nanovdb(in.grid);
-    in.info.nano_data = in.nano.data();
-    in.info.nano_bytes = in.nano.size();
-    /* A tree shared by several grids (instancing) is kept so it is written once. The
-     * pointer returned by value is one owner, the grid the other. */
-    const long owners = in.grid->baseTreePtr().use_count();
-    if (owners == 2) {
-        in.grid = in.grid->copyGridWithNewTree();
-        in.tree_dropped = true;
-    }
-}
-
 } // namespace
 
 /* io::Stream reads every grid fully and in file order (io::File::getGrids() returns them
@@ -239,8 +223,50 @@ std::unique_ptr<vw::InputGrid> vw::make_input_grid(const openvdb::GridBase::Ptr 
     describe_transform(*grid, info);
     describe_background(grid, info);
     describe_activity(*grid, info);
-    attach_nanovdb(*in);
+    info.record_ = in.get();
     return in;
+}
+
+void vw::load_nanovdb(InputGrid &in) {
+    if (in.nano.data()) return;
+    if (in.released) OPENVDB_THROW(openvdb::RuntimeError, "its data was released after the warp");
+    if (in.info.kind == VW_GRID_OTHER)
+        OPENVDB_THROW(openvdb::TypeError, "only float and vec3f grids are sampled");
+    if (!in.info.linear_transform)
+        OPENVDB_THROW(openvdb::ValueError, "a frustum (non-linear) transform");
+    NanoHandle nano = vw::to_nanovdb(in.grid);
+    /* A tree shared by several grids (instancing) is kept so it is written once. The
+     * pointer returned by value is one owner, the grid the other. */
+    const long owners = in.grid->baseTreePtr().use_count();
+    if (owners == 2) {
+        in.grid = in.grid->copyGridWithNewTree();
+        in.tree_dropped = true;
+    }
+    in.nano = std::move(nano);
+    in.info.nano_data = in.nano.data();
+    in.info.nano_bytes = in.nano.size();
+#ifdef __GLIBC__
+    /* Hand the dropped tree's pages back so that the warp's own allocations (worker
+     * threads allocate from arenas of their own) do not stack on memory that only this
+     * thread could reuse. */
+    if (in.tree_dropped) malloc_trim(0);
+#endif
+}
+
+extern "C" int vw_grid_load(const vw_grid_info *info, char *err, size_t errlen) {
+    if (!info || !info->record_) {
+        vw::set_error(err, errlen, "vw_grid_load: no grid");
+        return 1;
+    }
+    auto &in = *static_cast<vw::InputGrid *>(info->record_);
+    try {
+        std::lock_guard<std::mutex> lock(in.load_mutex);
+        vw::load_nanovdb(in);
+        return 0;
+    } catch (...) {
+        vw::set_error(err, errlen, "grid \"" + in.name + "\": " + vw::describe_current_exception());
+        return 1;
+    }
 }
 
 namespace {
@@ -274,13 +300,6 @@ int open_image(const char *data, size_t size, const std::string &p, vw_file **ou
                         "grid \"" + name + "\": " + vw::describe_current_exception());
         }
     }
-    /* The trees dropped after conversion (attach_nanovdb) go now; hand their pages
-     * back so that the warp's own allocations (worker threads allocate from arenas of
-     * their own) do not stack on memory that only the reading thread could reuse. */
-    r.grids.reset();
-#ifdef __GLIBC__
-    malloc_trim(0);
-#endif
     *out = f.release();
     return 0;
 }

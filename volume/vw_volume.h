@@ -76,14 +76,17 @@ typedef struct vw_grid_info {
     vw_ibox active_bbox;    /* bbox of active voxels and active tiles (if !empty) */
     uint64_t active_voxels; /* active voxel count, tiles included */
     uint64_t memory_bytes;  /* in-memory size of the OpenVDB tree as read */
-    /* NanoVDB copy of the grid for float/vec3f grids (NULL otherwise), to be read
-     * from C with PNanoVDB.h (PNANOVDB_C): pnanovdb_buf_t{ (uint32_t*)nano_data,
-     * nano_bytes / 4 }. Grid type PNANOVDB_GRID_TYPE_FLOAT or _VEC3F. Read-only. */
+    /* NanoVDB copy of the grid for float/vec3f grids, made on first use by
+     * vw_grid_load (NULL until then, and for other grids), to be read from C with
+     * PNanoVDB.h (PNANOVDB_C): pnanovdb_buf_t{ (uint32_t*)nano_data, nano_bytes / 4 }.
+     * Grid type PNANOVDB_GRID_TYPE_FLOAT or _VEC3F. Read-only. */
     const void *nano_data;
     uint64_t nano_bytes;
     /* 1 if the grid carries OpenVDB's "vector_type" metadata; 0 if vector_type is only
      * OpenVDB's default (invariant), as in Blender's and Mantaflow's caches */
     int vector_type_declared;
+    /* private to volume/: the record behind this description (vw_grid_load) */
+    void *record_;
 } vw_grid_info;
 
 /* ---- input -------------------------------------------------------------------- */
@@ -97,6 +100,13 @@ int vw_file_open_memory(const void *data, size_t size, const char *name, vw_file
                         size_t errlen);
 int vw_file_grid_count(const vw_file *f);
 const vw_grid_info *vw_file_grid(const vw_file *f, int index);
+/* Makes the grid's NanoVDB copy if it has none yet (info->nano_data, nano_bytes) and,
+ * where no other grid shares its tree, drops the OpenVDB tree (vw_file_write rebuilds it
+ * if the grid is written unchanged). Grids are converted on first use, not when the file
+ * is read: a file opened to list its grids, or to warp some of them, converts only the
+ * ones sampled. Safe to call from several threads at once. Returns 0, or 1 with err set
+ * (not a float or vec3f grid, a frustum transform, data released, out of memory). */
+int vw_grid_load(const vw_grid_info *info, char *err, size_t errlen);
 const char *vw_file_path(const vw_file *f);
 void vw_file_close(vw_file *f);
 

@@ -910,6 +910,7 @@ static int vw__warp_file(const vw_file *in, vw_file *release, const vw_scene *sc
         memset(g, 0, sizeof *g);
         for (int k = i; k < n && g->count < VW_MAX_GROUP && !rc; ++k) {
             const vw_grid_info *o = vw_file_grid(in, k);
+            char msg[VW_ERROR_MAX];
             if (done[k] || o->kind == VW_GRID_OTHER || !vw__selected(opts, o->name) ||
                 !vw__same_transform(info, o))
                 continue;
@@ -918,6 +919,8 @@ static int vw__warp_file(const vw_file *in, vw_file *release, const vw_scene *sc
                              "%s: grid \"%s\" has a frustum (non-linear) transform, which voxwarp "
                              "does not warp",
                              vw_file_path(in), o->name);
+            else if (vw_grid_load(o, msg, sizeof msg))
+                rc = vw_fail(err, 1, "%s: %s", vw_file_path(in), msg);
             else if (vw_nano_grid_init(&g->nano[g->count], o->nano_data, o->nano_bytes))
                 rc = vw_fail(err, 1, "%s: grid \"%s\": unreadable volume data", vw_file_path(in),
                              o->name);

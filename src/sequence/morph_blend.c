@@ -172,6 +172,8 @@ static int vw__side_init(vw__side *s, const vw_morph_grid *m, const double out_t
     s->same = memcmp(q->index_to_world, out_to_world, sizeof q->index_to_world) == 0;
     vw_mat34_compose(q->world_to_index, out_to_world, s->from_out);
     s->pad = vw_sampler_radius(sampler) + 1;
+    char msg[VW_ERROR_MAX];
+    if (vw_grid_load(q, msg, sizeof msg)) return vw_fail(err, 1, "%s", msg);
     if (vw_nano_grid_init(&s->nano, q->nano_data, q->nano_bytes))
         return vw_fail(err, 1, "grid \"%s\": unreadable volume data", m->name);
     if (vw_occupancy_build(&s->occ, &s->nano, q->active_bbox.min, q->active_bbox.max, q->empty))

@@ -1170,6 +1170,8 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
     vw_mapping m;
     if (vw_mapping_init(&m, &stack, &i2w, &w2i)) die("out of memory");
     vw_nano_grid nano;
+    char why[256];
+    if (vw_grid_load(info, why, sizeof why)) die("%s", why);
     if (vw_nano_grid_init(&nano, info->nano_data, info->nano_bytes)) die("bad NanoVDB grid");
     vw_occupancy occ;
     if (vw_occupancy_build(&occ, &nano, info->active_bbox.min, info->active_bbox.max, info->empty))
@@ -1299,6 +1301,10 @@ int childMemory(const char* inPath, const char* scenePath, int threads)
     vw_file* f = nullptr;
     char msg[512];
     if (vw_file_open(inPath, &f, msg, sizeof msg)) die("%s", msg);
+    // the NanoVDB copies the warp makes first (vw_grid_load), counted with the open
+    for (int i = 0; i < vw_file_grid_count(f); ++i)
+        if (vw_file_grid(f, i)->kind != VW_GRID_OTHER && vw_grid_load(vw_file_grid(f, i), msg, sizeof msg))
+            die("%s", msg);
     const long openPeak = statusKB("VmHWM"), afterOpen = statusKB("VmRSS");
     uint64_t inBytes = 0, nanoBytes = 0, outBytes = 0;
     for (int i = 0; i < vw_file_grid_count(f); ++i)

@@ -176,6 +176,7 @@ static void test_sphere_centre_beer_lambert(void **state) {
         assert_close(c[3], expect, tol);
         /* ... and is exactly Beer-Lambert of the voxels it crosses */
         vw_nano_grid ng;
+        assert_int_equal(vw_grid_load(g, NULL, 0), 0);
         assert_int_equal(vw_nano_grid_init(&ng, g->nano_data, g->nano_bytes), 0);
         vw_nano_reader r;
         vw_nano_reader_init(&r, &ng);

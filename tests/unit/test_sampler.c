@@ -114,6 +114,7 @@ static void make_fixture(fixture *fx, const char *seed, int nc) {
     unlink(path);
     rmdir(dir);
     const vw_grid_info *info = vw_file_grid(fx->file, 0);
+    assert_int_equal(vw_grid_load(info, NULL, 0), 0);
     assert_int_equal(vw_nano_grid_init(&fx->nano, info->nano_data, info->nano_bytes), 0);
     assert_int_equal(fx->nano.components, nc);
     fx->nc = nc;

@@ -506,6 +506,7 @@ typedef struct moments {
 static moments measure(const vw_file *f) {
     const vw_grid_info *g = vw_file_grid(f, 0);
     vw_nano_grid ng;
+    assert_int_equal(vw_grid_load(g, NULL, 0), 0);
     assert_int_equal(vw_nano_grid_init(&ng, g->nano_data, g->nano_bytes), 0);
     vw_nano_reader r;
     vw_nano_reader_init(&r, &ng);
@@ -534,6 +535,7 @@ static void expect_same(const vw_file *x, const vw_file *y, double tol) {
     const vw_grid_info *gx = vw_file_grid(x, 0), *gy = vw_file_grid(y, 0);
     assert_int_equal(gx->active_voxels, gy->active_voxels);
     vw_nano_grid nx, ny;
+    assert_int_equal(vw_grid_load(gx, NULL, 0) + vw_grid_load(gy, NULL, 0), 0);
     vw_nano_grid_init(&nx, gx->nano_data, gx->nano_bytes);
     vw_nano_grid_init(&ny, gy->nano_data, gy->nano_bytes);
     vw_nano_reader rx, ry;

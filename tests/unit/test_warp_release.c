@@ -3,7 +3,8 @@
  * same voxel for voxel as vw_warp_file's, for a fog grid and for a level set (whose finish
  * runs after the release); the warped grid's input data is gone afterwards and the input
  * of vw_warp_file is untouched; writing the released grid copied through unchanged fails
- * with one line naming it instead of writing an empty grid. */
+ * with one line naming it instead of writing an empty grid. Grids are converted to NanoVDB
+ * on first use only. */
 #include "test_util.h"
 
 #include "core/nano_reader.h"
@@ -34,6 +35,7 @@ static void expect_same_grid(const vw_file *a, const vw_file *b) {
     assert_int_equal(ga->active_voxels, gb->active_voxels);
     assert_memory_equal(&ga->active_bbox, &gb->active_bbox, sizeof ga->active_bbox);
     vw_nano_grid na, nb;
+    assert_int_equal(vw_grid_load(ga, NULL, 0) + vw_grid_load(gb, NULL, 0), 0);
     assert_int_equal(vw_nano_grid_init(&na, ga->nano_data, ga->nano_bytes), 0);
     assert_int_equal(vw_nano_grid_init(&nb, gb->nano_data, gb->nano_bytes), 0);
     vw_nano_reader ra, rb;
@@ -124,6 +126,87 @@ static void test_level_set(void **state) {
     expect_release_changes_nothing(VW_SOURCE_DIR "/tests/fuzz/corpus_vdb/levelset.vdb", NON_RIGID);
 }
 
+/* Grids are converted to NanoVDB on first use (vw_grid_load), not when the file is read: a
+ * warp of one grid of a file converts that grid only, the others are written through
+ * from their trees as read; a released grid cannot be loaded again. */
+static void write_fog_and_velocity(const char *path) {
+    char fog_path[256], err[512];
+    path_in(fog_path, sizeof fog_path, "fog-for-two.vdb");
+    const double c[3] = {0.1, -0.2, 0.05};
+    if (vw_make_demo_volume(fog_path, c, 0.6, 0.05, err, sizeof err)) fail_msg("%s", err);
+    vw_file *fog = open_file(fog_path);
+    vw_out_grid *outs[2] = {
+        vw_out_grid_create(fog, 0),
+        vw_out_grid_create_vec3(fog, 0, "velocity", VW_VEC_CONTRAVARIANT_RELATIVE, NULL, NULL, 0)};
+    const int32_t at[3] = {8, -16, 0};
+    const float density = 0.5f, velocity[3] = {1.0f, 2.0f, 3.0f};
+    vw_out_grid_add_tile(outs[0], at, &density);
+    vw_out_grid_add_tile(outs[1], at, velocity);
+    if (vw_file_write_only(path, fog, outs, 2, err, sizeof err)) fail_msg("%s", err);
+    vw_out_grid_free(outs[0]);
+    vw_out_grid_free(outs[1]);
+    vw_file_close(fog);
+    unlink(fog_path);
+}
+
+static void test_grids_converted_on_first_use(void **state) {
+    (void)state;
+    char two[256];
+    path_in(two, sizeof two, "fog-and-velocity.vdb");
+    write_fog_and_velocity(two);
+    vw_file *in = open_file(two);
+    unlink(two);
+    int warpable = -1, others = 0;
+    for (int i = 0; i < vw_file_grid_count(in); ++i) {
+        const vw_grid_info *g = vw_file_grid(in, i);
+        assert_null(g->nano_data);
+        if (g->kind == VW_GRID_OTHER) continue;
+        if (warpable < 0)
+            warpable = i;
+        else
+            ++others;
+    }
+    if (warpable < 0 || others == 0) fail_msg("the file should hold two float/vec3 grids");
+    const char *name = vw_file_grid(in, warpable)->name;
+    vw_scene scene;
+    vw_error err = {0};
+    if (vw_scene_parse(NON_RIGID, "test", 0.0, &scene, &err)) fail_msg("%s", err.message);
+    vw_warp_opts o = vw_warp_opts_default();
+    o.grids = &name;
+    o.grid_count = 1;
+    vw_warp_result r;
+    if (vw_warp_file(in, &scene, &o, &r, &err)) fail_msg("warp: %s", err.message);
+    for (int i = 0; i < vw_file_grid_count(in); ++i)
+        if (i == warpable)
+            assert_non_null(vw_file_grid(in, i)->nano_data);
+        else
+            assert_null(vw_file_grid(in, i)->nano_data);
+    char out_path[256], msg[512];
+    path_in(out_path, sizeof out_path, "one-grid-warped.vdb");
+    if (vw_file_write(out_path, in, r.outs, r.count, msg, sizeof msg)) fail_msg("write: %s", msg);
+    vw_file *out = open_file(out_path);
+    assert_int_equal(vw_file_grid_count(out), vw_file_grid_count(in));
+    for (int i = 0; i < vw_file_grid_count(in); ++i) {
+        const vw_grid_info *a = vw_file_grid(in, i), *b = vw_file_grid(out, i);
+        assert_string_equal(a->name, b->name);
+        if (i == warpable || a->kind == VW_GRID_OTHER) continue;
+        assert_int_equal(a->active_voxels, b->active_voxels); /* copied through as read */
+        assert_memory_equal(&a->active_bbox, &b->active_bbox, sizeof a->active_bbox);
+        assert_int_equal(vw_grid_load(a, msg, sizeof msg), 0);
+        assert_int_equal(vw_grid_load(b, msg, sizeof msg), 0);
+        assert_int_equal(a->nano_bytes, b->nano_bytes);
+    }
+    vw_file_close(out);
+    unlink(out_path);
+    assert_true(vw_file_release_grid_data(in, warpable) > 0);
+    assert_int_not_equal(vw_grid_load(vw_file_grid(in, warpable), msg, sizeof msg), 0);
+    if (!strstr(msg, "released") || !strstr(msg, name) || strchr(msg, '\n'))
+        fail_msg("message \"%s\" should name the released grid, on one line", msg);
+    vw_warp_result_free(&r);
+    vw_file_close(in);
+    vw_scene_free(&scene);
+}
+
 static void test_release_out_of_range(void **state) {
     (void)state;
     assert_int_equal(vw_file_release_grid_data(NULL, 0), 0);
@@ -144,6 +227,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fog),
         cmocka_unit_test(test_level_set),
+        cmocka_unit_test(test_grids_converted_on_first_use),
         cmocka_unit_test(test_release_out_of_range),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
