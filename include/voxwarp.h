@@ -208,6 +208,9 @@ typedef struct voxwarp_stats {
     int has_inverse;
     uint64_t inverse_solves, unresolved_voxels, folded_voxels;
     double max_residual_voxels;
+    /* output leaves (8^3 voxels) written as one value without sampling, their positions
+     * mapping into input tiles of one value (--stats "leaves_uniform") */
+    uint64_t leaves_uniform;
 } voxwarp_stats_t;
 
 /* Warps `in` by the scene: *out gets a new volume (the input's grids, the warped ones

@@ -186,14 +186,57 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
     return vw_fill_misses_input(c, &box, spread);
 }
 
-/* Culls the cube's leaves (8³ sub-cubes) whose corners' images miss the input: the
- * lattice is exactly affine over each, so its image is the hull of its corners'. */
-static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s) {
+/* The leaf at (i, j, k), when the owner's uniform_fn says every grid shows one value over
+ * a box holding the leaf's 512 filled positions: the voxel loop writes that value and
+ * samples nothing (vw_lattice.uniform), which is what sampling at each position would
+ * read. The box of the leaf's corners holds them where `corners_bound` (every position
+ * follows from one affine formula, and each of its coordinates, rounded, is monotone in
+ * each lattice index). Elsewhere points on a cube's faces may hold a neighbouring cube's
+ * exact evaluations, so a leaf whose corners' box is uniform is scanned for the box of
+ * all its positions, which is asked again. Not where one of the points folds (the voxel
+ * loop counts folded voxels). */
+static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound) {
+    vw_lattice *l = c->l;
+    if (!l->uniform_fn) return;
+    vw_box3 box = vw_box3_empty();
+    for (int n = 0; n < 8; ++n)
+        vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
+                                                   k + ((n & 4) ? 7 : 0))]);
+    if (!l->uniform_fn(l->uniform_user, box.lo, box.hi)) return;
+    if (!corners_bound) {
+        int folded = 0;
+        box = vw_box3_empty();
+        for (int a = i; a < i + 8; ++a)
+            for (int b = j; b < j + 8; ++b) {
+                int at = vw_lattice_index(a, b, k);
+                for (int d = 0; d < 8; ++d) {
+                    vw_box3_grow(&box, l->pos[at + d]);
+                    folded |= l->folded[at + d];
+                }
+            }
+        if (folded || !l->uniform_fn(l->uniform_user, box.lo, box.hi)) return;
+    }
+    int leaf = vw_lattice_leaf(i, j, k);
+    l->uniform[leaf] = 1;
+    memcpy(l->uniform_box[leaf][0], box.lo, sizeof box.lo);
+    memcpy(l->uniform_box[leaf][1], box.hi, sizeof box.hi);
+    l->uniform_leaves++;
+}
+
+/* The cube's leaves (8³ sub-cubes), filled affine or trilinear over each: a leaf's
+ * positions are convex combinations of its corners', so its image lies in the hull of
+ * theirs. Leaves whose corners' box misses the input are culled; the others may be
+ * uniform (vw__mark_uniform). Returns the number culled. */
+static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corners_bound) {
     int culled = 0;
     for (int a = i; a < i + s; a += 8)
         for (int b = j; b < j + s; b += 8)
-            for (int d = k; d < k + s; d += 8)
-                if (vw__cull(c, a, b, d, 8)) vw_fill_mark_culled(c, a, b, d, 8), ++culled;
+            for (int d = k; d < k + s; d += 8) {
+                if (vw__cull(c, a, b, d, 8))
+                    vw_fill_mark_culled(c, a, b, d, 8), ++culled;
+                else
+                    vw__mark_uniform(c, a, b, d, corners_bound);
+            }
     return culled;
 }
 
@@ -224,7 +267,7 @@ static int vw__fill_exactly_affine(vw_fill_ctx *c, int i, int j, int k, int s) {
             return 1;
         }
     }
-    if (s > 8) vw__cull_leaves(c, i, j, k, s);
+    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0);
     return 1;
 }
 
@@ -268,7 +311,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
                                 k + ((n & 4) ? h : 0), h);
             /* each leaf lies in one half-size cube, over which the fill is trilinear: its
              * positions are convex combinations of its corners', so it culls exactly */
-            if (h >= 8) vw__cull_leaves(c, i, j, k, s);
+            if (h >= 8) vw__cull_leaves(c, i, j, k, s, 0);
             return;
         }
     }
@@ -320,7 +363,7 @@ static int vw__fill_affine(vw_fill_ctx *c) {
                 for (int q = 0; q < 3; ++q)
                     p[k][q] = row[q] + k * step[2][q];
         }
-    return vw__cull_leaves(c, 0, 0, 0, VW_BLOCK) ==
+    return vw__cull_leaves(c, 0, 0, 0, VW_BLOCK, 1) ==
            (VW_BLOCK / 8) * (VW_BLOCK / 8) * (VW_BLOCK / 8);
 }
 

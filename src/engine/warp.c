@@ -534,6 +534,7 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         stats->mapping_evaluations += w->lattice.evaluations;
         stats->unresolved_voxels += w->unresolved;
         stats->folded_voxels += w->folded;
+        stats->leaves_uniform += w->lattice.uniform_leaves;
         if (w->lattice.eval) {
             stats->inverse_solves += w->lattice.eval->solves;
             double r = w->lattice.eval->max_residual / g->info[0]->voxel_size[0];
@@ -730,6 +731,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         stats->inverse_solves += round_stats.inverse_solves;
         stats->unresolved_voxels += round_stats.unresolved_voxels;
         stats->folded_voxels += round_stats.folded_voxels;
+        stats->leaves_uniform += round_stats.leaves_uniform;
         if (round_stats.max_residual_voxels > stats->max_residual_voxels)
             stats->max_residual_voxels = round_stats.max_residual_voxels;
         /* Nothing active may touch the border layer of the processed blocks: if it does,

@@ -82,6 +82,9 @@ typedef struct vw_warp_stats {
     int has_forward;
     uint64_t inverse_solves, unresolved_voxels, folded_voxels;
     double max_residual_voxels;
+    /* output leaves written as one value without sampling: their positions map into
+     * input tiles of one value (vw_lattice.uniform) */
+    uint64_t leaves_uniform;
 } vw_warp_stats;
 
 typedef struct vw_warp_result {

@@ -98,6 +98,7 @@ void vw_api_stats(const vw_warp_stats *s, const vw_run_times *t, voxwarp_stats_t
     full.unresolved_voxels = s->unresolved_voxels;
     full.folded_voxels = s->folded_voxels;
     full.max_residual_voxels = s->max_residual_voxels;
+    full.leaves_uniform = s->leaves_uniform;
     memcpy(out, &full, out->struct_size < sizeof full ? out->struct_size : sizeof full);
 }
 
@@ -112,7 +113,8 @@ voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json) {
                        stats->blocks_culled,       stats->threads,
                        stats->region_growths,      stats->has_inverse,
                        stats->inverse_solves,      stats->unresolved_voxels,
-                       stats->folded_voxels,       stats->max_residual_voxels};
+                       stats->folded_voxels,       stats->max_residual_voxels,
+                       stats->leaves_uniform};
     vw_run_times t = {stats->seconds_read, stats->seconds_warp, stats->seconds_write,
                       stats->seconds_total};
     *json = vw_stats_json(&s, &t);

@@ -332,10 +332,11 @@ static void test_tets_outside_culled(void **state) {
 }
 
 /* Leaves the piecewise fill marks uniform (vw_lattice.uniform) are not filled: each must
- * be one whose every voxel lies in a piece (not in the pieces' outside) and maps inside the
- * box it hands on, and that box must be one the owner's uniform_fn accepted. Here uniform_fn
- * accepts boxes within a region about the centre; the twisted mesh's boundary (±28 voxels, NaN or
- * the identity beyond it) must keep leaves across it out. */
+ * be one whose every voxel lies in a piece (not in the pieces' outside, unless a cube wholly
+ * in the outside was filled as its affine map) and maps inside the box it hands on, and that box
+ * must be one the owner's uniform_fn accepted. Here uniform_fn accepts boxes within a region about
+ * the centre; the twisted mesh's boundary (±28 voxels, NaN or the identity beyond it) must keep
+ * leaves across it out. */
 typedef struct uniform_region {
     double lo[3], hi[3];
     int calls;
@@ -411,11 +412,19 @@ static void test_tets_uniform_leaves(void **state) {
                 double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
                 vw_mapping_eval(&m, y, x);
                 if (l.uniform[leaf]) {
-                    assert_true(in_some_piece(&stack, y));
+                    /* in a piece; or in the outside, where a cube that lies wholly in it
+                     * is filled as the affine map it is (vw__cull_leaves marks those) */
+                    if (!in_some_piece(&stack, y)) {
+                        const double *p = l.pos[vw_lattice_index(i, j, k)];
+                        for (int q = 0; q < 3; ++q)
+                            assert_true(fabs(p[q] - x[q]) <= 1e-9);
+                    }
+                    /* (a filled leaf's box holds its filled positions, which are the map's
+                     * up to rounding: test_uniform_leaves_filled) */
                     for (int q = 0; q < 3; ++q)
-                        if (!(x[q] >= box[0][q] && x[q] <= box[1][q]))
-                            fail_msg("voxel (%g, %g, %g) of a uniform leaf maps to %g, outside "
-                                     "[%g, %g]",
+                        if (!(x[q] >= box[0][q] - 1e-9 && x[q] <= box[1][q] + 1e-9))
+                            fail_msg("voxel (%g, %g, %g) of a uniform leaf maps to %.17g, outside "
+                                     "[%.17g, %.17g]",
                                      y[0], y[1], y[2], x[q], box[0][q], box[1][q]);
                     continue;
                 }
@@ -446,6 +455,71 @@ static void test_tets_uniform_leaves(void **state) {
 static void vw__nowhere(const vw_fieldset *f, const double p[3], double out[3]) {
     (void)f, (void)p;
     out[0] = out[1] = out[2] = NAN;
+}
+
+/* The affine and interpolated fills mark leaves uniform too (vw__cull_leaves): their
+ * positions are filled, and every one of a uniform leaf's 512 must lie in the box it hands
+ * on, a box uniform_fn accepted; leaves reaching beyond the accepted region stay sampled.
+ * An affine map (the whole-block fill) and the smooth feature scene (cubes interpolated
+ * between exact points, whose faces may hold a neighbour's exact evaluations). */
+static void check_uniform_leaves_filled(const char *json, const char *what) {
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(json, &scene, &stack, &m);
+    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over [-64, 64)³ */
+    vw_occupancy occ = {{-64, -64, -64}, {1, 1, 1}, 7, sat, 0};
+    const vw_occupancy *grids[1] = {&occ};
+    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
+    vw_lattice l;
+    assert_int_equal(vw_lattice_alloc(&l), 0);
+    uniform_region u = {{-40.0, -40.0, -40.0}, {40.0, 40.0, 8.0}, 0};
+    l.uniform_fn = uniform_inside, l.uniform_user = &u;
+    uint64_t uniform = 0, sampled = 0;
+    for (int b = 0; b < 64; ++b) { /* the 4x4x4 blocks over [-64, 64)³ */
+        int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
+                             (b >> 4 & 3) * VW_BLOCK - 64};
+        vw_lattice_fill(&l, &m, origin, &o);
+        for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
+            int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
+                         (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
+                         leaf % VW_LEAVES_PER_AXIS * 8};
+            if (!l.uniform[leaf]) {
+                sampled += !l.culled[(at[0] * VW_BLOCK + at[1]) * VW_BLOCK + at[2]];
+                continue;
+            }
+            uniform++;
+            const double(*box)[3] = l.uniform_box[leaf];
+            for (int q = 0; q < 3; ++q)
+                assert_true(box[0][q] >= u.lo[q] && box[1][q] <= u.hi[q]);
+            for (int n = 0; n < 512; ++n) {
+                int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
+                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                for (int q = 0; q < 3; ++q)
+                    if (!(p[q] >= box[0][q] && p[q] <= box[1][q]))
+                        fail_msg("%s: voxel (%d, %d, %d) of a uniform leaf reads at %g, outside "
+                                 "[%g, %g]",
+                                 what, origin[0] + i, origin[1] + j, origin[2] + k, p[q], box[0][q],
+                                 box[1][q]);
+            }
+        }
+    }
+    print_message("%s: uniform leaves %llu, sampled %llu (%d boxes asked)\n", what,
+                  (unsigned long long)uniform, (unsigned long long)sampled, u.calls);
+    assert_true(uniform >= 8 && sampled >= 8 && uniform == l.uniform_leaves);
+    vw_lattice_free(&l);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+static void test_uniform_leaves_filled(void **state) {
+    (void)state;
+    check_uniform_leaves_filled("{\"voxwarp\": 1, \"warps\": [{\"type\": \"affine\", \"matrix\": "
+                                "[[0.98, -0.17, 0.05, 0.013], "
+                                "[0.17, 0.98, 0, -0.02], [0, 0.03, 1.04, 0.031]]}]}",
+                                "affine");
+    check_uniform_leaves_filled(smooth, "smooth features");
 }
 
 static void test_no_preimage_block_culled(void **state) {
@@ -484,6 +558,7 @@ int main(void) {
         cmocka_unit_test(test_tets_pieces_exact),
         cmocka_unit_test(test_tets_outside_culled),
         cmocka_unit_test(test_tets_uniform_leaves),
+        cmocka_unit_test(test_uniform_leaves_filled),
         cmocka_unit_test(test_no_preimage_block_culled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
