@@ -26,12 +26,6 @@ typedef struct vw__build {
 
 static _Thread_local const vw__build *vw__sorting;
 
-static int vw__by_centre(const void *pa, const void *pb) {
-    int a = *(const int *)pa, b = *(const int *)pb, q = vw__sorting->axis;
-    double ca = vw__sorting->centre[a][q], cb = vw__sorting->centre[b][q];
-    return ca < cb ? -1 : ca > cb ? 1 : (a > b) - (a < b);
-}
-
 static void vw__bounds(const vw__build *s, int first, int count, vw_bvh_node *n) {
     for (int q = 0; q < 3; ++q)
         n->lo[q] = INFINITY, n->hi[q] = -INFINITY;
@@ -42,10 +36,17 @@ static void vw__bounds(const vw__build *s, int first, int count, vw_bvh_node *n)
     }
 }
 
-/* The comparator's order: the centre along the axis, then the index (a total order). */
+/* The build's order: the centre along the split axis, then the index (a total order
+ * wherever the centres are numbers; a NaN centre falls back on the index). */
 static int vw__before(const vw__build *s, int a, int b) {
     double ca = s->centre[a][s->axis], cb = s->centre[b][s->axis];
-    return ca < cb || (ca == cb && a < b);
+    return ca < cb || (!(ca > cb) && a < b);
+}
+
+/* vw__before as qsort's comparator, for the build in vw__sorting. */
+static int vw__by_centre(const void *pa, const void *pb) {
+    int a = *(const int *)pa, b = *(const int *)pb;
+    return vw__before(vw__sorting, a, b) ? -1 : vw__before(vw__sorting, b, a) ? 1 : 0;
 }
 
 /* Reorders o[0 .. n) so that its first k are the k least by vw__before (quickselect,
