@@ -202,7 +202,8 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
     for (int n = 0; n < 8; ++n)
         vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
                                                    k + ((n & 4) ? 7 : 0))]);
-    if (!l->uniform_fn(l->uniform_user, box.lo, box.hi)) return;
+    int leaf = vw_lattice_leaf(i, j, k);
+    if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     if (!corners_bound) {
         int folded = 0;
         box = vw_box3_empty();
@@ -214,9 +215,8 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
                     folded |= l->folded[at + d];
                 }
             }
-        if (folded || !l->uniform_fn(l->uniform_user, box.lo, box.hi)) return;
+        if (folded || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     }
-    int leaf = vw_lattice_leaf(i, j, k);
     l->uniform[leaf] = 1;
     memcpy(l->uniform_box[leaf][0], box.lo, sizeof box.lo);
     memcpy(l->uniform_box[leaf][1], box.hi, sizeof box.hi);

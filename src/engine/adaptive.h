@@ -40,12 +40,14 @@ typedef struct vw_lattice {
     uint64_t evaluations;
     uint64_t culled_voxels;
     /* Leaves (8³ voxels, leaf (a, b, c) of the block at (a * 4 + b) * 4 + c) that the fill
-     * proved to show one value without filling their positions: every voxel of the leaf
-     * has a preimage, in uniform_box[leaf] (input index space), and uniform_fn said the
-     * input is uniform over that box. The leaf's lattice points are then not set (except
-     * those it shares with other leaves). uniform_fn is the owner's (NULL: never; the
-     * voxel loop sets it only where a leaf's values follow from that box alone). */
-    int (*uniform_fn)(void *user, const double lo[3], const double hi[3]);
+     * proved to show one value: every voxel of the leaf has a preimage, in
+     * uniform_box[leaf] (input index space), and uniform_fn said the input is uniform over
+     * that box. The piecewise fill then sets none of the leaf's lattice points (except
+     * those it shares with other leaves); the other fills have set them already.
+     * uniform_fn is the owner's (NULL: never; the voxel loop sets it only where a leaf's
+     * values follow from that box alone); it may keep what it read for `leaf`: the last
+     * call for a leaf that is marked is the one that marked it. */
+    int (*uniform_fn)(void *user, int leaf, const double lo[3], const double hi[3]);
     void *uniform_user;
     uint8_t uniform[VW_LEAVES];
     double uniform_box[VW_LEAVES][2][3];

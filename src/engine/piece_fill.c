@@ -283,8 +283,8 @@ static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, co
         double pad = 1e-7 * (1.0 + fabs(image->lo[q]) + fabs(image->hi[q]));
         lo[q] = image->lo[q] - pad, hi[q] = image->hi[q] + pad;
     }
-    if (!l->uniform_fn(l->uniform_user, lo, hi)) return 0;
     int leaf = vw_lattice_leaf(at[0], at[1], at[2]);
+    if (!l->uniform_fn(l->uniform_user, leaf, lo, hi)) return 0;
     l->uniform[leaf] = 1;
     memcpy(l->uniform_box[leaf][0], lo, sizeof lo);
     memcpy(l->uniform_box[leaf][1], hi, sizeof hi);

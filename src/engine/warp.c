@@ -86,6 +86,9 @@ typedef struct vw__worker {
     vw_leaf_list map_leaves;
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
+    /* what vw__uniform_over read for each leaf it accepted: each grid's value and state */
+    float uniform_value[VW_LEAVES][VW_MAX_GROUP];
+    uint8_t uniform_active[VW_LEAVES][VW_MAX_GROUP];
     uint64_t evaluated, active, culled_blocks;
     uint64_t unresolved, folded;  /* voxels without a preimage, voxels where F folds */
     int64_t act_lo[3], act_hi[3]; /* active output voxel bbox */
@@ -214,26 +217,28 @@ static int vw__group_leaf_sampled(const vw__group *g, vw_sampler_kind kind) {
     return 1;
 }
 
-/* vw_lattice.uniform_fn: 1 if every grid of the group is uniform over the box. */
-static int vw__uniform_over(void *user, const double lo[3], const double hi[3]) {
+/* vw_lattice.uniform_fn: 1 if every grid of the group is uniform over the box; what each
+ * reads there is kept for the leaf. */
+static int vw__uniform_over(void *user, int leaf, const double lo[3], const double hi[3]) {
     vw__worker *w = user;
-    float value;
-    int active;
-    for (int q = 0; q < w->s->g->count; ++q)
-        if (!vw_sample_linear_uniform(&w->readers[q], lo, hi, &value, &active)) return 0;
+    for (int q = 0; q < w->s->g->count; ++q) {
+        int active;
+        if (!vw_sample_linear_uniform(&w->readers[q], lo, hi, &w->uniform_value[leaf][q], &active))
+            return 0;
+        w->uniform_active[leaf][q] = (uint8_t)active;
+    }
     return 1;
 }
 
 /* A leaf the lattice proved uniform: every voxel has a preimage in the leaf's box, where
- * each grid reads one value and state (what vw_sample_linear_leaf gives them). */
+ * each grid reads one value and state (what vw_sample_linear_leaf gives them), kept by
+ * vw__uniform_over. */
 static void vw__uniform_leaf_values(vw__worker *w, int leaf, float *scratch, uint64_t (*masks)[8]) {
     const vw__group *g = w->s->g;
-    const double(*box)[3] = w->lattice.uniform_box[leaf];
     w->evaluated += 512;
     for (int q = 0; q < g->count; ++q) {
-        float value = 0.0f, *v = scratch + (size_t)q * 512 * 3;
-        int active = 0;
-        vw_sample_linear_uniform(&w->readers[q], box[0], box[1], &value, &active);
+        float value = w->uniform_value[leaf][q], *v = scratch + (size_t)q * 512 * 3;
+        int active = w->uniform_active[leaf][q];
         for (int n = 0; n < 512; ++n)
             v[n] = value;
         for (int word = 0; word < 8; ++word)

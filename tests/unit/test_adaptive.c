@@ -342,8 +342,9 @@ typedef struct uniform_region {
     int calls;
 } uniform_region;
 
-static int uniform_inside(void *user, const double lo[3], const double hi[3]) {
+static int uniform_inside(void *user, int leaf, const double lo[3], const double hi[3]) {
     uniform_region *u = user;
+    assert_true(leaf >= 0 && leaf < VW_LEAVES);
     u->calls++;
     for (int q = 0; q < 3; ++q)
         if (!(lo[q] >= u->lo[q] && hi[q] <= u->hi[q])) return 0;
