@@ -4,6 +4,7 @@
 #include "preview/preview.h"
 
 #include <signal.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -102,19 +103,31 @@ void vw_api_stats(const vw_warp_stats *s, const vw_run_times *t, voxwarp_stats_t
     memcpy(out, &full, out->struct_size < sizeof full ? out->struct_size : sizeof full);
 }
 
+/* The fields of voxwarp_stats_t up to max_residual_voxels: what a caller built against
+ * the first header fills; fields after it are read where the caller's size reaches. */
+#define VW__STATS_FIRST_SIZE (offsetof(voxwarp_stats_t, max_residual_voxels) + sizeof(double))
+
 voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json) {
     if (json) *json = NULL;
-    if (!stats || !json || stats->struct_size < sizeof(voxwarp_stats_t))
+    if (!stats || !json || stats->struct_size < VW__STATS_FIRST_SIZE)
         return vw_api_failf(
             VOXWARP_ERR_INVALID_ARGUMENT,
-            "voxwarp_stats_json: no statistics (struct_size < sizeof) or no output");
-    vw_warp_stats s = {stats->voxels_evaluated,    stats->voxels_active_out,
-                       stats->mapping_evaluations, stats->blocks,
-                       stats->blocks_culled,       stats->threads,
-                       stats->region_growths,      stats->has_inverse,
-                       stats->inverse_solves,      stats->unresolved_voxels,
-                       stats->folded_voxels,       stats->max_residual_voxels,
-                       stats->leaves_uniform};
+            "voxwarp_stats_json: no statistics (struct_size too small) or no output");
+    vw_warp_stats s = {stats->voxels_evaluated,
+                       stats->voxels_active_out,
+                       stats->mapping_evaluations,
+                       stats->blocks,
+                       stats->blocks_culled,
+                       stats->threads,
+                       stats->region_growths,
+                       stats->has_inverse,
+                       stats->inverse_solves,
+                       stats->unresolved_voxels,
+                       stats->folded_voxels,
+                       stats->max_residual_voxels,
+                       0};
+    if (stats->struct_size >= offsetof(voxwarp_stats_t, leaves_uniform) + sizeof(uint64_t))
+        s.leaves_uniform = stats->leaves_uniform;
     vw_run_times t = {stats->seconds_read, stats->seconds_warp, stats->seconds_write,
                       stats->seconds_total};
     *json = vw_stats_json(&s, &t);

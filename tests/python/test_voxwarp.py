@@ -1,6 +1,7 @@
 """The Python module over libvoxwarp (docs/python.md), checked against the voxwarp command
 and OpenVDB's own reading (tests/reference/vw_ref compare). Run by ctest (python.pytest)
 with PYTHONPATH, VOXWARP_LIBRARY, VOXWARP, VW_REF and VW_SCRATCH set."""
+import ctypes
 import json
 import os
 import shutil
@@ -98,6 +99,24 @@ def test_stats_equal_the_commands_stats_file(work):
     assert set(stats) == set(from_cli)
     for key in ("voxels_evaluated", "voxels_active_out", "mapping_evaluations", "blocks"):
         assert stats[key] == from_cli[key]
+
+
+def test_stats_of_an_older_caller_are_read(work):
+    """voxwarp_stats_json reads a statistics struct as far as its struct_size reaches: one
+    built against the first header (before leaves_uniform) is accepted, a smaller one not."""
+    fields = [f for f in voxwarp._Stats._fields_ if f[0] != "leaves_uniform"]
+    Old = type("OldStats", (ctypes.Structure,), {"_fields_": fields})
+    old = Old()
+    old.struct_size = ctypes.sizeof(Old)
+    old.blocks = 7
+    text = ctypes.c_void_p()
+    as_new = ctypes.cast(ctypes.pointer(old), ctypes.POINTER(voxwarp._Stats))
+    assert voxwarp._stats_json(as_new, ctypes.byref(text)) == 0
+    got = json.loads(ctypes.string_at(text).decode())
+    voxwarp._free(text)
+    assert got["blocks"] == 7 and got["leaves_uniform"] == 0
+    old.struct_size = ctypes.sizeof(Old) - 8
+    assert voxwarp._stats_json(as_new, ctypes.byref(text)) != 0
 
 
 def test_options(work):
