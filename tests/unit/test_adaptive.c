@@ -351,6 +351,28 @@ static int uniform_inside(void *user, int leaf, const double lo[3], const double
     return 1;
 }
 
+/* The input: one occupied cell of 2^log2cell voxels from index `lo` on each axis; the
+ * lattice's uniform_fn accepts boxes in [-40, 40]² × [-40, 8], so some leaves are refused. */
+typedef struct uniform_fixture {
+    uint32_t sat[8];
+    vw_occupancy occ;
+    const vw_occupancy *grids[1];
+    vw_adaptive_opts o;
+    uniform_region u;
+    vw_lattice l;
+} uniform_fixture;
+
+static void uniform_fixture_init(uniform_fixture *f, int32_t lo, int log2cell) {
+    memset(f, 0, sizeof *f);
+    f->sat[7] = 1; /* the prefix sums of one occupied cell */
+    f->occ = (vw_occupancy){{lo, lo, lo}, {1, 1, 1}, log2cell, f->sat, 0};
+    f->grids[0] = &f->occ;
+    f->o = (vw_adaptive_opts){0.1, 0, 1, f->grids, 1};
+    f->u = (uniform_region){{-40.0, -40.0, -40.0}, {40.0, 40.0, 8.0}, 0};
+    assert_int_equal(vw_lattice_alloc(&f->l), 0);
+    f->l.uniform_fn = uniform_inside, f->l.uniform_user = &f->u;
+}
+
 /* Is output voxel y in one of the cage's pieces (a deformed tetrahedron), not in their
  * outside? (The set's own pieces, in world units: 0.05 a voxel, build_mapping.) */
 static int in_some_piece(const vw_stack *stack, const double y[3]) {
@@ -382,41 +404,34 @@ static void test_tets_uniform_leaves(void **state) {
     vw_stack stack;
     vw_mapping m;
     build_mapping(json, &scene, &stack, &m);
-    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over [-32, 32)³ */
-    vw_occupancy occ = {{-32, -32, -32}, {1, 1, 1}, 6, sat, 0};
-    const vw_occupancy *grids[1] = {&occ};
-    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
-    vw_lattice l;
-    assert_int_equal(vw_lattice_alloc(&l), 0);
-    /* every box in the input's region but those reaching above z = 8: some are refused */
-    uniform_region u = {{-40.0, -40.0, -40.0}, {40.0, 40.0, 8.0}, 0};
-    l.uniform_fn = uniform_inside, l.uniform_user = &u;
+    uniform_fixture f; /* the input over [-32, 32)³ */
+    uniform_fixture_init(&f, -32, 6);
     uint64_t uniform = 0, filled = 0;
     double max_error = 0.0;
     for (int b = 0; b < 12; ++b) { /* x from 32 to 128, y and z from -32 to 32 */
         int32_t origin[3] = {32 + (b % 3) * VW_BLOCK, (b / 3) & 1 ? 0 : -VW_BLOCK,
                              (b / 6) & 1 ? 0 : -VW_BLOCK};
-        vw_lattice_fill(&l, &m, origin, &o);
+        vw_lattice_fill(&f.l, &m, origin, &f.o);
         for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
             int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
                          (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
                          leaf % VW_LEAVES_PER_AXIS * 8};
             assert_int_equal(vw_lattice_leaf(at[0], at[1], at[2]), leaf);
-            const double(*box)[3] = l.uniform_box[leaf];
-            if (l.uniform[leaf]) {
+            const double(*box)[3] = f.l.uniform_box[leaf];
+            if (f.l.uniform[leaf]) {
                 uniform++;
                 for (int q = 0; q < 3; ++q)
-                    assert_true(box[0][q] >= u.lo[q] && box[1][q] <= u.hi[q]);
+                    assert_true(box[0][q] >= f.u.lo[q] && box[1][q] <= f.u.hi[q]);
             }
             for (int n = 0; n < 512; ++n) {
                 int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
                 double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
                 vw_mapping_eval(&m, y, x);
-                if (l.uniform[leaf]) {
+                if (f.l.uniform[leaf]) {
                     /* in a piece; or in the outside, where a cube that lies wholly in it
                      * is filled as the affine map it is (vw__cull_leaves marks those) */
                     if (!in_some_piece(&stack, y)) {
-                        const double *p = l.pos[vw_lattice_index(i, j, k)];
+                        const double *p = f.l.pos[vw_lattice_index(i, j, k)];
                         for (int q = 0; q < 3; ++q)
                             assert_true(fabs(p[q] - x[q]) <= 1e-9);
                     }
@@ -429,19 +444,19 @@ static void test_tets_uniform_leaves(void **state) {
                                      y[0], y[1], y[2], x[q], box[0][q], box[1][q]);
                     continue;
                 }
-                if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
+                if (f.l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
                 filled++;
-                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                const double *p = f.l.pos[vw_lattice_index(i, j, k)];
                 for (int q = 0; q < 3; ++q)
                     max_error = fmax(max_error, fabs(p[q] - x[q]));
             }
         }
     }
     print_message("uniform leaves %llu (%d boxes asked), %llu voxels filled, max error %.2g\n",
-                  (unsigned long long)uniform, u.calls, (unsigned long long)filled, max_error);
-    assert_true(uniform >= 3 && (int)uniform < u.calls && uniform == l.uniform_leaves);
+                  (unsigned long long)uniform, f.u.calls, (unsigned long long)filled, max_error);
+    assert_true(uniform >= 3 && (int)uniform < f.u.calls && uniform == f.l.uniform_leaves);
     assert_true(filled > 0 && max_error <= 1e-9);
-    vw_lattice_free(&l);
+    vw_lattice_free(&f.l);
     vw_mapping_free(&m);
     vw_stack_free(&stack);
     vw_scene_free(&scene);
@@ -468,34 +483,28 @@ static void check_uniform_leaves_filled(const char *json, const char *what) {
     vw_stack stack;
     vw_mapping m;
     build_mapping(json, &scene, &stack, &m);
-    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over [-64, 64)³ */
-    vw_occupancy occ = {{-64, -64, -64}, {1, 1, 1}, 7, sat, 0};
-    const vw_occupancy *grids[1] = {&occ};
-    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
-    vw_lattice l;
-    assert_int_equal(vw_lattice_alloc(&l), 0);
-    uniform_region u = {{-40.0, -40.0, -40.0}, {40.0, 40.0, 8.0}, 0};
-    l.uniform_fn = uniform_inside, l.uniform_user = &u;
+    uniform_fixture f; /* the input over [-64, 64)³ */
+    uniform_fixture_init(&f, -64, 7);
     uint64_t uniform = 0, sampled = 0;
     for (int b = 0; b < 64; ++b) { /* the 4x4x4 blocks over [-64, 64)³ */
         int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
                              (b >> 4 & 3) * VW_BLOCK - 64};
-        vw_lattice_fill(&l, &m, origin, &o);
+        vw_lattice_fill(&f.l, &m, origin, &f.o);
         for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
             int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
                          (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
                          leaf % VW_LEAVES_PER_AXIS * 8};
-            if (!l.uniform[leaf]) {
-                sampled += !l.culled[(at[0] * VW_BLOCK + at[1]) * VW_BLOCK + at[2]];
+            if (!f.l.uniform[leaf]) {
+                sampled += !f.l.culled[(at[0] * VW_BLOCK + at[1]) * VW_BLOCK + at[2]];
                 continue;
             }
             uniform++;
-            const double(*box)[3] = l.uniform_box[leaf];
+            const double(*box)[3] = f.l.uniform_box[leaf];
             for (int q = 0; q < 3; ++q)
-                assert_true(box[0][q] >= u.lo[q] && box[1][q] <= u.hi[q]);
+                assert_true(box[0][q] >= f.u.lo[q] && box[1][q] <= f.u.hi[q]);
             for (int n = 0; n < 512; ++n) {
                 int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
-                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                const double *p = f.l.pos[vw_lattice_index(i, j, k)];
                 for (int q = 0; q < 3; ++q)
                     if (!(p[q] >= box[0][q] && p[q] <= box[1][q]))
                         fail_msg("%s: voxel (%d, %d, %d) of a uniform leaf reads at %g, outside "
@@ -506,9 +515,9 @@ static void check_uniform_leaves_filled(const char *json, const char *what) {
         }
     }
     print_message("%s: uniform leaves %llu, sampled %llu (%d boxes asked)\n", what,
-                  (unsigned long long)uniform, (unsigned long long)sampled, u.calls);
-    assert_true(uniform >= 8 && sampled >= 8 && uniform == l.uniform_leaves);
-    vw_lattice_free(&l);
+                  (unsigned long long)uniform, (unsigned long long)sampled, f.u.calls);
+    assert_true(uniform >= 8 && sampled >= 8 && uniform == f.l.uniform_leaves);
+    vw_lattice_free(&f.l);
     vw_mapping_free(&m);
     vw_stack_free(&stack);
     vw_scene_free(&scene);
