@@ -162,7 +162,7 @@ static int vw__source(const vw_file *f, const vw_grid_info *g, const vw_preview_
     if (s->empty) return 0;
     char msg[VW_ERROR_MAX];
     if (vw_grid_load(g, msg, sizeof msg)) return vw_fail(err, 1, "%s: %s", vw__path(f), msg);
-    if (!g->nano_data || vw_nano_grid_init(&s->nano, g->nano_data, g->nano_bytes) != 0)
+    if (vw_nano_grid_init(&s->nano, g->nano_data, g->nano_bytes) != 0)
         return vw_fail(err, 1, "%s: grid '%s': no readable NanoVDB copy", vw__path(f),
                        vw__gname(g));
     return 0;

@@ -196,7 +196,7 @@ static int vw__parse(const json_t *json, const char *path, void **params, vw_err
         return 2;
     }
     d->info = vw_file_grid(d->file, k);
-    if (!d->info->linear_transform || vw_grid_load(d->info, msg, sizeof msg) ||
+    if (vw_grid_load(d->info, msg, sizeof msg) || /* refuses a frustum transform too */
         vw_nano_grid_init(&d->nano, d->info->nano_data, d->info->nano_bytes)) {
         vw_json_fail(err, vw_json_path_key(sub, sizeof sub, path, "file"),
                      "grid \"%s\" of %s cannot be sampled (a frustum transform or "
