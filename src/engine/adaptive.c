@@ -39,6 +39,7 @@ int vw_lattice_alloc(vw_lattice *l) {
     }
     for (int p = 0; p < VW_PIECES_MAX; ++p)
         l->all_pieces[p] = p;
+    l->forward_neighbours = 1;
     vw_stack_eval_init(l->eval);
     return 0;
 }

@@ -48,6 +48,9 @@ typedef struct vw_lattice {
      * values follow from that box alone); it may keep what it read for `leaf`: the last
      * call for a leaf that is marked is the one that marked it. */
     int (*uniform_fn)(void *user, int leaf, const double lo[3], const double hi[3]);
+    /* 1 (vw_lattice_alloc's default): a voxel may read its forward neighbours' points too
+     * (vw_lattice_jacobian); 0: its own point alone, so the piecewise fill sets no more */
+    int forward_neighbours;
     void *uniform_user;
     uint8_t uniform[VW_LEAVES];
     double uniform_box[VW_LEAVES][2][3];

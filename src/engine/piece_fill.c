@@ -17,29 +17,6 @@
 /* vw_lattice.no_piece per lattice point */
 enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
 
-/* 1 if the image of every point of the cube's lattice, in a box, misses the input: for a
- * lattice filled exactly (not interpolated), where the corners alone do not bound it. A NaN
- * point (no preimage) fails both comparisons and is left out, as vw_box3_grow does; so is
- * a point of the pieces' outside (culled on its own, vw__cull_outside). */
-static int vw__cull_points(const vw_fill_ctx *c, int i, int j, int k, int s) {
-    double lo0 = INFINITY, lo1 = INFINITY, lo2 = INFINITY;
-    double hi0 = -INFINITY, hi1 = -INFINITY, hi2 = -INFINITY;
-    for (int a = i; a <= i + s; ++a)
-        for (int b = j; b <= j + s; ++b) {
-            const double(*p)[3] = &c->l->pos[vw_lattice_index(a, b, k)];
-            const uint8_t *outside = &c->l->no_piece[vw_lattice_index(a, b, k)];
-            for (int d = 0; d <= s; ++d) { /* x < lo ? x : lo keeps lo for a NaN x */
-                if (outside[d] == VW_PIECES_OUTSIDE) continue;
-                double x = p[d][0], y = p[d][1], z = p[d][2];
-                lo0 = x < lo0 ? x : lo0, hi0 = x > hi0 ? x : hi0;
-                lo1 = y < lo1 ? y : lo1, hi1 = y > hi1 ? y : hi1;
-                lo2 = z < lo2 ? z : lo2, hi2 = z > hi2 ? z : hi2;
-            }
-        }
-    vw_box3 box = {{lo0, lo1, lo2}, {hi0, hi1, hi2}};
-    return vw_fill_misses_input(c, &box, 0.0);
-}
-
 /* Culls the cube's voxels that lie in the pieces' outside (vw__fill_pieces checked that
  * they show background whichever the outside's two readings holds). */
 static void vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
@@ -67,10 +44,10 @@ static int vw__inside_planes(const double v[4]) {
 }
 
 /* The piece holding y and its plane values there, or -1: a walk from `first` across the
- * plane of the most negative value (next[]: a step or two between lattice neighbours),
- * then `other` (the previous row's piece, if any), then the row's pieces. On -1, *near says
- * whether y lies within VW_PIECE_SLACK of a piece. */
-static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int first, int other,
+ * plane of the most negative value (next[]: a step or two between neighbouring points),
+ * then the listed pieces. On -1, *near says whether y lies within VW_PIECE_SLACK of a
+ * piece. */
+static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int first,
                         const double y[3], double v[4], int *near) {
     for (int p = first, step = 0; p >= 0 && step < 4; ++step) {
         vw__planes_at(&pc[p], y, v);
@@ -79,10 +56,6 @@ static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int f
         for (int r = 1; r < 4; ++r)
             if (v[r] < v[worst]) worst = r;
         p = pc[p].next[worst];
-    }
-    if (other >= 0) {
-        vw__planes_at(&pc[other], y, v);
-        if (vw__inside_planes(v)) return other;
     }
     *near = 0;
     for (int e = 0; e < n; ++e) {
@@ -95,61 +68,15 @@ static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int f
     return -1;
 }
 
-/* The steps along the row (+z) from a point inside piece p (its plane values v) that
- * surely stay in it: the least v_r / -g_r over the planes that fall along z (g_r < 0),
- * less a margin far above the rounding of the stepped positions (the checks resume after
- * it), at most `left`. */
-static int vw__steps_inside(const vw_affine_piece *p, const double v[4], int left) {
-    double t = left;
-    for (int r = 0; r < 4; ++r) {
-        double g = p->plane[r][2], tr = (v[r] - VW_PIECE_SLACK) / -g;
-        if (g < 0.0 && tr < t) t = tr;
-    }
-    return t > 0.0 ? (int)t : 0;
-}
-
-/* Entering piece p at point d of a row, at y (v: its plane values there): x = its map
- * there, step = its change per step along the row; returns the last point through which
- * it surely holds. */
-static int vw__enter(const vw_affine_piece *p, const double y[3], const double v[4], int d, int s,
-                     double x[3], double step[3]) {
-    vw_affine_apply(&p->map, y, x);
-    for (int q = 0; q < 3; ++q)
-        step[q] = p->map.m[q][2];
-    return d + vw__steps_inside(p, v, s - d);
-}
-
-/* How far along the row (+z) from y, a point in no piece and not near one, the row stays
- * so: the first step t >= 1 at which some piece's planes, each linear in t, could all reach
- * -VW_PIECE_SLACK (rounded down, so that no point in or near a piece is skipped), or
- * left + 1. The points before it need no search. */
-static int vw__outside_run(const vw_affine_piece *pc, const int *list, int n, const double y[3],
-                           int left) {
-    double first = left + 1;
-    for (int e = 0; e < n; ++e) {
-        int p = list[e];
-        double v[4], enter = 1.0, leave = INFINITY;
-        vw__planes_at(&pc[p], y, v);
-        for (int r = 0; r < 4 && enter <= leave; ++r) {
-            double g = pc[p].plane[r][2], t = (-VW_PIECE_SLACK - v[r]) / g;
-            if (g > 0.0)
-                enter = fmax(enter, t);
-            else if (g < 0.0)
-                leave = fmin(leave, t);
-            else if (v[r] < -VW_PIECE_SLACK)
-                leave = -INFINITY; /* parallel to the row, and off this side of the plane */
-        }
-        if (enter <= leave + 1.0) first = fmin(first, fmax(1.0, floor(enter)));
-    }
-    return (int)first;
-}
-
 /* The pieces each lattice row of the cube (a, b: points (a, b, 0..s)) may meet: those
  * whose box reaches the row, so that a search visits a handful of a cube's pieces, not
- * all. */
+ * all. Rows are listed by tiles of VW_ROW_TILE x VW_ROW_TILE (a piece's box spans many
+ * rows: listing it once per tile keeps the lists short to build, at a few more pieces a
+ * search may visit). */
+enum { VW_ROW_TILE_LOG2 = 2 };
 typedef struct vw__rows {
-    int stride;       /* s + 1 */
-    const int *start; /* row r's pieces: items[start[r] .. start[r + 1]) */
+    int stride;       /* tiles along a side: (s >> VW_ROW_TILE_LOG2) + 1 */
+    const int *start; /* tile t's pieces: items[start[t] .. start[t + 1]) */
     const int *items; /* NULL: every row may meet every piece (all[0 .. n)) */
     const int *all;
     int n;
@@ -160,7 +87,7 @@ static int vw__row_pieces(const vw__rows *rows, int a, int b, const int **list) 
         *list = rows->all;
         return rows->n;
     }
-    int r = a * rows->stride + b;
+    int r = (a >> VW_ROW_TILE_LOG2) * rows->stride + (b >> VW_ROW_TILE_LOG2);
     *list = rows->items + rows->start[r];
     return rows->start[r + 1] - rows->start[r];
 }
@@ -228,19 +155,21 @@ static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
     return 1;
 }
 
-/* Lists each piece under the rows its box reaches, counting first, then filling (a CSR
- * layout). box: the pieces' boxes (vw__piece_boxes), or NULL. */
+/* Lists each piece under the row tiles its box reaches, counting first, then filling (a
+ * CSR layout). box: the pieces' boxes (vw__piece_boxes), or NULL. */
 static void vw__rows_build(vw_lattice *l, const vw_box3 *box, int n, const double lo[3], int s,
                            vw__rows *rows) {
-    int range[VW_PIECES_MAX][4]; /* a0, a1, b0, b1 */
-    int stride = s + 1, total = 0, *start = l->row_start;
+    int range[VW_PIECES_MAX][4]; /* tiles a0, a1, b0, b1 */
+    int stride = (s >> VW_ROW_TILE_LOG2) + 1, total = 0, *start = l->row_start;
     *rows = (vw__rows){stride, start, NULL, l->all_pieces, n};
     if (!box) return; /* an unbounded piece: every piece in every row */
     for (int p = 0; p < n; ++p) {
         for (int q = 0; q < 2; ++q) {
             double first = ceil(box[p].lo[q] - lo[q]), last = floor(box[p].hi[q] - lo[q]);
-            range[p][2 * q] = first < 0.0 ? 0 : first > s ? s + 1 : (int)first;
-            range[p][2 * q + 1] = last > s ? s : last < 0.0 ? -1 : (int)last;
+            int a0 = first < 0.0 ? 0 : first > s ? s + 1 : (int)first;
+            int a1 = last > s ? s : last < 0.0 ? -1 : (int)last;
+            range[p][2 * q] = a0 > a1 ? 1 : a0 >> VW_ROW_TILE_LOG2; /* none: 1 .. 0 */
+            range[p][2 * q + 1] = a0 > a1 ? 0 : a1 >> VW_ROW_TILE_LOG2;
         }
         int rows_a = range[p][1] - range[p][0] + 1, rows_b = range[p][3] - range[p][2] + 1;
         if (rows_a > 0 && rows_b > 0) total += rows_a * rows_b;
@@ -262,23 +191,36 @@ static void vw__rows_build(vw_lattice *l, const vw_box3 *box, int n, const doubl
     rows->items = l->row_items;
 }
 
-static int vw__on_boundary(const vw_affine_piece *p) {
-    return p->next[0] == VW_PIECE_BOUNDARY || p->next[1] == VW_PIECE_BOUNDARY ||
-           p->next[2] == VW_PIECE_BOUNDARY || p->next[3] == VW_PIECE_BOUNDARY;
+/* 1 if a face of piece p on the set's boundary may meet box L: the plane of the face (its
+ * plane value 0) passes within VW_PIECE_SLACK of L, a linear function's range over a box
+ * being reached at the corners its gradient's signs pick. */
+static int vw__boundary_meets(const vw_affine_piece *p, const vw_box3 *L) {
+    for (int r = 0; r < 4; ++r) {
+        if (p->next[r] != VW_PIECE_BOUNDARY) continue;
+        double least = p->plane[r][3], most = p->plane[r][3];
+        for (int q = 0; q < 3; ++q) {
+            double g = p->plane[r][q];
+            least += g * (g > 0.0 ? L->lo[q] : L->hi[q]);
+            most += g * (g > 0.0 ? L->hi[q] : L->lo[q]);
+        }
+        if (least <= VW_PIECE_SLACK && most >= -VW_PIECE_SLACK) return 1;
+    }
+    return 0;
 }
 
-/* A leaf L (8³ voxels, one of the voxel loop's) that meets no piece on the set's boundary
- * lies in the pieces or outside them all (it is connected, and only boundary faces part
- * the two): in them if its first point is. Then every position the fill would give its
+/* A leaf L (8³ voxels, one of the voxel loop's) that meets no face on the set's boundary
+ * (vw__boundary_meets) lies in the pieces or outside them all (it is connected, and only boundary
+ * faces part the two): in them if its first point is. Then every position the fill would give its
  * points lies in `image` (the pieces' maps of their parts of L); where the lattice's owner
  * says the input shows one value over that box (vw_lattice.uniform_fn), the leaf is marked
- * uniform and its points are not filled. `at`: the leaf's first lattice point. */
-static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, const vw_box3 *L,
-                            const vw_box3 *image, const int at[3]) {
+ * uniform and its points are not filled. `at`: the leaf's first lattice point; `first`: a
+ * piece that meets L, where the search starts. */
+static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, int first,
+                            const vw_box3 *L, const vw_box3 *image, const int at[3]) {
     vw_lattice *l = c->l;
     double v[4], lo[3], hi[3];
     int near;
-    if (vw__piece_of(pc, l->all_pieces, n, 0, -1, L->lo, v, &near) < 0) return 0;
+    if (vw__piece_of(pc, l->all_pieces, n, first, L->lo, v, &near) < 0) return 0;
     for (int q = 0; q < 3; ++q) { /* the fill's steps round: a margin far above that */
         double pad = 1e-7 * (1.0 + fabs(image->lo[q]) + fabs(image->hi[q]));
         lo[q] = image->lo[q] - pad, hi[q] = image->hi[q] + pad;
@@ -297,8 +239,7 @@ static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, co
  * that show one value (vw__uniform_leaf). The box of a leaf's images holds, for each piece
  * whose box meets the leaf's, that piece's map of the overlap, and the outside's map of
  * the leaf unless the outside is culled anyway; this holds every position the fill would
- * give the leaf's points, so it culls no more than vw__cull_points would after filling.
- * skip[(la * nl + lb) * nl + ld] = 1 for those; returns their count. */
+ * give the leaf's points. skip[(la * nl + lb) * nl + ld] = 1 for those; returns their count. */
 static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const vw_box3 *box, int n,
                               const vw_pieces_outside *outside, int cull_outside,
                               const double lo[3], int ijk[3], int s, uint8_t *skip) {
@@ -306,7 +247,7 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
     for (int la = 0; la < nl; ++la)
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
-                int leaf[3] = {la, lb, ld}, at[3], boundary = 0;
+                int leaf[3] = {la, lb, ld}, at[3], boundary = 0, first = 0;
                 vw_box3 L, image = vw_box3_empty();
                 for (int q = 0; q < 3; ++q) {
                     L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
@@ -321,8 +262,9 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                         meets &= part.lo[q] <= part.hi[q];
                     }
                     if (!meets) continue;
+                    if (!(image.lo[0] <= image.hi[0])) first = p; /* the first to meet L */
                     vw_box3_grow_affine(&image, &part, &pc[p].map);
-                    boundary |= vw__on_boundary(&pc[p]);
+                    boundary = boundary || vw__boundary_meets(&pc[p], &L);
                 }
                 vw_box3 in_pieces = image;
                 if (!cull_outside) vw_box3_grow_affine(&image, &L, &outside->map);
@@ -331,30 +273,197 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                     vw_fill_mark_culled(c, at[0], at[1], at[2], e);
                     *done = 1;
                 } else if (e == 8 && !boundary && c->l->uniform_fn) {
-                    *done = (uint8_t)vw__uniform_leaf(c, pc, n, &L, &in_pieces, at);
+                    *done = (uint8_t)vw__uniform_leaf(c, pc, n, first, &L, &in_pieces, at);
                 }
                 count += *done;
             }
     return count;
 }
 
-/* The points d of row (a, b) that lie in the closed box of a leaf that is not skipped (a
- * voxel reads its own point and, for a Jacobian, its forward neighbours), as bits. */
-static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, int a, int b) {
+/* The points d of row (a, b) that a leaf that is not skipped reads, as bits: its own
+ * points, and where `closed` its forward neighbours too (a Jacobian's differences), i.e.
+ * the leaf's closed box. */
+static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, int closed, int a,
+                               int b) {
     int first[2], last[2], at[2] = {a, b}, e = 1 << log2e;
     for (int q = 0; q < 2; ++q) {
+        if (!closed && at[q] >> log2e >= nl) return 0; /* the cube's far face */
         last[q] = (at[q] >> log2e) < nl ? at[q] >> log2e : nl - 1;
-        first[q] = (at[q] & (e - 1)) == 0 && at[q] > 0 ? (at[q] >> log2e) - 1 : last[q];
+        first[q] = closed && (at[q] & (e - 1)) == 0 && at[q] > 0 ? (at[q] >> log2e) - 1 : last[q];
     }
     uint64_t open = 0; /* bit ld: leaf ld along the row is kept by some (la, lb) */
     for (int la = first[0]; la <= last[0]; ++la)
         for (int lb = first[1]; lb <= last[1]; ++lb)
             for (int ld = 0; ld < nl; ++ld)
                 if (!skip[(la * nl + lb) * nl + ld]) open |= (uint64_t)1 << ld;
-    uint64_t need = 0;
-    for (int ld = 0; ld < nl; ++ld) /* leaf ld's closed range of points: e ld .. e (ld + 1) */
-        if (open >> ld & 1) need |= (((uint64_t)2 << e) - 1) << (ld * e);
+    uint64_t need = 0, span = closed ? ((uint64_t)2 << e) - 1 : ((uint64_t)1 << e) - 1;
+    for (int ld = 0; ld < nl; ++ld) /* leaf ld's points: e ld .. e (ld + 1), or .. - 1 */
+        if (open >> ld & 1) need |= span << (ld * e);
     return need & ((((uint64_t)1 << s) << 1) - 1);
+}
+
+/* The points of a row, d = 0 .. s from y along +z, in piece p (its planes' values all
+ * >= 0), as bits. Each plane's value is linear in d, v_r + g_r d, so they are one interval
+ * of d, cut from [0, s] by the planes that rise (g_r > 0) and those that fall; inv_g[r] =
+ * 1 / g_r. (Rounding may leave out a point on a plane: the row's search finds it.) */
+static uint64_t vw__row_span(const vw_affine_piece *p, const double inv_g[4], const double y[3],
+                             int s) {
+    double enter = 0.0, leave = s;
+    for (int r = 0; r < 4; ++r) { /* (comparisons, not libm: no NaN reaches here) */
+        double g = p->plane[r][2];
+        double v = p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + g * y[2] + p->plane[r][3];
+        double t = -v * inv_g[r];
+        if (g > 0.0)
+            enter = t > enter ? t : enter;
+        else if (g < 0.0)
+            leave = t < leave ? t : leave;
+        else if (v < 0.0) /* parallel to the row, and off this side of the plane */
+            return 0;
+    }
+    if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
+    int d0 = (int)enter, d1 = (int)leave;
+    d0 += d0 < enter;
+    return d0 <= d1 ? (((uint64_t)2 << (d1 - d0)) - 1) << d0 : 0;
+}
+
+/* Fills the points of `*open` at `at` (the row's first, y) that lie in piece p, from its
+ * map stepped by its z column, takes them out of *open and notes p as their owner; `also`
+ * (a bit or 0) is filled too if open (a point the search placed in p that rounding left
+ * off the interval). Returns 1 if it filled any. */
+static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const double inv_g[4],
+                         const double y[3], int s, int at, uint64_t also, uint64_t *open,
+                         int owner[]) {
+    uint64_t take = (vw__row_span(&pc[p], inv_g, y, s) | also) & *open;
+    if (!take) return 0;
+    *open &= ~take;
+    const vw_affine *map = &pc[p].map;
+    double x0[3], step[3] = {map->m[0][2], map->m[1][2], map->m[2][2]};
+    vw_affine_apply(map, y, x0);
+    for (; take; take &= take - 1) {
+        int d = __builtin_ctzll(take);
+        double *x = l->pos[at + d];
+        x[0] = x0[0] + d * step[0], x[1] = x0[1] + d * step[1], x[2] = x0[2] + d * step[2];
+        l->state[at + d] = 1;
+        owner[d] = p;
+    }
+    return 1;
+}
+
+/* How far along the row (+z) from y, a point in no piece and not near one, the row stays
+ * so: the first step t >= 1 at which some piece's planes, each linear in t, could all reach
+ * -VW_PIECE_SLACK (rounded down, so that no point in or near a piece is skipped), or
+ * left + 1. The points before it need no search. */
+static int vw__outside_run(const vw_affine_piece *pc, const int *list, int n, const double y[3],
+                           int left) {
+    double first = left + 1;
+    for (int e = 0; e < n; ++e) {
+        int p = list[e];
+        double v[4], enter = 1.0, leave = INFINITY;
+        vw__planes_at(&pc[p], y, v);
+        for (int r = 0; r < 4 && enter <= leave; ++r) {
+            double g = pc[p].plane[r][2], t = (-VW_PIECE_SLACK - v[r]) / g;
+            if (g > 0.0)
+                enter = fmax(enter, t);
+            else if (g < 0.0)
+                leave = fmin(leave, t);
+            else if (v[r] < -VW_PIECE_SLACK)
+                leave = -INFINITY; /* parallel to the row, and off this side of the plane */
+        }
+        if (enter <= leave + 1.0) first = fmin(first, fmax(1.0, floor(enter)));
+    }
+    return (int)first;
+}
+
+/* The pieces that filled points of a row, tried first on the next row (most rows are
+ * filled by the same few pieces as their neighbour). */
+enum { VW_ROW_TAKERS = 8 };
+typedef struct vw__takers {
+    int piece[VW_ROW_TAKERS], n;
+} vw__takers;
+
+/* Every lattice point of the cube that a kept leaf reads (skip: NULL for every point, or
+ * the leaves not filled; vw__row_needed) and that has no position yet, row by row: a row meets each
+ * piece in one interval (vw__row_span), over which the piece's map steps by its z column,
+ * so a point costs a multiply-add per coordinate. The previous row's pieces are tried
+ * first; a point they leave is searched for (vw__piece_of, walking from the row's last
+ * piece) and its piece's whole interval filled. A point in no piece is the pieces'
+ * outside (culled, vw__cull_outside) where the outside's image misses the input and the
+ * point is not within rounding of a piece, else evaluated. */
+static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, const vw__rows *rows,
+                          const vw_pieces_outside *outside, int cull_outside, const double lo[3],
+                          const int ijk[3], int s, const uint8_t *skip, int log2e, int nl,
+                          int *any_outside) {
+    vw_lattice *l = c->l;
+    double inv_g[VW_PIECES_MAX][4];
+    for (int p = 0; p < n; ++p)
+        for (int r = 0; r < 4; ++r)
+            inv_g[p][r] = pc[p].plane[r][2] != 0.0 ? 1.0 / pc[p].plane[r][2] : 0.0;
+    uint64_t all = (((uint64_t)1 << s) << 1) - 1;
+    vw__takers last = {{0}, 0}, first_of_plane = {{0}, 0}; /* row (a, b - 1); row (a - 1, 0) */
+    int owner[VW_LATTICE], before[VW_LATTICE], first_before[VW_LATTICE]; /* the same, per point */
+    for (int d = 0; d <= s; ++d)
+        before[d] = first_before[d] = -1;
+    for (int a = 0; a <= s; ++a)
+        for (int b = 0; b <= s; ++b) {
+            if (b == 0) {
+                last = first_of_plane;
+                memcpy(before, first_before, (size_t)(s + 1) * sizeof *before);
+            }
+            uint64_t open =
+                skip ? vw__row_needed(skip, log2e, nl, s, l->forward_neighbours, a, b) : all;
+            if (!open) continue;
+            int at = vw_lattice_index(ijk[0] + a, ijk[1] + b, ijk[2]);
+            for (int d = 0; d <= s; ++d) { /* the 27 exact points, a neighbour's shared face */
+                open &= ~((uint64_t)(l->state[at + d] != 0) << d);
+                owner[d] = -1;
+            }
+            double y[3] = {lo[0] + a, lo[1] + b, lo[2]};
+            vw__takers now = {{0}, 0};
+            for (int e = 0; e < last.n && open; ++e)
+                if (vw__fill_span(l, pc, last.piece[e], inv_g[last.piece[e]], y, s, at, 0, &open,
+                                  owner))
+                    now.piece[now.n++] = last.piece[e];
+            const int *list;
+            int m = open ? vw__row_pieces(rows, a, b, &list) : 0;
+            int from = now.n ? now.piece[now.n - 1] : last.n ? last.piece[0] : 0;
+            while (open) {
+                int d = __builtin_ctzll(open), near;
+                double yd[3] = {y[0], y[1], lo[2] + d}, v[4];
+                /* the walk starts at a neighbouring point's piece */
+                int start = d > 0 && owner[d - 1] >= 0 ? owner[d - 1]
+                            : before[d] >= 0           ? before[d]
+                                                       : from;
+                int p = vw__piece_of(pc, list, m, start, yd, v, &near);
+                if (p >= 0) {
+                    vw__fill_span(l, pc, p, inv_g[p], y, s, at, (uint64_t)1 << d, &open, owner);
+                    if (now.n < VW_ROW_TAKERS) now.piece[now.n++] = p;
+                    from = p;
+                    continue;
+                }
+                if (!cull_outside || near) { /* point d is in no piece */
+                    open &= open - 1;
+                    vw_fill_exact(c, ijk[0] + a, ijk[1] + b, ijk[2] + d);
+                    continue;
+                }
+                int run = vw__outside_run(pc, list, m, yd, s - d); /* the outside, culled */
+                uint64_t out = open & ((((uint64_t)1 << run) - 1) << d);
+                open &= ~out;
+                *any_outside = 1;
+                for (; out; out &= out - 1) {
+                    int o = __builtin_ctzll(out);
+                    yd[2] = lo[2] + o;
+                    vw_affine_apply(&outside->map, yd, l->pos[at + o]);
+                    l->state[at + o] = 1;
+                    l->no_piece[at + o] = VW_PIECES_OUTSIDE;
+                }
+            }
+            last = now;
+            memcpy(before, owner, (size_t)(s + 1) * sizeof *owner);
+            if (b == 0) {
+                first_of_plane = now;
+                memcpy(first_before, owner, (size_t)(s + 1) * sizeof *owner);
+            }
+        }
 }
 
 /* A cube that crosses a few pieces of a piecewise-affine mapping (vw_mapping_affine_pieces:
@@ -364,11 +473,10 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
  * no piece are the pieces' outside: where the mapping describes it (a cage's outside maps
  * by the identity or has no preimage) and the cube's image under it misses the input, they
  * show background either way and are culled unevaluated; otherwise they are evaluated, and
- * a cube whose 27 points leave the pieces is refined as before. Along each row of the
- * lattice the position steps by constant increments while the piece holds (its planes are
- * checked only where it may end).
- * The cube (or each of its 8³ leaves) is culled from the box of all its points in pieces,
- * as the lattice between its corners is not affine. Returns 0 if the mapping cannot tell. */
+ * a cube whose 27 points leave the pieces is refined as before. Rows are filled by the
+ * intervals they share with each piece (vw__fill_rows). Leaves are culled, or found of one
+ * value, before they are filled (vw__precull_leaves); not after (docs/math.md, "Culling").
+ * Returns 0 if the mapping cannot tell. */
 int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
     if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
@@ -398,13 +506,17 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
         return 1;
     }
     vw_box3 box[VW_PIECES_MAX];
-    const int *list = l->all_pieces; /* the 27 checks search every piece: a cube that fails */
-    int p = 0, h = s / 2, near, any_outside = 0; /* them needs no boxes and row lists */
+    int bounded = vw__piece_boxes(pc, n, box);
+    vw__rows rows;
+    vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
+    int p = 0, h = s / 2, near, any_outside = 0;
     for (int a = 0; a <= s; a += h)
         for (int b = 0; b <= s; b += h)
             for (int d = 0; d <= s; d += h) {
                 double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d};
-                int q = vw__piece_of(pc, list, n, p < 0 ? 0 : p, -1, y, v, &near);
+                const int *list;
+                int m = vw__row_pieces(&rows, a, b, &list);
+                int q = vw__piece_of(pc, list, m, p, y, v, &near);
                 uint8_t *flag = &l->no_piece[vw_lattice_index(i + a, j + b, k + d)];
                 if (q >= 0) {
                     p = q;
@@ -415,100 +527,21 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                     if (!evaluate_outside) return 0;
                 }
             }
-    int bounded = vw__piece_boxes(pc, n, box);
-    vw__rows rows;
-    vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
     /* leaves culled before they are filled (only where every position has a known box:
      * an outside left to evaluation has none) */
     int e = s < 8 ? s : 8, nl = s / e, ijk[3] = {i, j, k}, log2e = e == 8 ? 3 : e == 4 ? 2 : 1;
     uint8_t skip[64] = {0}; /* leaves culled or uniform: not filled */
     int any_skipped = bounded && (cull_outside || outside.described) &&
                       vw__precull_leaves(c, pc, box, n, &outside, cull_outside, lo, ijk, s, skip);
-    int row[VW_LATTICE];       /* the piece of each point of the previous row (-1: none), a hint */
-    int first_row[VW_LATTICE]; /* the same for row (a - 1, 0): the hint where b is 0 */
-    for (int d = 0; d <= s; ++d)
-        row[d] = first_row[d] = -1;
-    for (int a = 0; a <= s; ++a)
-        for (int b = 0; b <= s; ++b) {
-            if (b == 1) memcpy(first_row, row, (size_t)(s + 1) * sizeof *row);
-            uint64_t need = any_skipped ? vw__row_needed(skip, log2e, nl, s, a, b) : ~(uint64_t)0;
-            if (!need) continue; /* the row lies in skipped leaves (need has no bit past s) */
-            int d = __builtin_ctzll(need);
-            double y[3] = {lo[0] + a, lo[1] + b, lo[2] + d}, x[3];
-            int m = vw__row_pieces(&rows, a, b, &list), hint = b ? row[d] : first_row[d];
-            p = vw__piece_of(pc, list, m, hint >= 0 ? hint : p < 0 ? 0 : p, -1, y, v, &near);
-            double step[3] = {0.0, 0.0, 0.0};
-            int sure =
-                p >= 0 ? vw__enter(&pc[p], y, v, d, s, x, step) : -1; /* p holds through it */
-            int outside_to = p < 0 && !near ? d + vw__outside_run(pc, list, m, y, s - d) : 0;
-            for (;;) {
-                int at = vw_lattice_index(i + a, j + b, k + d);
-                row[d] = p;
-                if (!l->state[at]) {
-                    if (p >= 0) {
-                        l->pos[at][0] = x[0], l->pos[at][1] = x[1], l->pos[at][2] = x[2];
-                        l->state[at] = 1;
-                    } else if (cull_outside && !near) {
-                        vw_affine_apply(&outside.map, y, l->pos[at]);
-                        l->state[at] = 1;
-                        l->no_piece[at] = VW_PIECES_OUTSIDE;
-                        any_outside = 1;
-                    } else {
-                        vw_fill_exact(c, i + a, j + b, k + d);
-                    }
-                }
-                if (++d > s) break;
-                if (!(need >> d & 1)) { /* into skipped leaves: jump */
-                    if (!(need >> d)) break;
-                    d += __builtin_ctzll(need >> d);
-                    y[2] = lo[2] + d;
-                    p = vw__piece_of(pc, list, m,
-                                     row[d] >= 0 ? row[d]
-                                     : p >= 0    ? p
-                                                 : 0,
-                                     p, y, v, &near);
-                    if (p >= 0)
-                        sure = vw__enter(&pc[p], y, v, d, s, x, step);
-                    else if (!near)
-                        outside_to = d + vw__outside_run(pc, list, m, y, s - d);
-                    continue;
-                }
-                y[2] = lo[2] + d;
-                if (p >= 0) { /* one step along the row, in the same piece while it holds */
-                    /* (the step is the map's z column, read once per piece: stores to the
-                     * lattice could alias it) */
-                    x[0] += step[0], x[1] += step[1], x[2] += step[2];
-                    if (d <= sure) continue;
-                    vw__planes_at(&pc[p], y, v);
-                    if (vw__inside_planes(v)) {
-                        sure = d + vw__steps_inside(&pc[p], v, s - d);
-                        continue;
-                    }
-                    int worst = 0; /* the walk starts across the plane the step left by */
-                    for (int r = 1; r < 4; ++r)
-                        if (v[r] < v[worst]) worst = r;
-                    if (pc[p].next[worst] >= 0) p = pc[p].next[worst];
-                }
-                if (d < outside_to) { /* still in the outside run: no search */
-                    p = -1, near = 0;
-                    continue;
-                }
-                p = vw__piece_of(pc, list, m, p >= 0 ? p : 0, row[d], y, v, &near);
-                if (p >= 0)
-                    sure = vw__enter(&pc[p], y, v, d, s, x, step);
-                else if (!near)
-                    outside_to = d + vw__outside_run(pc, list, m, y, s - d);
-            }
-        }
+    const uint8_t *kept = any_skipped || !l->forward_neighbours ? skip : NULL; /* NULL: all */
+    vw__fill_rows(c, pc, n, &rows, &outside, cull_outside, lo, ijk, s, kept, log2e, nl,
+                  &any_outside);
     for (int la = 0; la < nl; ++la)
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
                 int a = i + la * e, b = j + lb * e, d = k + ld * e;
                 if (skip[(la * nl + lb) * nl + ld]) continue;
-                if (vw__cull_points(c, a, b, d, e))
-                    vw_fill_mark_culled(c, a, b, d, e);
-                else if (any_outside)
-                    vw__cull_outside(c, a, b, d, e);
+                if (any_outside) vw__cull_outside(c, a, b, d, e);
             }
     return 1;
 }

@@ -500,8 +500,10 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
             vw_nano_reader_init(&ws[t].readers[q], &g->nano[q]);
         if (vw_lattice_alloc(&ws[t].lattice))
             rc = vw_fail(err, 1, "out of memory for the sampling lattice");
-        if (vw__group_leaf_sampled(g, opts->sampler))
+        if (vw__group_leaf_sampled(g, opts->sampler)) { /* (no Jacobian either) */
             ws[t].lattice.uniform_fn = vw__uniform_over, ws[t].lattice.uniform_user = &ws[t];
+            ws[t].lattice.forward_neighbours = 0;
+        }
     }
     if (!rc) vw_parallel_run(threads, vw__work, ws, sizeof *ws, NULL);
     if (!rc && vw_work_queue_failed(&s.queue)) rc = vw_fail(err, 1, "out of memory while warping");
