@@ -27,15 +27,21 @@ static void build_mapping(const char *json, vw_scene *scene, vw_stack *stack, vw
     assert_int_equal(vw_mapping_init(m, stack, &i2w, &w2i), 0);
 }
 
-static result measure(const char *json, double tolerance, int blocks_per_axis) {
+/* The fill's largest error over every voxel's own point; `forward_neighbours` as the voxel
+ * loop sets it (0: only a voxel's own point is read), and in *unset the lattice points on the
+ * blocks' far faces (forward neighbours alone) left without a position. */
+static result measure_points(const char *json, double tolerance, int blocks_per_axis,
+                             int forward_neighbours, uint64_t *unset) {
     vw_scene scene;
     vw_stack stack;
     vw_mapping m;
     build_mapping(json, &scene, &stack, &m);
     vw_lattice l;
     assert_int_equal(vw_lattice_alloc(&l), 0);
+    l.forward_neighbours = forward_neighbours;
     vw_adaptive_opts o = {tolerance, 0, 1, NULL, 0};
     result r = {0, 0, 0};
+    *unset = 0;
     int half = blocks_per_axis * VW_BLOCK / 2;
     for (int bx = 0; bx < blocks_per_axis; ++bx)
         for (int by = 0; by < blocks_per_axis; ++by)
@@ -43,6 +49,11 @@ static result measure(const char *json, double tolerance, int blocks_per_axis) {
                 int32_t origin[3] = {bx * VW_BLOCK - half, by * VW_BLOCK - half,
                                      bz * VW_BLOCK - half};
                 vw_lattice_fill(&l, &m, origin, &o);
+                for (int i = 0; i <= VW_BLOCK; ++i)
+                    for (int j = 0; j <= VW_BLOCK; ++j)
+                        for (int k = 0; k <= VW_BLOCK; ++k)
+                            if (i == VW_BLOCK || j == VW_BLOCK || k == VW_BLOCK)
+                                *unset += !l.state[vw_lattice_index(i, j, k)];
                 for (int i = 0; i < VW_BLOCK; ++i)
                     for (int j = 0; j < VW_BLOCK; ++j)
                         for (int k = 0; k < VW_BLOCK; ++k) {
@@ -62,6 +73,11 @@ static result measure(const char *json, double tolerance, int blocks_per_axis) {
     vw_stack_free(&stack);
     vw_scene_free(&scene);
     return r;
+}
+
+static result measure(const char *json, double tolerance, int blocks_per_axis) {
+    uint64_t unset;
+    return measure_points(json, tolerance, blocks_per_axis, 1, &unset);
 }
 
 /* Feature scenes in a 4x4x4-block (128^3 voxel, 6.4 world units) cube around the origin. */
@@ -240,6 +256,16 @@ static void test_tets_pieces_exact(void **state) {
                   (double)r.voxels / (double)r.evaluations);
     assert_true(r.max_error <= 1e-9);
     assert_true(r.evaluations * 8 <= r.voxels);
+    /* where voxels read their own points alone (no Jacobian), the piece fill leaves the
+     * blocks' far faces (forward neighbours only) unset, and the own points stay exact */
+    uint64_t unset_closed, unset_own;
+    result closed = measure_points(json, 0.1, 2, 1, &unset_closed);
+    result own = measure_points(json, 0.1, 2, 0, &unset_own);
+    print_message("own points only: max error %.2g voxels, far-face points unset %llu (closed "
+                  "leaves: %llu)\n",
+                  own.max_error, (unsigned long long)unset_own, (unsigned long long)unset_closed);
+    assert_true(own.max_error <= 1e-9 && closed.max_error <= 1e-9);
+    assert_true(unset_own > unset_closed);
     remove_mesh(dir);
 }
 
