@@ -214,7 +214,7 @@ static int vw__boundary_meets(const vw_affine_piece *p, const vw_box3 *L) {
  * points lies in `image` (the pieces' maps of their parts of L); where the lattice's owner
  * says the input shows one value over that box (vw_lattice.uniform_fn), the leaf is marked
  * uniform and its points are not filled. `at`: the leaf's first lattice point; `first`: a
- * piece that meets L, where the search starts. */
+ * piece that meets L, where the search starts (-1: none). */
 static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, int first,
                             const vw_box3 *L, const vw_box3 *image, const int at[3]) {
     vw_lattice *l = c->l;
@@ -247,7 +247,7 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
     for (int la = 0; la < nl; ++la)
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
-                int leaf[3] = {la, lb, ld}, at[3], boundary = 0, first = 0;
+                int leaf[3] = {la, lb, ld}, at[3], boundary = 0, first = -1;
                 vw_box3 L, image = vw_box3_empty();
                 for (int q = 0; q < 3; ++q) {
                     L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
@@ -262,7 +262,7 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                         meets &= part.lo[q] <= part.hi[q];
                     }
                     if (!meets) continue;
-                    if (!(image.lo[0] <= image.hi[0])) first = p; /* the first to meet L */
+                    if (first < 0) first = p;
                     vw_box3_grow_affine(&image, &part, &pc[p].map);
                     boundary = boundary || vw__boundary_meets(&pc[p], &L);
                 }
@@ -308,16 +308,15 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
  * 1 / g_r. (Rounding may leave out a point on a plane: the row's search finds it.) */
 static uint64_t vw__row_span(const vw_affine_piece *p, const double inv_g[4], const double y[3],
                              int s) {
-    double enter = 0.0, leave = s;
+    double enter = 0.0, leave = s, v[4];
+    vw__planes_at(p, y, v);
     for (int r = 0; r < 4; ++r) { /* (comparisons, not libm: no NaN reaches here) */
-        double g = p->plane[r][2];
-        double v = p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + g * y[2] + p->plane[r][3];
-        double t = -v * inv_g[r];
+        double g = p->plane[r][2], t = -v[r] * inv_g[r];
         if (g > 0.0)
             enter = t > enter ? t : enter;
         else if (g < 0.0)
             leave = t < leave ? t : leave;
-        else if (v < 0.0) /* parallel to the row, and off this side of the plane */
+        else if (v[r] < 0.0) /* parallel to the row, and off this side of the plane */
             return 0;
     }
     if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
@@ -382,13 +381,14 @@ typedef struct vw__takers {
 } vw__takers;
 
 /* Every lattice point of the cube that a kept leaf reads (skip: NULL for every point, or
- * the leaves not filled; vw__row_needed) and that has no position yet, row by row: a row meets each
- * piece in one interval (vw__row_span), over which the piece's map steps by its z column,
- * so a point costs a multiply-add per coordinate. The previous row's pieces are tried
- * first; a point they leave is searched for (vw__piece_of, walking from the row's last
- * piece) and its piece's whole interval filled. A point in no piece is the pieces'
- * outside (culled, vw__cull_outside) where the outside's image misses the input and the
- * point is not within rounding of a piece, else evaluated. */
+ * the leaves not filled; vw__row_needed) and that has no position yet, row by row: a row
+ * meets each piece in one interval (vw__row_span), over which the piece's map steps by its
+ * z column, so a point costs a multiply-add per coordinate. The previous row's pieces are
+ * tried first; a point they leave is searched for (vw__piece_of, walking from the piece of
+ * the point before it or of the same point in the previous row) and its piece's whole
+ * interval filled. A point in no piece is the pieces' outside (culled, vw__cull_outside)
+ * where the outside's image misses the input and the point is not within rounding of a
+ * piece, else evaluated. */
 static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, const vw__rows *rows,
                           const vw_pieces_outside *outside, int cull_outside, const double lo[3],
                           const int ijk[3], int s, const uint8_t *skip, int log2e, int nl,
