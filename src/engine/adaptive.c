@@ -278,6 +278,14 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         if (vw__cull(c, i, j, k, 1)) vw_fill_mark_culled(c, i, j, k, 1);
         return;
     }
+    /* A cube of a piecewise-affine mapping that is sharp (a kink between its pieces: no
+     * interpolant is tried) is filled from its pieces before its 27 points are evaluated,
+     * which the fill would only find again; the pieces' fill culls leaf by leaf. */
+    int sharp = vw__near_sharp(c, i, j, k, s), pieces_tried = 0;
+    if (sharp && c->m->has_pieces) {
+        if (vw_fill_pieces(c, i, j, k, s)) return;
+        pieces_tried = 1;
+    }
     int h = s / 2;
     for (int a = 0; a <= 2; ++a)
         for (int b = 0; b <= 2; ++b)
@@ -287,7 +295,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
                 if (c->m->solves) vw__trilerp(c, i, j, k, s, 0.5 * a, 0.5 * b, 0.5 * d, guess);
                 vw__exact_hinted(c, i + a * h, j + b * h, k + d * h, c->m->solves ? guess : NULL);
             }
-    if (!vw__near_sharp(c, i, j, k, s)) {
+    if (!sharp) {
         double err = 0.0;
         for (int a = 0; a <= 2; ++a)
             for (int b = 0; b <= 2; ++b)
@@ -320,7 +328,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         vw_fill_mark_culled(c, i, j, k, s);
         return;
     }
-    if (vw_fill_pieces(c, i, j, k, s)) return;
+    if (!pieces_tried && vw_fill_pieces(c, i, j, k, s)) return;
     for (int n = 0; n < 8; ++n)
         vw__refine(c, i + ((n & 1) ? h : 0), j + ((n & 2) ? h : 0), k + ((n & 4) ? h : 0), h);
 }

@@ -14,7 +14,10 @@
 // Cages (issue 11): "tets 10k", a twisted box cage around the fog sphere meshed by TetGen to
 // about 10 000 tetrahedra, against voxwarp's own affine throughput on the same input (there
 // is no OpenVDB counterpart); and the cage build (TetGen + harmonic solve) for a
-// 1 016-vertex box surface, timed through vw_cage_build.
+// 1 016-vertex box surface, timed through vw_cage_build. The tets case's cage is meshed
+// once, before the timed runs (its build time is printed on its own), and handed to the
+// warp as the .node/.ele mesh it gave: the throughput is the warp's, as the affine case's
+// is, and the issue's two targets (throughput, cage build) are measured apart.
 //
 // FFD (issue 10): "ffd 4x4x4", a Bernstein lattice around a real fog volume (the Stanford
 // bunny at dim=256 from tests/data/fetch-meshes' cache; skipped with a line if it is not
@@ -566,16 +569,39 @@ std::string boxCage(int n, double half, const Vec3d& centre, double twist)
 
 // The tets case: the fog sphere in a box 1.083 R on a side's half (the margin of a 2.6 box
 // around a 2.4 sphere), 6 quads per face edge (218 vertices), twisted by 0.35 rad at the top
-// and bottom, meshed with a volume bound for about 10 000 tetrahedra.
-std::string tetsScene(const Config& c, const std::string& dir)
+// and bottom, meshed with a volume bound for about 10 000 tetrahedra by vw_cage_build (as
+// the scene's surface form would be, once), written as TetGen .node/.ele files; the scene
+// names them. Sets *buildSeconds (wall) and *tets; "" with *error set if there is no TetGen.
+std::string tetsScene(const Config& c, const std::string& dir, double* buildSeconds, int* tets,
+                      std::string* error)
 {
     const double half = 1.083 * c.radiusVoxels * c.voxel;
-    writeText(dir + "/cage-rest.off", boxCage(6, half, c.centre, 0.0));
-    writeText(dir + "/cage-twisted.off", boxCage(6, half, c.centre, 0.35));
+    const std::string rest = dir + "/cage-rest.off", twisted = dir + "/cage-twisted.off";
+    writeText(rest, boxCage(6, half, c.centre, 0.0));
+    writeText(twisted, boxCage(6, half, c.centre, 0.35));
     const double vol = std::pow(2 * half, 3) / 10000.0;
-    return fmt("{\"voxwarp\": 1, \"warps\": [{\"type\": \"tets\", \"cage\": \"cage-rest.off\", "
-               "\"deformed_cage\": \"cage-twisted.off\", \"tetgen\": \"pq1.414a%.9gYQz\"}]}\n",
-               vol);
+    const std::string switches = fmt("pq1.414a%.9gYQz", vol);
+    vw_tetmesh m{};
+    char msg[512];
+    const double t0 = now();
+    if (vw_cage_build(&m, rest.c_str(), twisted.c_str(), switches.c_str(), msg, sizeof msg)) {
+        *error = msg;
+        return "";
+    }
+    *buildSeconds = now() - t0, *tets = m.tet_count;
+    size_t n = 0;
+    auto write = [&](const std::string& path, char* text) {
+        if (!text) die("out of memory");
+        writeText(path, std::string(text, n));
+        std::free(text);
+    };
+    write(dir + "/tets-rest.node", vw_node_text(m.rest, m.point_count, &n));
+    write(dir + "/tets-rest.ele", vw_ele_text(m.tets, m.tet_count, &n));
+    write(dir + "/tets-deformed.node", vw_node_text(m.deformed, m.point_count, &n));
+    vw_tetmesh_free(&m);
+    return "{\"voxwarp\": 1, \"warps\": [{\"type\": \"tets\", \"mesh\": {\"node\": "
+           "\"tets-rest.node\", \"ele\": \"tets-rest.ele\"}, \"deformed\": "
+           "\"tets-deformed.node\"}]}\n";
 }
 
 // ------------------------------------------------------------------ the FFD case (issue 10)
@@ -1587,6 +1613,8 @@ int main(int argc, char** argv)
             cases.push_back(std::move(c));
         }
     CageBuild cageBuild;
+    double tetsBuildSeconds = 0; // the tets case's own cage, meshed once before its runs
+    int tetsCount = 0;
     if (cfg.cages) {
         cageBuild = measureCageBuild(cfg, dir);
         if (cageBuild.error.empty()) {
@@ -1594,8 +1622,9 @@ int main(int argc, char** argv)
             c.name = "tets 10k";
             c.cage = true;
             c.scenePath = dir + "/tets.json";
-            writeText(c.scenePath, tetsScene(cfg, dir));
-            cases.push_back(std::move(c));
+            writeText(c.scenePath,
+                      tetsScene(cfg, dir, &tetsBuildSeconds, &tetsCount, &cageBuild.error));
+            if (cageBuild.error.empty()) cases.push_back(std::move(c));
         }
     }
     for (const Input& in : inputs) {
@@ -1630,10 +1659,13 @@ int main(int argc, char** argv)
     else if (cfg.cages)
         std::printf("- cages: tets 10k = a box of half side 1.083 R about the centre, 6 quads per "
                     "face edge (218 vertices), twisted about z by 0.35 rad at top and bottom, TetGen "
-                    "pq1.414aVYQz with V = volume / 10 000 (fog input only, no OpenVDB side); cage "
+                    "pq1.414aVYQz with V = volume / 10 000 (fog input only, no OpenVDB side), "
+                    "meshed once (%d tetrahedra, %.3f s: TetGen + harmonic solve, not in the "
+                    "timed warp) and read as .node/.ele; cage "
                     "build = vw_cage_build on a twisted 13-quad box (%d vertices): %d points, %d "
                     "tetrahedra, best of 3\n",
-                    cageBuild.vertices, cageBuild.points, cageBuild.tets);
+                    tetsCount, tetsBuildSeconds, cageBuild.vertices, cageBuild.points,
+                    cageBuild.tets);
     std::printf("- scenes: affine = 20 deg about (1,2,3) + scale 1.05 about the centre + "
                 "(0.137, -0.291, 0.423) voxels; features N = N/2 points + N/2 segments, "
                 "moves <= 3 voxels, segments turned <= 4 deg, a = 4 voxels, b = 2; smooth N = "
