@@ -115,12 +115,6 @@ int vw_mat34_invert(const double m[3][4], double out[3][4]) {
     return 0;
 }
 
-void vw_affine_apply(const vw_affine *a, const double p[3], double out[3]) {
-    double t[3];
-    vw_mat34_apply(a->m, p, t);
-    memcpy(out, t, sizeof t);
-}
-
 void vw_affine_apply_linear(const vw_affine *a, const double v[3], double out[3]) {
     double t[3];
     for (int r = 0; r < 3; ++r)

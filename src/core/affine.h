@@ -14,7 +14,13 @@ vw_affine vw_affine_translation(const double t[3]);
 vw_affine vw_affine_compose(const vw_affine *a, const vw_affine *b);
 /* Returns 0 and writes the inverse, or -1 when the linear part is singular. */
 int vw_affine_invert(const vw_affine *a, vw_affine *inverse);
-void vw_affine_apply(const vw_affine *a, const double p[3], double out[3]);
+/* out = a(p); out may alias p. Inline: the fills call it per point. */
+static inline void vw_affine_apply(const vw_affine *a, const double p[3], double out[3]) {
+    double t[3];
+    for (int r = 0; r < 3; ++r)
+        t[r] = a->m[r][0] * p[0] + a->m[r][1] * p[1] + a->m[r][2] * p[2] + a->m[r][3];
+    out[0] = t[0], out[1] = t[1], out[2] = t[2];
+}
 /* Applies the linear part only (a direction). */
 void vw_affine_apply_linear(const vw_affine *a, const double v[3], double out[3]);
 double vw_affine_det(const vw_affine *a);

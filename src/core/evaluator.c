@@ -224,8 +224,43 @@ static void vw__conjugate_map(vw_affine *map, const vw_affine *pre, const vw_aff
     *map = vw_affine_compose(post, &t);
 }
 
+/* 1 if a scales and shifts each axis alone (a grid's index-to-world without a rotation) */
+static int vw__axis_aligned(const vw_affine *a) {
+    return a->m[0][1] == 0.0 && a->m[0][2] == 0.0 && a->m[1][0] == 0.0 && a->m[1][2] == 0.0 &&
+           a->m[2][0] == 0.0 && a->m[2][1] == 0.0;
+}
+
+/* vw_affine_piece_conjugate for axis-aligned pre and post, the usual case (the fill asks
+ * for every cube's pieces): the same sums as the general products without their zero
+ * terms, in the same order, so the same values bit for bit. */
+static void vw__conjugate_axis_aligned(vw_affine_piece *piece, const vw_affine *pre,
+                                       const vw_affine *post) {
+    double(*m)[4] = piece->map.m;
+    for (int r = 0; r < 3; ++r) {
+        double t = m[r][3] + m[r][0] * pre->m[0][3];
+        t += m[r][1] * pre->m[1][3];
+        t += m[r][2] * pre->m[2][3];
+        for (int c = 0; c < 3; ++c)
+            m[r][c] = post->m[r][r] * (m[r][c] * pre->m[c][c]);
+        m[r][3] = post->m[r][3] + post->m[r][r] * t;
+    }
+    for (int r = 0; r < 4; ++r) {
+        double *n = piece->plane[r];
+        double t = n[3] + n[0] * pre->m[0][3];
+        t += n[1] * pre->m[1][3];
+        t += n[2] * pre->m[2][3];
+        for (int c = 0; c < 3; ++c)
+            n[c] *= pre->m[c][c];
+        n[3] = t;
+    }
+}
+
 void vw_affine_piece_conjugate(vw_affine_piece *piece, const vw_affine *pre,
                                const vw_affine *post) {
+    if (vw__axis_aligned(pre) && vw__axis_aligned(post)) {
+        vw__conjugate_axis_aligned(piece, pre, post);
+        return;
+    }
     vw__conjugate_map(&piece->map, pre, post);
     for (int r = 0; r < 4; ++r) { /* plane(pre(p)) = plane · (M p + t) + plane[3] */
         double n[4] = {0.0, 0.0, 0.0, piece->plane[r][3]};

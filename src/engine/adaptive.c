@@ -129,10 +129,16 @@ static int vw__cull(const vw_fill_ctx *c, int i, int j, int k, int s) {
 }
 
 void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s) {
+    const uint64_t ones = 0x0101010101010101u; /* a leaf's row of 8 flags, one store */
+    int n = (k + s > VW_BLOCK ? VW_BLOCK : k + s) - k;
     for (int a = i; a < i + s && a < VW_BLOCK; ++a)
-        for (int b = j; b < j + s && b < VW_BLOCK; ++b)
-            memset(&c->l->culled[(a * VW_BLOCK + b) * VW_BLOCK + k], 1,
-                   (size_t)((k + s > VW_BLOCK ? VW_BLOCK : k + s) - k));
+        for (int b = j; b < j + s && b < VW_BLOCK; ++b) {
+            uint8_t *row = &c->l->culled[(a * VW_BLOCK + b) * VW_BLOCK + k];
+            if (n == 8)
+                memcpy(row, &ones, sizeof ones);
+            else
+                memset(row, 1, (size_t)n);
+        }
     c->l->culled_voxels += (uint64_t)s * s * s;
 }
 

@@ -244,36 +244,56 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                               const vw_pieces_outside *outside, int cull_outside,
                               const double lo[3], int ijk[3], int s, uint8_t *skip) {
     int e = s < 8 ? s : 8, nl = s / e, count = 0;
-    for (int la = 0; la < nl; ++la)
-        for (int lb = 0; lb < nl; ++lb)
-            for (int ld = 0; ld < nl; ++ld) {
-                int leaf[3] = {la, lb, ld}, at[3], boundary = 0, first = -1;
-                vw_box3 L, image = vw_box3_empty();
-                for (int q = 0; q < 3; ++q) {
-                    L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
-                    at[q] = ijk[q] + leaf[q] * e;
-                }
-                for (int p = 0; p < n; ++p) {
-                    vw_box3 part;
-                    int meets = 1;
+    vw_box3 image[64];
+    int first[64];
+    uint8_t boundary[64];
+    for (int f = 0; f < nl * nl * nl; ++f)
+        image[f] = vw_box3_empty(), first[f] = -1, boundary[f] = 0;
+    /* piece by piece, over the leaves its box reaches: leaf l spans [lo + l e, lo + (l + 1) e]
+     * along each axis (closed), so the box [b0, b1] reaches l from ceil((b0 - lo) / e) - 1 to
+     * floor((b1 - lo) / e); the overlap test below is exact either way */
+    for (int p = 0; p < n; ++p) {
+        int from[3], to[3];
+        for (int q = 0; q < 3; ++q) {
+            from[q] = (int)ceil((box[p].lo[q] - lo[q]) / e) - 1;
+            to[q] = (int)floor((box[p].hi[q] - lo[q]) / e);
+            from[q] = from[q] < 0 ? 0 : from[q];
+            to[q] = to[q] > nl - 1 ? nl - 1 : to[q];
+        }
+        for (int la = from[0]; la <= to[0]; ++la)
+            for (int lb = from[1]; lb <= to[1]; ++lb)
+                for (int ld = from[2]; ld <= to[2]; ++ld) {
+                    int leaf[3] = {la, lb, ld}, f = (la * nl + lb) * nl + ld, meets = 1;
+                    vw_box3 L, part;
                     for (int q = 0; q < 3; ++q) { /* (no NaN: comparisons, not libm) */
+                        L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
                         part.lo[q] = L.lo[q] > box[p].lo[q] ? L.lo[q] : box[p].lo[q];
                         part.hi[q] = L.hi[q] < box[p].hi[q] ? L.hi[q] : box[p].hi[q];
                         meets &= part.lo[q] <= part.hi[q];
                     }
                     if (!meets) continue;
-                    if (first < 0) first = p;
-                    vw_box3_grow_affine(&image, &part, &pc[p].map);
-                    boundary = boundary || vw__boundary_meets(&pc[p], &L);
+                    if (first[f] < 0) first[f] = p;
+                    vw_box3_grow_affine(&image[f], &part, &pc[p].map);
+                    boundary[f] = boundary[f] || vw__boundary_meets(&pc[p], &L);
                 }
-                vw_box3 in_pieces = image;
-                if (!cull_outside) vw_box3_grow_affine(&image, &L, &outside->map);
-                uint8_t *done = &skip[(la * nl + lb) * nl + ld];
-                if (vw_fill_misses_input(c, &image, 0.0)) {
+    }
+    for (int la = 0; la < nl; ++la)
+        for (int lb = 0; lb < nl; ++lb)
+            for (int ld = 0; ld < nl; ++ld) {
+                int leaf[3] = {la, lb, ld}, at[3], f = (la * nl + lb) * nl + ld;
+                vw_box3 L;
+                for (int q = 0; q < 3; ++q) {
+                    L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+                    at[q] = ijk[q] + leaf[q] * e;
+                }
+                vw_box3 in_pieces = image[f];
+                if (!cull_outside) vw_box3_grow_affine(&image[f], &L, &outside->map);
+                uint8_t *done = &skip[f];
+                if (vw_fill_misses_input(c, &image[f], 0.0)) {
                     vw_fill_mark_culled(c, at[0], at[1], at[2], e);
                     *done = 1;
-                } else if (e == 8 && !boundary && c->l->uniform_fn) {
-                    *done = (uint8_t)vw__uniform_leaf(c, pc, n, first, &L, &in_pieces, at);
+                } else if (e == 8 && !boundary[f] && c->l->uniform_fn) {
+                    *done = (uint8_t)vw__uniform_leaf(c, pc, n, first[f], &L, &in_pieces, at);
                 }
                 count += *done;
             }
@@ -338,12 +358,15 @@ static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const 
     const vw_affine *map = &pc[p].map;
     double x0[3], step[3] = {map->m[0][2], map->m[1][2], map->m[2][2]};
     vw_affine_apply(map, y, x0);
-    for (; take; take &= take - 1) {
-        int d = __builtin_ctzll(take);
-        double *x = l->pos[at + d];
-        x[0] = x0[0] + d * step[0], x[1] = x0[1] + d * step[1], x[2] = x0[2] + d * step[2];
-        l->state[at + d] = 1;
-        owner[d] = p;
+    while (take) { /* run by run of consecutive points (mostly one) */
+        int d = __builtin_ctzll(take), end = d + __builtin_ctzll(~(take >> d));
+        take &= end < 64 ? ~(uint64_t)0 << end : 0;
+        for (; d < end; ++d) {
+            double *x = l->pos[at + d];
+            x[0] = x0[0] + d * step[0], x[1] = x0[1] + d * step[1], x[2] = x0[2] + d * step[2];
+            l->state[at + d] = 1;
+            owner[d] = p;
+        }
     }
     return 1;
 }
@@ -371,6 +394,22 @@ static int vw__outside_run(const vw_affine_piece *pc, const int *list, int n, co
         if (enter <= leave + 1.0) first = fmin(first, fmax(1.0, floor(enter)));
     }
     return (int)first;
+}
+
+/* Bit d set where row[d] != 0, d < n: the points of a row that have a position (state 1 or
+ * 2: a byte's two low bits), eight at a time. */
+static uint64_t vw__known_bits(const uint8_t *row, int n) {
+    uint64_t bits = 0;
+    int d = 0;
+    for (; d + 8 <= n; d += 8) {
+        uint64_t w;
+        memcpy(&w, row + d, sizeof w);
+        w = (w | w >> 1) & 0x0101010101010101u;         /* bit 0 of byte i: row[d + i] != 0 */
+        bits |= ((w * 0x0102040810204080u) >> 56) << d; /* byte i's bit 0 to bit i */
+    }
+    for (; d < n; ++d)
+        bits |= (uint64_t)(row[d] != 0) << d;
+    return bits;
 }
 
 /* The pieces that filled points of a row, tried first on the next row (most rows are
@@ -413,10 +452,9 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                 skip ? vw__row_needed(skip, log2e, nl, s, l->forward_neighbours, a, b) : all;
             if (!open) continue;
             int at = vw_lattice_index(ijk[0] + a, ijk[1] + b, ijk[2]);
-            for (int d = 0; d <= s; ++d) { /* the 27 exact points, a neighbour's shared face */
-                open &= ~((uint64_t)(l->state[at + d] != 0) << d);
-                owner[d] = -1;
-            }
+            /* not the points known already: the 27 exact ones, a neighbour's shared face */
+            open &= ~vw__known_bits(&l->state[at], s + 1);
+            memset(owner, 0xff, (size_t)(s + 1) * sizeof *owner); /* -1: none */
             double y[3] = {lo[0] + a, lo[1] + b, lo[2]};
             vw__takers now = {{0}, 0};
             for (int e = 0; e < last.n && open; ++e)

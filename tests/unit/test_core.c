@@ -1,5 +1,5 @@
-/* Transformations, scalar·transformation (§3.3), the evaluator of Eq. 3, the shared
- * scheduler (work queue, block grid). */
+/* Transformations, scalar·transformation (§3.3), the evaluator of Eq. 3, a piece's change
+ * of frame, the shared scheduler (work queue, block grid). */
 #include "test_util.h"
 
 #include "core/affine.h"
@@ -241,6 +241,61 @@ static void test_block_grid(void **state) {
                 assert_int_equal(hit[i][j][k], 1);
 }
 
+/* vw_affine_piece_conjugate against its definition, map ← post ∘ map ∘ pre and each plane
+ * ← plane ∘ pre, written out with vw_affine_compose: bit for bit where pre and post scale
+ * and shift each axis alone (its shortcut for the grids' index-to-world), and to rounding
+ * where pre turns. */
+static void conjugate_by_definition(const vw_affine_piece *in, const vw_affine *pre,
+                                    const vw_affine *post, vw_affine_piece *out) {
+    vw_affine t = vw_affine_compose(&in->map, pre);
+    *out = *in;
+    out->map = vw_affine_compose(post, &t);
+    for (int r = 0; r < 4; ++r) {
+        double n[4] = {0.0, 0.0, 0.0, in->plane[r][3]};
+        for (int q = 0; q < 3; ++q) {
+            for (int c = 0; c < 3; ++c)
+                n[c] += in->plane[r][q] * pre->m[q][c];
+            n[3] += in->plane[r][q] * pre->m[q][3];
+        }
+        memcpy(out->plane[r], n, sizeof n);
+    }
+}
+
+static void test_piece_conjugate(void **state) {
+    (void)state;
+    uint64_t seed = 0x5eed2026u;
+    for (int trial = 0; trial < 200; ++trial) {
+        vw_affine_piece piece, fast, want;
+        piece.map = random_affine(&seed);
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                piece.plane[r][c] = tu_rand(&seed, -3, 3);
+        vw_affine pre = vw_affine_zero(), post = vw_affine_zero();
+        for (int q = 0; q < 3; ++q) { /* a voxel size (signed: a flipped axis) and an origin */
+            pre.m[q][q] = tu_rand(&seed, -0.5, 0.5), pre.m[q][3] = tu_rand(&seed, -20, 20);
+            post.m[q][q] = tu_rand(&seed, -8, 8), post.m[q][3] = tu_rand(&seed, -90, 90);
+        }
+        fast = piece;
+        vw_affine_piece_conjugate(&fast, &pre, &post);
+        conjugate_by_definition(&piece, &pre, &post, &want);
+        assert_memory_equal(&fast.map, &want.map, sizeof want.map);
+        assert_memory_equal(fast.plane, want.plane, sizeof want.plane);
+        pre = vw_affine_compose(&pre,
+                                &(vw_affine){{{0.8, -0.6, 0, 0}, {0.6, 0.8, 0, 0}, {0, 0, 1, 0}}});
+        fast = piece;
+        vw_affine_piece_conjugate(&fast, &pre, &post);
+        conjugate_by_definition(&piece, &pre, &post, &want);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c)
+                assert_near(fast.map.m[r][c], want.map.m[r][c],
+                            1e-9 * (1 + fabs(want.map.m[r][c])));
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c)
+                assert_near(fast.plane[r][c], want.plane[r][c],
+                            1e-12 * (1 + fabs(want.plane[r][c])));
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_invert_compose),
@@ -248,6 +303,7 @@ int main(void) {
         cmocka_unit_test(test_composition_vs_displacement),
         cmocka_unit_test(test_quat_between),
         cmocka_unit_test(test_evaluator),
+        cmocka_unit_test(test_piece_conjugate),
         cmocka_unit_test(test_work_queue),
         cmocka_unit_test(test_block_grid),
     };
