@@ -8,10 +8,12 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 namespace {
@@ -43,6 +45,24 @@ double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree 
                   double inv_dx, const int s[3]) {
     openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
     const openvdb::Coord o = leaf.origin();
+    /* values and active bits read straight from the buffers (a buffer's every access
+     * otherwise checks whether it is loaded); the six leaves across this one's faces
+     * (another colour each: not written while this colour sweeps) looked up once, NULL
+     * where the tree has none */
+    float *value = leaf.buffer().data();
+    const Leaf::NodeMaskType &on = leaf.getValueMask();
+    const float *across_value[3][2] = {{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}};
+    const Leaf::NodeMaskType *across_on[3][2] = {
+        {nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}};
+    for (int q = 0; q < 3; ++q)
+        for (int side = 0; side < 2; ++side) {
+            openvdb::Coord c = o;
+            c[q] += side ? 8 : -8;
+            if (const Leaf *l = tree.probeConstLeaf(c)) {
+                across_value[q][side] = l->buffer().data();
+                across_on[q][side] = &l->getValueMask();
+            }
+        }
     const double inf = std::numeric_limits<double>::infinity();
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
@@ -52,30 +72,42 @@ double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree 
             for (int k = 0; k < 8; ++k) {
                 const int z = s[2] > 0 ? k : 7 - k;
                 const openvdb::Index n = Leaf::coordToOffset(openvdb::Coord(x, y, z));
-                if (!leaf.isValueOn(n) || frozen.isOn(n)) continue;
-                const float v = leaf.getValue(n);
-                const openvdb::Coord p = o + openvdb::Coord(x, y, z);
+                if (!on.isOn(n) || frozen.isOn(n)) continue;
+                const float v = value[n];
                 /* a neighbour inside this leaf is read from it directly (it may have been
-                 * lowered a moment ago), one outside through the tree (another colour);
-                 * one outside the band is no source (its value is only the background) */
+                 * lowered a moment ago), one outside from the leaf across that face (or,
+                 * with none, through the tree: a tile); one outside the band is no source
+                 * (its value is only the background) */
                 auto at = [&](int dx, int dy, int dz) {
                     const int nx = x + dx, ny = y + dy, nz = z + dz;
                     float w;
                     if ((nx | ny | nz) >= 0 && nx < 8 && ny < 8 && nz < 8) {
                         const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx, ny, nz));
-                        if (!leaf.isValueOn(m)) return inf;
-                        w = leaf.getValue(m);
-                    } else if (!acc.probeValue(p.offsetBy(dx, dy, dz), w)) {
-                        return inf;
+                        if (!on.isOn(m)) return inf;
+                        w = value[m];
+                    } else {
+                        const int q = dx ? 0 : dy ? 1 : 2, side = dx + dy + dz > 0;
+                        if (const float *other = across_value[q][side]) {
+                            const openvdb::Index m =
+                                Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
+                            if (!across_on[q][side]->isOn(m)) return inf;
+                            w = other[m];
+                        } else if (!acc.probeValue(o.offsetBy(nx, ny, nz), w)) {
+                            return inf;
+                        }
                     }
                     return std::fabs(double(w)) * inv_dx;
                 };
                 const double a = std::min(at(-1, 0, 0), at(1, 0, 0));
                 const double b = std::min(at(0, -1, 0), at(0, 1, 0));
                 const double c = std::min(at(0, 0, -1), at(0, 0, 1));
-                const double u = godunov(a, b, c) / inv_dx, old = std::fabs(double(v));
-                if (u < old) {
-                    leaf.setValueOnly(n, float(v < 0.0f ? -u : u));
+                const double old = std::fabs(double(v));
+                const double u = godunov(a, b, c) / inv_dx;
+                /* (a u below the value by less than its float's rounding stores the same
+                 * float: no change, or a settled leaf would never look settled) */
+                const float lowered = float(v < 0.0f ? -u : u);
+                if (u < old && lowered != v) {
+                    value[n] = lowered;
                     change = std::max(change, old - u);
                 }
             }
@@ -136,6 +168,28 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
         const openvdb::Coord o = leaves.leaf(n).origin() >> 3;
         colour[(o.x() & 1) | ((o.y() & 1) << 1) | ((o.z() & 1) << 2)].push_back(n);
     }
+    /* A leaf's sweep in one order reads only the leaf and the six across its faces. Each
+     * leaf counts the sweeps that changed it (version); a sweep that changed nothing notes
+     * the sum of those counts over the seven (they only grow: an equal sum means none
+     * changed), and the same order is skipped for as long as the sum stays: it would read
+     * the same values and change nothing again. Most of a band settles in the first round,
+     * so the rounds after it sweep only near what still moves. */
+    const size_t count = leaves.leafCount();
+    std::unordered_map<const Leaf *, size_t> index_of;
+    for (size_t n = 0; n < count; ++n)
+        index_of.emplace(&leaves.leaf(n), n);
+    std::vector<std::array<size_t, 6>> across(count);
+    const size_t no_leaf = count;
+    for_each_index(count, [&](size_t n) {
+        for (int f = 0; f < 6; ++f) {
+            openvdb::Coord c = leaves.leaf(n).origin();
+            c[f / 2] += f % 2 ? 8 : -8;
+            const Leaf *l = tree.probeConstLeaf(c);
+            across[n][f] = l ? index_of.at(l) : no_leaf;
+        }
+    });
+    std::vector<uint64_t> version(count + 1, 0); /* [count]: "no leaf", never changes */
+    std::vector<uint64_t> quiet(8 * count, UINT64_MAX);
     /* 8 orders a round; rounds until nothing moves by 1e-4 voxels (a band a few voxels
      * wide settles in one or two) */
     for (int round = 0; round < 2 * layers + 2; ++round) {
@@ -146,9 +200,17 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
                 std::vector<double> change(list.size(), 0.0);
                 for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
+                    uint64_t sum = version[n];
+                    for (size_t m : across[n])
+                        sum += version[m];
+                    if (quiet[8 * n + order] == sum) return; /* nothing it reads has moved */
                     change[i] =
                         sweep_leaf(leaves.leaf(n), seeds[n] ? seeds[n]->getValueMask() : none, tree,
                                    inv_dx, s);
+                    if (change[i] > 0.0)
+                        version[n]++;
+                    else
+                        quiet[8 * n + order] = sum;
                 });
                 for (double c : change)
                     moved = std::max(moved, c);
