@@ -41,28 +41,22 @@ inline double godunov(double a, double b, double c) {
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
  * non-frozen active voxel lowered to its upwind update. Distances in voxels. Returns the
  * largest change. */
-double sweep_leaf(Leaf &leaf, const Leaf::NodeMaskType &frozen, const FloatTree &tree,
-                  double inv_dx, const int s[3]) {
+double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
+                  const Leaf::NodeMaskType &frozen, const FloatTree &tree, double inv_dx,
+                  const int s[3]) {
     openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
     const openvdb::Coord o = leaf.origin();
     /* values and active bits read straight from the buffers (a buffer's every access
-     * otherwise checks whether it is loaded); the six leaves across this one's faces
-     * (another colour each: not written while this colour sweeps) looked up once, NULL
-     * where the tree has none */
+     * otherwise checks whether it is loaded), this leaf's and those of the six across its
+     * faces (another colour each: not written while this colour sweeps) */
     float *value = leaf.buffer().data();
     const Leaf::NodeMaskType &on = leaf.getValueMask();
-    const float *across_value[3][2] = {{nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}};
-    const Leaf::NodeMaskType *across_on[3][2] = {
-        {nullptr, nullptr}, {nullptr, nullptr}, {nullptr, nullptr}};
-    for (int q = 0; q < 3; ++q)
-        for (int side = 0; side < 2; ++side) {
-            openvdb::Coord c = o;
-            c[q] += side ? 8 : -8;
-            if (const Leaf *l = tree.probeConstLeaf(c)) {
-                across_value[q][side] = l->buffer().data();
-                across_on[q][side] = &l->getValueMask();
-            }
-        }
+    const float *across_value[3][2];
+    const Leaf::NodeMaskType *across_on[3][2];
+    for (int f = 0; f < 6; ++f) {
+        across_value[f / 2][f % 2] = across[f] ? across[f]->buffer().data() : nullptr;
+        across_on[f / 2][f % 2] = across[f] ? &across[f]->getValueMask() : nullptr;
+    }
     const double inf = std::numeric_limits<double>::infinity();
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
@@ -178,14 +172,17 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
     std::unordered_map<const Leaf *, size_t> index_of;
     for (size_t n = 0; n < count; ++n)
         index_of.emplace(&leaves.leaf(n), n);
-    std::vector<std::array<size_t, 6>> across(count);
+    /* across[n][f]: the leaf across face f (axis f / 2, side f % 2: - then +) and its
+     * index, or NULL and no_leaf where the tree has none */
+    std::vector<std::array<const Leaf *, 6>> across(count);
+    std::vector<std::array<size_t, 6>> across_index(count);
     const size_t no_leaf = count;
     for_each_index(count, [&](size_t n) {
         for (int f = 0; f < 6; ++f) {
             openvdb::Coord c = leaves.leaf(n).origin();
             c[f / 2] += f % 2 ? 8 : -8;
-            const Leaf *l = tree.probeConstLeaf(c);
-            across[n][f] = l ? index_of.at(l) : no_leaf;
+            across[n][f] = tree.probeConstLeaf(c);
+            across_index[n][f] = across[n][f] ? index_of.at(across[n][f]) : no_leaf;
         }
     });
     std::vector<uint64_t> version(count + 1, 0); /* [count]: "no leaf", never changes */
@@ -201,12 +198,12 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
                 for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     uint64_t sum = version[n];
-                    for (size_t m : across[n])
+                    for (size_t m : across_index[n])
                         sum += version[m];
                     if (quiet[8 * n + order] == sum) return; /* nothing it reads has moved */
                     change[i] =
-                        sweep_leaf(leaves.leaf(n), seeds[n] ? seeds[n]->getValueMask() : none, tree,
-                                   inv_dx, s);
+                        sweep_leaf(leaves.leaf(n), across[n],
+                                   seeds[n] ? seeds[n]->getValueMask() : none, tree, inv_dx, s);
                     if (change[i] > 0.0)
                         version[n]++;
                     else
