@@ -33,7 +33,30 @@ static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
     }
 }
 
-static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend};
+/* F is not differentiable across the ends of the range, except on the neutral line: inside,
+ * dF/dh = (1 − kz)(cos θ Â + sin θ N̂); beyond, the tangent cos θ Â + sin θ N̂ alone. The
+ * kink's image is the plane through the centre of curvature P = C + ρN̂ normal to the end's
+ * tangent t = cos θe Â + sin θe N̂ (θe = k he): a ball that reaches it is sharp (refined down
+ * to exact evaluations, src/core/sharpness.c), where the error check could miss the kink.
+ * (y − P)·t = (y − C)·t − sin θe / k, which tends to (y − C)·Â − he as k → 0. */
+static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
+    const vw_barr_params *p = f->self;
+    const double *A = p->axis, *N = p->toward;
+    if (p->rate == 0.0) return 0;
+    for (int e = 0; e < 2; ++e) {
+        double he = p->range[e], th = p->rate * he;
+        if (!isfinite(he)) continue;
+        double t[3], along = 0.0;
+        for (int q = 0; q < 3; ++q) {
+            t[q] = cos(th) * A[q] + sin(th) * N[q];
+            along += (c[q] - p->origin[q]) * t[q];
+        }
+        if (fabs(along - sin(th) / p->rate) <= radius) return 1;
+    }
+    return 0;
+}
+
+static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend, .near_sharp = vw__near_sharp};
 
 static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
     static const char *const extra[] = {"toward", "range", NULL};

@@ -280,6 +280,39 @@ static void test_barr(void **state) {
     vw_scene_free(&scene);
 }
 
+/* The bend's near_sharp (barr_bend.c): F's derivative along the axis jumps at the range's
+ * ends by the factor 1 − kz (checked here by one-sided differences), and a ball is sharp
+ * where it reaches the kink's image, the plane through the centre of curvature normal to
+ * the end's tangent; on the neutral line (z = 0) F is smooth. */
+static void test_bend_near_sharp(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    tu_build("{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0,0,0],\"axis\":[0,0,1],"
+             "\"toward\":[1,0,0],\"rate\":0.5,\"range\":[-1,1]}]}",
+             0.01, &scene, &stack);
+    const vw_fieldset *f = &stack.levels[0].fields;
+    const double eps = 1e-6, z = 0.3, k = 0.5;
+    double at_end[3] = {z, 0.2, 1.0}, below[3] = {z, 0.2, 1.0 - eps},
+           above[3] = {z, 0.2, 1.0 + eps};
+    double y[3], yb[3], ya[3];
+    f->methods->evaluate(f, at_end, y);
+    f->methods->evaluate(f, below, yb);
+    f->methods->evaluate(f, above, ya);
+    double inside = dist(y, yb) / eps, beyond = dist(ya, y) / eps;
+    assert_true(fabs(inside - (1.0 - k * z)) < 1e-4 && fabs(beyond - 1.0) < 1e-4);
+    /* y lies on the kink's image; t = cos θ Â + sin θ N̂ = (sin 0.5, 0, cos 0.5) */
+    const double t[3] = {sin(0.5), 0.0, cos(0.5)};
+    double off[3] = {y[0] + 0.05 * t[0], y[1], y[2] + 0.05 * t[2]};
+    assert_true(vw_fieldset_near_sharp(f, y, 0.01));
+    assert_false(vw_fieldset_near_sharp(f, off, 0.01));
+    assert_true(vw_fieldset_near_sharp(f, off, 0.06));
+    const double middle[3] = {0.0, 0.0, 0.0}; /* inside the range, far from both ends */
+    assert_false(vw_fieldset_near_sharp(f, middle, 0.5));
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 /* "invert": true on a feature warp is its true inverse: D(D⁻¹(y)) = y. */
 static void test_invert(void **state) {
     (void)state;
@@ -476,6 +509,7 @@ int main(void) {
         cmocka_unit_test(test_bspline_terms),
         cmocka_unit_test(test_ffd_near_sharp),
         cmocka_unit_test(test_barr),
+        cmocka_unit_test(test_bend_near_sharp),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
         cmocka_unit_test(test_bvh),
