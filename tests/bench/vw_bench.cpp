@@ -4,7 +4,7 @@
 //   vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--inputs fog,levelset,bunny]
 //            [--reps N] [--all-reps] [--verify] [--no-memory] [--no-error] [--keep] [--dir DIR]
 //            [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages]
-//            [--no-ffd] [--bunny FOG.vdb] [--wait-quiet S]
+//            [--no-ffd] [--no-bend] [--bunny FOG.vdb] [--wait-quiet S]
 //
 // Inputs are made here with OpenVDB's own tools (a fog sphere with interior active tiles
 // and a narrow-band level set sphere of the same extent), written to a temporary folder and
@@ -281,6 +281,7 @@ struct Config {
     bool openvdb = true, exact = true, affine = true; // --voxwarp-only: skip OpenVDB and --exact runs (profiling)
     bool cages = true; // --no-cages: skip the tets case and the cage build
     bool ffd = true;   // --no-ffd: skip the bunny input and its FFD case
+    bool bend = true;  // --no-bend: skip the level set's bend case
     bool bunnyAsked = false; // --inputs named it: its file must exist
     std::string bunny; // --bunny: the real fog input (default: the mesh cache's)
     double waitQuiet = 0; // seconds to wait for a 1-minute load average below 0.5
@@ -438,6 +439,46 @@ bool readBunny(const std::string& path, Input& in)
     return true;
 }
 
+// The contract's bend (Barr 1984, docs/math.md), written here from its definition, with
+// its inverse in closed form (voxwarp inverts it numerically, by Newton): with h = (x - C).A,
+// z = (x - C).N, hc = clamp(h, h0, h1), theta = k hc and rho = 1/k,
+//     F(x) = C + rho N + (rho - z)(sin theta A - cos theta N) + (h - hc)(cos theta A + sin theta N) + b,
+// b the part of x - C along A x N. Inside the range F turns the slab at h about the centre
+// of curvature P = C + rho N to the angle k h, keeping its distance rho - z from P; so y's
+// angle about P gives h = angle / k and its distance gives z. Past an end of the range F
+// continues along that end's tangent: y's coordinates in the end's frame (radial, tangent)
+// give rho - z and h - hc. For k > 0 and points with k z < 1 (the map unfolded there).
+struct BarrBend {
+    Vec3d C, A, N;
+    double k = 0, h0 = 0, h1 = 0;
+
+    Vec3d forward(const Vec3d& x) const
+    {
+        const Vec3d r = x - C;
+        const double h = r.dot(A), z = r.dot(N), hc = std::min(std::max(h, h0), h1);
+        const double th = k * hc, rho = 1.0 / k;
+        const Vec3d b = r - h * A - z * N;
+        return C + rho * N + (rho - z) * (std::sin(th) * A - std::cos(th) * N) +
+               (h - hc) * (std::cos(th) * A + std::sin(th) * N) + b;
+    }
+    Vec3d inverse(const Vec3d& y) const
+    {
+        const Vec3d r = y - C;
+        const double rho = 1.0 / k, u = r.dot(A), v = r.dot(N) - rho; // y - P in (A, N)
+        const Vec3d b = r - r.dot(A) * A - r.dot(N) * N;
+        const double angle = std::atan2(u, -v); // (u, v) = (rho - z)(sin, -cos) of the angle
+        double h, z;
+        if (angle >= k * h0 && angle <= k * h1) {
+            h = angle / k, z = rho - std::sqrt(u * u + v * v);
+        } else {
+            const double end = angle > k * h1 ? h1 : h0, th = k * end;
+            z = rho - (u * std::sin(th) - v * std::cos(th)); // radial: (sin, -cos)
+            h = end + (u * std::cos(th) + v * std::sin(th)); // tangent: (cos, sin)
+        }
+        return C + h * A + z * N + b;
+    }
+};
+
 struct Case {
     std::string name;     // "affine", "features 16"
     std::string scenePath;
@@ -447,6 +488,8 @@ struct Case {
     bool cage = false;   // tets: no OpenVDB side
     bool ffd = false;    // the bunny's 4x4x4 Bernstein FFD: GridResampler + Newton
     bool onBunny = false; // issue 12's 16 features, placed on the bunny
+    bool bend = false;    // a Barr bend (level set only): GridResampler + its closed-form inverse
+    BarrBend bendWorld;   // bend: in world space
     openvdb::Mat4d fwdWorldRow; // affine: forward world map, OpenVDB row-vector convention
     vwref::Scene ref;           // features: the reference mapping
     BernsteinFfd ffdIndex;      // ffd: the lattice in the input's index space (OpenVDB's side)
@@ -457,6 +500,7 @@ struct Case {
     {
         if (cage) return input == "fog";
         if (ffd || onBunny) return input == "bunny";
+        if (bend) return input == "levelset";
         return affine || input != "bunny";
     }
 };
@@ -698,6 +742,19 @@ std::string ffdScene(const BernsteinFfd& f)
     return js + "]}]}\n";
 }
 
+// The level set's bend: the sphere's vertical axis (z) through its centre bent toward +x by
+// 60 degrees over its height [-R, R] (radius of curvature 1.91 R, so k z < 1 everywhere in
+// the band: no fold).
+std::string bendScene(const Config& c, BarrBend& b)
+{
+    const double R = c.radiusVoxels * c.voxel;
+    b.C = c.centre, b.A = Vec3d(0, 0, 1), b.N = Vec3d(1, 0, 0);
+    b.k = (M_PI / 3.0) / (2.0 * R), b.h0 = -R, b.h1 = R;
+    return "{\"voxwarp\": 1, \"warps\": [{\"type\": \"bend\", \"origin\": " + jvec(b.C) +
+           ", \"axis\": " + jvec(b.A) + ", \"toward\": " + jvec(b.N) +
+           fmt(", \"rate\": %.17g, \"range\": [%.17g, %.17g]}]}\n", b.k, b.h0, b.h1);
+}
+
 // A GridResampler transformer's call counts: GridResampler copies the transformer for each
 // task; every copy counts its own calls and adds them to the run's totals when it goes.
 struct CallCounter {
@@ -790,6 +847,28 @@ struct FfdIndexMap : CallCounter {
         haveLast = true, lastY = y, lastX = x, lastF = F;
         std::memcpy(lastJ, J, sizeof J);
         return x;
+    }
+};
+
+// OpenVDB's side of the bend case, in index space: transform = F, invTransform = F^-1 in
+// closed form (BarrBend), both through the grid's transform.
+struct BendIndexMap : CallCounter {
+    const BarrBend* bend;
+    const openvdb::math::Transform* xf;
+
+    BendIndexMap(const BarrBend* b, const openvdb::math::Transform* x, std::atomic<uint64_t>* is,
+                 std::atomic<uint64_t>* fs)
+        : CallCounter(is, fs), bend(b), xf(x) {}
+    BendIndexMap(const BendIndexMap& o) : CallCounter(o), bend(o.bend), xf(o.xf) {}
+    Vec3d transform(const Vec3d& x) const
+    {
+        ++fwd;
+        return xf->worldToIndex(bend->forward(xf->indexToWorld(x)));
+    }
+    Vec3d invTransform(const Vec3d& y) const
+    {
+        ++inv;
+        return xf->worldToIndex(bend->inverse(xf->indexToWorld(y)));
     }
 };
 
@@ -903,6 +982,18 @@ struct OvdbRun {
     FloatGrid::Ptr out;
 };
 
+// GridResampler with `map` (BoxSampler), timed into r (r.out: the output grid).
+template <typename Map>
+void resampleTimed(const Map& map, const FloatGrid& inGrid, int threads, OvdbRun& r)
+{
+    openvdb::tools::GridResampler R;
+    R.setThreaded(threads > 1);
+    const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
+    R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out);
+    r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
+    r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+}
+
 OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid* src = nullptr,
                    const vw_mapping* engine = nullptr)
 {
@@ -920,22 +1011,15 @@ OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid*
         T.transformGrid<openvdb::tools::BoxSampler>(inGrid, *r.out);
         r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
         r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+    } else if (c.bend && !engine) {
+        resampleTimed(BendIndexMap(&c.bendWorld, &in.grid->transform(), &inv, &fwd), inGrid,
+                      threads, r);
     } else if (c.ffd) {
-        FfdIndexMap map(&c.ffdIndex, &inv, &fwd);
-        openvdb::tools::GridResampler R;
-        R.setThreaded(threads > 1);
-        const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
-        R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out);
-        r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
-        r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+        resampleTimed(FfdIndexMap(&c.ffdIndex, &inv, &fwd), inGrid, threads, r);
     } else {
-        RefIndexMap map(&c.ref, &in.grid->transform(), in.grid->voxelSize()[0], &inv, &fwd, engine);
-        openvdb::tools::GridResampler R;
-        R.setThreaded(threads > 1);
-        const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
-        R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out);
-        r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
-        r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+        resampleTimed(RefIndexMap(&c.ref, &in.grid->transform(), in.grid->voxelSize()[0], &inv,
+                                  &fwd, engine),
+                      inGrid, threads, r);
     }
     if (r.out->getGridClass() == openvdb::GRID_LEVEL_SET) {
         // OpenVDB's own finish of a resampled level set: fast sweeping over the band it
@@ -1159,6 +1243,34 @@ struct EngineMapping {
     EngineMapping(const EngineMapping&) = delete;
     EngineMapping& operator=(const EngineMapping&) = delete;
 };
+
+// The bend's closed-form inverse (OpenVDB's side) checked before it is timed: against its
+// own forward map, and against voxwarp's exact evaluation (vw_mapping_eval, a Newton solve),
+// on a 21^3 grid of points over the input's active box. Dies if either is off.
+void checkBend(const Input& in, const Case& c)
+{
+    const EngineMapping em(in, c);
+    const openvdb::math::Transform& xf = in.grid->transform();
+    const openvdb::CoordBBox box = in.grid->evalActiveVoxelBoundingBox();
+    double roundTrip = 0, engine = 0;
+    for (int i = 0; i <= 20; ++i)
+        for (int j = 0; j <= 20; ++j)
+            for (int k = 0; k <= 20; ++k) {
+                const Vec3d f(i / 20.0, j / 20.0, k / 20.0);
+                const Vec3d y = box.min().asVec3d() + f * (box.max() - box.min()).asVec3d();
+                const Vec3d x = xf.worldToIndex(c.bendWorld.inverse(xf.indexToWorld(y)));
+                const Vec3d back = xf.worldToIndex(c.bendWorld.forward(xf.indexToWorld(x)));
+                roundTrip = std::max(roundTrip, (back - y).length());
+                const double yi[3] = {y[0], y[1], y[2]};
+                double xe[3];
+                vw_mapping_eval(&em.m, yi, xe);
+                engine = std::max(engine, (Vec3d(xe[0], xe[1], xe[2]) - x).length());
+            }
+    std::printf("- bend on %s: closed-form inverse against its forward map %.2g voxels, against "
+                "voxwarp's exact evaluation %.2g voxels (9261 points over the active box)\n",
+                in.name.c_str(), roundTrip, engine);
+    if (!(roundTrip < 1e-6 && engine < 1e-4)) die("the bench's bend inverse disagrees");
+}
 
 // ------------------------------------------------------------------ approximation error
 
@@ -1491,6 +1603,7 @@ int main(int argc, char** argv)
         else if (a == "--no-features") cfg.features.clear(), cfg.smooth.clear();
         else if (a == "--no-cages") cfg.cages = false;
         else if (a == "--no-ffd") cfg.ffd = false;
+        else if (a == "--no-bend") cfg.bend = false;
         else if (a == "--bunny") cfg.bunny = value();
         else if (a == "--smooth") cfg.smooth = parseInts(value(), "smooth feature");
         else if (a == "--no-memory") cfg.memory = false;
@@ -1502,7 +1615,7 @@ int main(int argc, char** argv)
         else if (a == "--help" || a == "-h") {
             std::printf("usage: vw_bench [--quick] [--threads 1,2] [--features 4,16,64] [--smooth 16] "
                         "[--inputs fog,levelset] [--reps N] [--all-reps] [--verify] [--no-memory] "
-                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--no-ffd] [--bunny FOG.vdb] [--wait-quiet SECONDS]\n");
+                        "[--no-error] [--keep] [--dir DIR] [--strict] [--voxwarp-only] [--no-affine] [--no-features] [--no-cages] [--no-ffd] [--no-bend] [--bunny FOG.vdb] [--wait-quiet SECONDS]\n");
             return 0;
         } else die("unknown option %s (try --help)", a.c_str());
     }
@@ -1639,6 +1752,15 @@ int main(int argc, char** argv)
         cases.push_back(std::move(c));
     }
     for (const Input& in : inputs) {
+        if (in.name != "levelset" || !cfg.bend) continue;
+        Case c;
+        c.name = "bend";
+        c.bend = true;
+        c.scenePath = dir + "/bend.json";
+        writeText(c.scenePath, bendScene(cfg, c.bendWorld));
+        cases.push_back(std::move(c));
+    }
+    for (const Input& in : inputs) {
         if (in.name != "bunny" || !cfg.ffd) continue;
         Case c;
         c.name = "ffd 4x4x4";
@@ -1654,6 +1776,9 @@ int main(int argc, char** argv)
         vw_error err;
         if (vw_scene_read(c.scenePath.c_str(), 0.0, &c.scene, &err)) die("%s", err.message);
     }
+    for (const Input& in : inputs)
+        for (const Case& c : cases)
+            if (c.bend && c.runsOn(in.name)) checkBend(in, c);
     if (cfg.cages && !cageBuild.error.empty())
         std::printf("- cages skipped: %s\n", cageBuild.error.c_str());
     else if (cfg.cages)
@@ -1674,7 +1799,9 @@ int main(int argc, char** argv)
                 "fixed, the inner 2 x 2 x 2 turned by +-0.08 rad about y (upper / lower layer), "
                 "the upper leaning by 0.04 L in z, all pulled down by 0.03 L and out by 4 %% "
                 "(bunny input only; OpenVDB: GridResampler + a functor "
-                "inverting the bench's own Bernstein FFD by damped Newton) (%s)\n",
+                "inverting the bench's own Bernstein FFD by damped Newton); bend = the level "
+                "set's z axis through its centre bent toward +x by 60 deg over [-R, R] (Barr; "
+                "OpenVDB: GridResampler + the bend's closed-form inverse) (%s)\n",
                 dir.c_str());
     const std::string reps = cfg.minRepSeconds > 1e29
                                  ? fmt("best of %d runs, every case", cfg.maxReps)
