@@ -16,8 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
-    const vw_barr_params *p = f->self;
+/* F at x and, where J is not NULL, its Jacobian. With g = 1 − kz inside the range and 1
+ * beyond it (where θ is that end's, and the rest h − ĥ runs along its tangent):
+ *     ∂F/∂h = g (cos θ Â + sin θ N̂),  ∂F/∂z = −sin θ Â + cos θ N̂,
+ * and the part along Â × N̂ is carried unchanged, so
+ *     J = ∂F/∂h Âᵀ + ∂F/∂z N̂ᵀ + (I − ÂÂᵀ − N̂N̂ᵀ). */
+static void vw__bend_at(const vw_barr_params *p, const double x[3], double out[3], double J[3][3]) {
     const double *A = p->axis, *N = p->toward;
     double d[3] = {x[0] - p->origin[0], x[1] - p->origin[1], x[2] - p->origin[2]};
     double h = d[0] * A[0] + d[1] * A[1] + d[2] * A[2], z = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
@@ -31,6 +35,26 @@ static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
         double b = d[q] - h * A[q] - z * N[q]; /* the part along Â × N̂ */
         out[q] = p->origin[q] + (along + rest * c) * A[q] + (across + rest * s) * N[q] + b;
     }
+    if (!J) return;
+    double g = h == hc ? 1.0 - k * z : 1.0;
+    for (int r = 0; r < 3; ++r) {
+        double dh = g * (c * A[r] + s * N[r]), dz = -s * A[r] + c * N[r];
+        for (int q = 0; q < 3; ++q)
+            J[r][q] = dh * A[q] + dz * N[q] + (r == q) - A[r] * A[q] - N[r] * N[q];
+    }
+}
+
+static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
+    vw__bend_at(f->self, x, out, NULL);
+}
+
+static void vw__bend_jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
+    double out[3];
+    vw__bend_at(f->self, x, out, J);
+}
+
+static void vw__bend_both(const vw_fieldset *f, const double x[3], double out[3], double J[3][3]) {
+    vw__bend_at(f->self, x, out, J);
 }
 
 /* F is not differentiable across the ends of the range, except on the neutral line: inside,
@@ -56,7 +80,10 @@ static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius
     return 0;
 }
 
-static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend, .near_sharp = vw__near_sharp};
+static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend,
+                                                .jacobian = vw__bend_jacobian,
+                                                .near_sharp = vw__near_sharp,
+                                                .evaluate_jacobian = vw__bend_both};
 
 static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
     static const char *const extra[] = {"toward", "range", NULL};

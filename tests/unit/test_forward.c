@@ -313,6 +313,45 @@ static void test_bend_near_sharp(void **state) {
     vw_scene_free(&scene);
 }
 
+/* The bend's analytic Jacobian (barr_bend.c) against central differences of its own F,
+ * inside the range and beyond both ends (not within 1e-3 of an end, where F has a kink),
+ * and evaluate_jacobian's F against evaluate's. */
+static void test_bend_jacobian(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    tu_build("{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0.1,-0.2,0.3],"
+             "\"axis\":[1,2,2],\"toward\":[0,1,0],\"rate\":0.6,\"range\":[-0.8,0.5]}]}",
+             0.01, &scene, &stack);
+    const vw_fieldset *f = &stack.levels[0].fields;
+    uint64_t seed = 5;
+    int inside = 0, beyond = 0;
+    for (int n = 0; n < 200; ++n) {
+        double x[3] = {tu_rand(&seed, -1.5, 1.5), tu_rand(&seed, -1, 1), tu_rand(&seed, -1.5, 1.5)};
+        double h = ((x[0] - 0.1) * 1 + (x[1] + 0.2) * 2 + (x[2] - 0.3) * 2) / 3.0;
+        if (fabs(h + 0.8) < 1e-3 || fabs(h - 0.5) < 1e-3) continue;
+        (h > -0.8 && h < 0.5) ? ++inside : ++beyond;
+        double J[3][3], F[3], F2[3], JF[3][3];
+        f->methods->jacobian(f, x, J);
+        f->methods->evaluate(f, x, F);
+        f->methods->evaluate_jacobian(f, x, F2, JF);
+        assert_true(dist(F, F2) == 0.0);
+        for (int c = 0; c < 3; ++c) {
+            double a[3] = {x[0], x[1], x[2]}, b[3] = {x[0], x[1], x[2]}, fa[3], fb[3];
+            a[c] += 1e-6, b[c] -= 1e-6;
+            f->methods->evaluate(f, a, fa);
+            f->methods->evaluate(f, b, fb);
+            for (int r = 0; r < 3; ++r) {
+                assert_true(fabs((fa[r] - fb[r]) / 2e-6 - J[r][c]) < 1e-6);
+                assert_true(JF[r][c] == J[r][c]);
+            }
+        }
+    }
+    assert_true(inside > 20 && beyond > 20);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 /* "invert": true on a feature warp is its true inverse: D(D⁻¹(y)) = y. */
 static void test_invert(void **state) {
     (void)state;
@@ -510,6 +549,7 @@ int main(void) {
         cmocka_unit_test(test_ffd_near_sharp),
         cmocka_unit_test(test_barr),
         cmocka_unit_test(test_bend_near_sharp),
+        cmocka_unit_test(test_bend_jacobian),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
         cmocka_unit_test(test_bvh),
