@@ -40,7 +40,8 @@ inline double godunov(double a, double b, double c) {
 
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
  * non-frozen active voxel lowered to its upwind update. Distances in voxels. Returns the
- * largest change. */
+ * largest change. The leaf's masks are read as eight 64-bit words, word x holding bit
+ * (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
 double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
                   const Leaf::NodeMaskType &frozen, const FloatTree &tree, double inv_dx,
                   const int s[3]) {
@@ -50,7 +51,11 @@ double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
      * otherwise checks whether it is loaded), this leaf's and those of the six across its
      * faces (another colour each: not written while this colour sweeps) */
     float *value = leaf.buffer().data();
-    const Leaf::NodeMaskType &on = leaf.getValueMask();
+    uint64_t on[8], work[8];
+    for (int x = 0; x < 8; ++x) {
+        on[x] = leaf.getValueMask().getWord<uint64_t>(openvdb::Index(x));
+        work[x] = on[x] & ~frozen.getWord<uint64_t>(openvdb::Index(x));
+    }
     const float *across_value[3][2];
     const Leaf::NodeMaskType *across_on[3][2];
     for (int f = 0; f < 6; ++f) {
@@ -58,43 +63,48 @@ double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
         across_on[f / 2][f % 2] = across[f] ? &across[f]->getValueMask() : nullptr;
     }
     const double inf = std::numeric_limits<double>::infinity();
+    /* a neighbour inside this leaf is read from it directly (it may have been lowered a
+     * moment ago), one outside from the leaf across that face (or, with none, through the
+     * tree: a tile); one outside the band is no source (its value is only the background) */
+    auto inside = [&](openvdb::Index m, uint64_t word, int bit) {
+        return word >> bit & 1u ? std::fabs(double(value[m])) * inv_dx : inf;
+    };
+    auto outside = [&](int q, int side, int nx, int ny, int nz) {
+        float w;
+        if (const float *other = across_value[q][side]) {
+            const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
+            if (!across_on[q][side]->isOn(m)) return inf;
+            w = other[m];
+        } else if (!acc.probeValue(o.offsetBy(nx, ny, nz), w)) {
+            return inf;
+        }
+        return std::fabs(double(w)) * inv_dx;
+    };
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
         const int x = s[0] > 0 ? i : 7 - i;
-        for (int j = 0; j < 8; ++j) {
-            const int y = s[1] > 0 ? j : 7 - j;
-            for (int k = 0; k < 8; ++k) {
-                const int z = s[2] > 0 ? k : 7 - k;
-                const openvdb::Index n = Leaf::coordToOffset(openvdb::Coord(x, y, z));
-                if (!on.isOn(n) || frozen.isOn(n)) continue;
+        if (!work[x]) continue;
+        /* the plane's voxels by anti-diagonals of the sweep's (j, k): a voxel reads its
+         * y and z neighbours on the diagonals before (updated) and after (not yet), as it
+         * does in row order, so the values are the same; the voxels of one diagonal do not
+         * read each other, and their updates (a dependent chain of a square root and a
+         * division each) overlap */
+        for (int d = 0; d < 15; ++d) {
+            for (int j = d < 8 ? 0 : d - 7, last = d < 8 ? d : 7; j <= last; ++j) {
+                const int y = s[1] > 0 ? j : 7 - j, z = s[2] > 0 ? d - j : 7 - (d - j);
+                const int bit = 8 * y + z;
+                if (!(work[x] >> bit & 1u)) continue;
+                const openvdb::Index n = openvdb::Index(64 * x + bit);
                 const float v = value[n];
-                /* a neighbour inside this leaf is read from it directly (it may have been
-                 * lowered a moment ago), one outside from the leaf across that face (or,
-                 * with none, through the tree: a tile); one outside the band is no source
-                 * (its value is only the background) */
-                auto at = [&](int dx, int dy, int dz) {
-                    const int nx = x + dx, ny = y + dy, nz = z + dz;
-                    float w;
-                    if ((nx | ny | nz) >= 0 && nx < 8 && ny < 8 && nz < 8) {
-                        const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx, ny, nz));
-                        if (!on.isOn(m)) return inf;
-                        w = value[m];
-                    } else {
-                        const int q = dx ? 0 : dy ? 1 : 2, side = dx + dy + dz > 0;
-                        if (const float *other = across_value[q][side]) {
-                            const openvdb::Index m =
-                                Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
-                            if (!across_on[q][side]->isOn(m)) return inf;
-                            w = other[m];
-                        } else if (!acc.probeValue(o.offsetBy(nx, ny, nz), w)) {
-                            return inf;
-                        }
-                    }
-                    return std::fabs(double(w)) * inv_dx;
-                };
-                const double a = std::min(at(-1, 0, 0), at(1, 0, 0));
-                const double b = std::min(at(0, -1, 0), at(0, 1, 0));
-                const double c = std::min(at(0, 0, -1), at(0, 0, 1));
+                const double a =
+                    std::min(x > 0 ? inside(n - 64, on[x - 1], bit) : outside(0, 0, -1, y, z),
+                             x < 7 ? inside(n + 64, on[x + 1], bit) : outside(0, 1, 8, y, z));
+                const double b =
+                    std::min(y > 0 ? inside(n - 8, on[x], bit - 8) : outside(1, 0, x, -1, z),
+                             y < 7 ? inside(n + 8, on[x], bit + 8) : outside(1, 1, x, 8, z));
+                const double c =
+                    std::min(z > 0 ? inside(n - 1, on[x], bit - 1) : outside(2, 0, x, y, -1),
+                             z < 7 ? inside(n + 1, on[x], bit + 1) : outside(2, 1, x, y, 8));
                 const double old = std::fabs(double(v));
                 const double u = godunov(a, b, c) / inv_dx;
                 /* (a u below the value by less than its float's rounding stores the same
