@@ -38,6 +38,22 @@ inline double godunov(double a, double b, double c) {
     return (s + std::sqrt(std::max(0.0, s * s - 3.0 * (q - 1.0)))) / 3.0;
 }
 
+/* The voxels (bit 8y + z of a plane's word) on each anti-diagonal j + k = d of a sweep in
+ * the y and z orders given by the index (bit 1: y descending, bit 0: z descending), where
+ * j and k count the voxels along y and z in those orders. */
+struct Diagonals {
+    uint64_t mask[4][15];
+    Diagonals() : mask{} {
+        for (int o = 0; o < 4; ++o)
+            for (int y = 0; y < 8; ++y)
+                for (int z = 0; z < 8; ++z) {
+                    const int j = o & 2 ? 7 - y : y, k = o & 1 ? 7 - z : z;
+                    mask[o][j + k] |= uint64_t(1) << (8 * y + z);
+                }
+    }
+};
+const Diagonals kDiagonals;
+
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
  * non-frozen active voxel lowered to its upwind update. Distances in voxels. Returns the
  * largest change. The leaf's masks are read as eight 64-bit words, word x holding bit
@@ -89,11 +105,10 @@ double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
          * does in row order, so the values are the same; the voxels of one diagonal do not
          * read each other, and their updates (a dependent chain of a square root and a
          * division each) overlap */
+        const uint64_t(&diagonal)[15] = kDiagonals.mask[(s[1] < 0) << 1 | (s[2] < 0)];
         for (int d = 0; d < 15; ++d) {
-            for (int j = d < 8 ? 0 : d - 7, last = d < 8 ? d : 7; j <= last; ++j) {
-                const int y = s[1] > 0 ? j : 7 - j, z = s[2] > 0 ? d - j : 7 - (d - j);
-                const int bit = 8 * y + z;
-                if (!(work[x] >> bit & 1u)) continue;
+            for (uint64_t todo = work[x] & diagonal[d]; todo; todo &= todo - 1) {
+                const int bit = __builtin_ctzll(todo), y = bit >> 3, z = bit & 7;
                 const openvdb::Index n = openvdb::Index(64 * x + bit);
                 const float v = value[n];
                 const double a =
