@@ -44,38 +44,57 @@ static void vw__bend_at(const vw_barr_params *p, const double x[3], double out[3
     }
 }
 
+/* A bend's fields: its params and the sampler's tolerance (world), which says how strong a
+ * kink the error check can be left with. */
+typedef struct vw__bend_set {
+    const vw_barr_params *p;
+    double tolerance; /* 0: every kink is sharp */
+} vw__bend_set;
+
+static const vw_barr_params *vw__params(const vw_fieldset *f) {
+    return ((const vw__bend_set *)f->self)->p;
+}
+
 static void vw__bend(const vw_fieldset *f, const double x[3], double out[3]) {
-    vw__bend_at(f->self, x, out, NULL);
+    vw__bend_at(vw__params(f), x, out, NULL);
 }
 
 static void vw__bend_jacobian(const vw_fieldset *f, const double x[3], double J[3][3]) {
     double out[3];
-    vw__bend_at(f->self, x, out, J);
+    vw__bend_at(vw__params(f), x, out, J);
 }
 
 static void vw__bend_both(const vw_fieldset *f, const double x[3], double out[3], double J[3][3]) {
-    vw__bend_at(f->self, x, out, J);
+    vw__bend_at(vw__params(f), x, out, J);
 }
 
 /* F is not differentiable across the ends of the range, except on the neutral line: inside,
  * dF/dh = (1 − kz)(cos θ Â + sin θ N̂); beyond, the tangent cos θ Â + sin θ N̂ alone. The
  * kink's image is the plane through the centre of curvature P = C + ρN̂ normal to the end's
- * tangent t = cos θe Â + sin θe N̂ (θe = k he): a ball that reaches it is sharp (refined down
- * to exact evaluations, src/core/sharpness.c), where the error check could miss the kink.
- * (y − P)·t = (y − C)·t − sin θe / k, which tends to (y − C)·Â − he as k → 0. */
+ * tangent t = cos θe Â + sin θe N̂ (θe = k he); (y − P)·t = (y − C)·t − sin θe / k, which
+ * tends to (y − C)·Â − he as k → 0. A ball that reaches it is sharp (refined down to exact
+ * evaluations, src/core/sharpness.c), unless the kink is too weak to matter there: the
+ * slope jumps by g = |k z| at a point of the plane whose preimage has coordinate z, and
+ * z = (1 − cos θe)/k − (y − C)·n̂e with n̂e = sin θe Â − cos θe N̂ (the plane's points are
+ * P + (ρ − z) n̂e + the part along Â × N̂), within 2r of the centre's over the ball. As for
+ * the FFD's faces (ffd.c), a ball with K r <= tolerance, K = g / (1 − g), is left to the
+ * error check. */
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
-    const vw_barr_params *p = f->self;
-    const double *A = p->axis, *N = p->toward;
-    if (p->rate == 0.0) return 0;
+    const vw__bend_set *set = f->self;
+    const vw_barr_params *p = set->p;
+    const double *A = p->axis, *N = p->toward, k = p->rate;
+    if (k == 0.0) return 0;
     for (int e = 0; e < 2; ++e) {
-        double he = p->range[e], th = p->rate * he;
+        double he = p->range[e], th = k * he;
         if (!isfinite(he)) continue;
-        double t[3], along = 0.0;
+        double along = 0.0, radial = 0.0;
         for (int q = 0; q < 3; ++q) {
-            t[q] = cos(th) * A[q] + sin(th) * N[q];
-            along += (c[q] - p->origin[q]) * t[q];
+            along += (c[q] - p->origin[q]) * (cos(th) * A[q] + sin(th) * N[q]);
+            radial += (c[q] - p->origin[q]) * (sin(th) * A[q] - cos(th) * N[q]);
         }
-        if (fabs(along - sin(th) / p->rate) <= radius) return 1;
+        if (fabs(along - sin(th) / k) > radius) continue;
+        double g = fabs(k) * (fabs((1.0 - cos(th)) / k - radial) + 2.0 * radius);
+        if (!(g < 1.0) || g / (1.0 - g) * radius > set->tolerance) return 1;
     }
     return 0;
 }
@@ -140,11 +159,22 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
                            "the centre of curvature, rate * z >= 1)",
                            p->where);
     }
+    vw__bend_set *set = calloc(1, sizeof *set);
+    if (!set) return vw_fail(err, 1, "out of memory");
+    set->p = p;
+    /* the sampler's tolerance (world): four times what the fields may cost themselves */
+    set->tolerance = VW_CTX_HAS(ctx, tolerance) && ctx->tolerance > 0 ? 4.0 * ctx->tolerance : 0.0;
     *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
                          .direction = VW_DEFINES_FORWARD,
                          .methods = &vw__methods,
-                         .self = p};
+                         .storage = set,
+                         .self = set};
     return 0;
+}
+
+static void vw__destroy_fields(vw_fieldset *f) {
+    free(f->storage);
+    f->storage = NULL;
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {
@@ -156,6 +186,7 @@ const vw_warp_class vw_warp_bend = {
     .name = "bend",
     .parse = vw__parse,
     .construct = vw__construct,
+    .destroy_fields = vw__destroy_fields,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,
     .interpolate = vw__interpolate,

@@ -283,7 +283,7 @@ static void test_barr(void **state) {
 /* The bend's near_sharp (barr_bend.c): F's derivative along the axis jumps at the range's
  * ends by the factor 1 − kz (checked here by one-sided differences), and a ball is sharp
  * where it reaches the kink's image, the plane through the centre of curvature normal to
- * the end's tangent; on the neutral line (z = 0) F is smooth. */
+ * the end's tangent, unless the kink is too weak there for the sampler's tolerance. */
 static void test_bend_near_sharp(void **state) {
     (void)state;
     vw_scene scene;
@@ -309,6 +309,22 @@ static void test_bend_near_sharp(void **state) {
     assert_true(vw_fieldset_near_sharp(f, off, 0.06));
     const double middle[3] = {0.0, 0.0, 0.0}; /* inside the range, far from both ends */
     assert_false(vw_fieldset_near_sharp(f, middle, 0.5));
+    vw_stack_free(&stack);
+    /* With a tolerance (the sampler's: 4 x 0.001), a ball on the plane is left to the error
+     * check where the kink is weak, K r <= 0.004 with K = g / (1 − g), g = k (|z| + 2r):
+     * at z = 0.3, r = 0.01 gives K r = 0.0019, r = 0.05 gives 0.0125; on the neutral line
+     * (z = 0) r = 0.05 gives 0.0026 and r = 0.1 gives 0.011. (z is the preimage's: the
+     * output's own coordinate along N̂ there is 0.245, which would make r = 0.05 sharp.) */
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.01, .tolerance = 0.001};
+    vw_error err = {0};
+    if (vw_stack_build(&scene, &ctx, &stack, &err)) fail_msg("stack: %s", err.message);
+    f = &stack.levels[0].fields;
+    double neutral[3] = {0.0, 0.2, 1.0}, yn[3];
+    f->methods->evaluate(f, neutral, yn);
+    assert_false(vw_fieldset_near_sharp(f, y, 0.01));
+    assert_true(vw_fieldset_near_sharp(f, y, 0.05));
+    assert_false(vw_fieldset_near_sharp(f, yn, 0.05));
+    assert_true(vw_fieldset_near_sharp(f, yn, 0.1));
     vw_stack_free(&stack);
     vw_scene_free(&scene);
 }
