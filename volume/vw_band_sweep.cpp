@@ -72,29 +72,33 @@ double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
         on[x] = leaf.getValueMask().getWord<uint64_t>(openvdb::Index(x));
         work[x] = on[x] & ~frozen.getWord<uint64_t>(openvdb::Index(x));
     }
+    const double inf = std::numeric_limits<double>::infinity();
     const float *across_value[3][2];
     const Leaf::NodeMaskType *across_on[3][2];
+    /* where no leaf lies across a face, one tile covers the whole 8^3 region there: its
+     * value (as a source: |w| / dx if active, else none) is read once, not voxel by voxel */
+    double across_tile[3][2];
     for (int f = 0; f < 6; ++f) {
         across_value[f / 2][f % 2] = across[f] ? across[f]->buffer().data() : nullptr;
         across_on[f / 2][f % 2] = across[f] ? &across[f]->getValueMask() : nullptr;
+        if (across[f]) continue;
+        openvdb::Coord c = o;
+        c[f / 2] += f % 2 ? 8 : -8;
+        float w;
+        across_tile[f / 2][f % 2] = acc.probeValue(c, w) ? std::fabs(double(w)) * inv_dx : inf;
     }
-    const double inf = std::numeric_limits<double>::infinity();
     /* a neighbour inside this leaf is read from it directly (it may have been lowered a
      * moment ago), one outside from the leaf across that face (or, with none, through the
-     * tree: a tile); one outside the band is no source (its value is only the background) */
+     * tree: a tile, across_tile); one outside the band is no source (its value is only the
+     * background) */
     auto inside = [&](openvdb::Index m, uint64_t word, int bit) {
         return word >> bit & 1u ? std::fabs(double(value[m])) * inv_dx : inf;
     };
     auto outside = [&](int q, int side, int nx, int ny, int nz) {
-        float w;
-        if (const float *other = across_value[q][side]) {
-            const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
-            if (!across_on[q][side]->isOn(m)) return inf;
-            w = other[m];
-        } else if (!acc.probeValue(o.offsetBy(nx, ny, nz), w)) {
-            return inf;
-        }
-        return std::fabs(double(w)) * inv_dx;
+        const float *other = across_value[q][side];
+        if (!other) return across_tile[q][side];
+        const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
+        return across_on[q][side]->isOn(m) ? std::fabs(double(other[m])) * inv_dx : inf;
     };
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
