@@ -44,11 +44,20 @@ static void vw__bend_at(const vw_barr_params *p, const double x[3], double out[3
     }
 }
 
-/* A bend's fields: its params and the sampler's tolerance (world), which says how strong a
- * kink the error check can be left with. */
+/* One finite end of the range, as near_sharp reads it (vw__near_sharp): the unit tangent
+ * t = cos θe Â + sin θe N̂ and radial n̂e = sin θe Â − cos θe N̂ at θe = k he, sin θe / k
+ * and (1 − cos θe) / k. */
+typedef struct vw__bend_end {
+    double tangent[3], radial[3], shift, lift;
+} vw__bend_end;
+
+/* A bend's fields: its params, the sampler's tolerance (world), which says how strong a
+ * kink the error check can be left with, and the ends of the range where F has one. */
 typedef struct vw__bend_set {
     const vw_barr_params *p;
     double tolerance; /* 0: every kink is sharp */
+    int ends;         /* finite ends (none for k = 0: the identity) */
+    vw__bend_end end[2];
 } vw__bend_set;
 
 static const vw_barr_params *vw__params(const vw_fieldset *f) {
@@ -82,18 +91,15 @@ static void vw__bend_both(const vw_fieldset *f, const double x[3], double out[3]
 static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius) {
     const vw__bend_set *set = f->self;
     const vw_barr_params *p = set->p;
-    const double *A = p->axis, *N = p->toward, k = p->rate;
-    if (k == 0.0) return 0;
-    for (int e = 0; e < 2; ++e) {
-        double he = p->range[e], th = k * he;
-        if (!isfinite(he)) continue;
+    for (int e = 0; e < set->ends; ++e) {
+        const vw__bend_end *end = &set->end[e];
         double along = 0.0, radial = 0.0;
         for (int q = 0; q < 3; ++q) {
-            along += (c[q] - p->origin[q]) * (cos(th) * A[q] + sin(th) * N[q]);
-            radial += (c[q] - p->origin[q]) * (sin(th) * A[q] - cos(th) * N[q]);
+            along += (c[q] - p->origin[q]) * end->tangent[q];
+            radial += (c[q] - p->origin[q]) * end->radial[q];
         }
-        if (fabs(along - sin(th) / k) > radius) continue;
-        double g = fabs(k) * (fabs((1.0 - cos(th)) / k - radial) + 2.0 * radius);
+        if (fabs(along - end->shift) > radius) continue;
+        double g = fabs(p->rate) * (fabs(end->lift - radial) + 2.0 * radius);
         if (!(g < 1.0) || g / (1.0 - g) * radius > set->tolerance) return 1;
     }
     return 0;
@@ -164,6 +170,16 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
     set->p = p;
     /* the sampler's tolerance (world): four times what the fields may cost themselves */
     set->tolerance = VW_CTX_HAS(ctx, tolerance) && ctx->tolerance > 0 ? 4.0 * ctx->tolerance : 0.0;
+    for (int e = 0; e < 2 && p->rate != 0.0; ++e) {
+        double k = p->rate, th = k * p->range[e];
+        if (!isfinite(p->range[e])) continue;
+        vw__bend_end *end = &set->end[set->ends++];
+        for (int q = 0; q < 3; ++q) {
+            end->tangent[q] = cos(th) * p->axis[q] + sin(th) * p->toward[q];
+            end->radial[q] = sin(th) * p->axis[q] - cos(th) * p->toward[q];
+        }
+        end->shift = sin(th) / k, end->lift = (1.0 - cos(th)) / k;
+    }
     *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
                          .direction = VW_DEFINES_FORWARD,
                          .methods = &vw__methods,
