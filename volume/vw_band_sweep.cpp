@@ -54,15 +54,21 @@ struct Diagonals {
 };
 const Diagonals kDiagonals;
 
+/* What lies across a leaf's six faces (face f: axis f / 2, side f % 2, - then +): the leaf
+ * there, or NULL where the tree has none, and then one tile covers that whole 8^3 region:
+ * its value as a source (|w| / dx if active, else none: inf). Found once per sweep, since
+ * the sweep writes leaf values only. */
+struct Across {
+    std::array<const Leaf *, 6> leaf;
+    std::array<double, 6> tile;
+};
+
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
  * non-frozen active voxel lowered to its upwind update. Distances in voxels. Returns the
  * largest change. The leaf's masks are read as eight 64-bit words, word x holding bit
  * (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
-double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
-                  const Leaf::NodeMaskType &frozen, const FloatTree &tree, double inv_dx,
+double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &frozen, double inv_dx,
                   const int s[3]) {
-    openvdb::tree::ValueAccessor<const FloatTree> acc(tree);
-    const openvdb::Coord o = leaf.origin();
     /* values and active bits read straight from the buffers (a buffer's every access
      * otherwise checks whether it is loaded), this leaf's and those of the six across its
      * faces (another colour each: not written while this colour sweeps) */
@@ -75,28 +81,21 @@ double sweep_leaf(Leaf &leaf, const std::array<const Leaf *, 6> &across,
     const double inf = std::numeric_limits<double>::infinity();
     const float *across_value[3][2];
     const Leaf::NodeMaskType *across_on[3][2];
-    /* where no leaf lies across a face, one tile covers the whole 8^3 region there: its
-     * value (as a source: |w| / dx if active, else none) is read once, not voxel by voxel */
-    double across_tile[3][2];
     for (int f = 0; f < 6; ++f) {
-        across_value[f / 2][f % 2] = across[f] ? across[f]->buffer().data() : nullptr;
-        across_on[f / 2][f % 2] = across[f] ? &across[f]->getValueMask() : nullptr;
-        if (across[f]) continue;
-        openvdb::Coord c = o;
-        c[f / 2] += f % 2 ? 8 : -8;
-        float w;
-        across_tile[f / 2][f % 2] = acc.probeValue(c, w) ? std::fabs(double(w)) * inv_dx : inf;
+        const Leaf *l = across.leaf[size_t(f)];
+        across_value[f / 2][f % 2] = l ? l->buffer().data() : nullptr;
+        across_on[f / 2][f % 2] = l ? &l->getValueMask() : nullptr;
     }
     /* a neighbour inside this leaf is read from it directly (it may have been lowered a
      * moment ago), one outside from the leaf across that face (or, with none, through the
-     * tree: a tile, across_tile); one outside the band is no source (its value is only the
+     * tree: a tile, Across); one outside the band is no source (its value is only the
      * background) */
     auto inside = [&](openvdb::Index m, uint64_t word, int bit) {
         return word >> bit & 1u ? std::fabs(double(value[m])) * inv_dx : inf;
     };
     auto outside = [&](int q, int side, int nx, int ny, int nz) {
         const float *other = across_value[q][side];
-        if (!other) return across_tile[q][side];
+        if (!other) return across.tile[size_t(2 * q + side)];
         const openvdb::Index m = Leaf::coordToOffset(openvdb::Coord(nx & 7, ny & 7, nz & 7));
         return across_on[q][side]->isOn(m) ? std::fabs(double(other[m])) * inv_dx : inf;
     };
@@ -201,17 +200,21 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
     std::unordered_map<const Leaf *, size_t> index_of;
     for (size_t n = 0; n < count; ++n)
         index_of.emplace(&leaves.leaf(n), n);
-    /* across[n][f]: the leaf across face f (axis f / 2, side f % 2: - then +) and its
-     * index, or NULL and no_leaf where the tree has none */
-    std::vector<std::array<const Leaf *, 6>> across(count);
+    /* across[n]: what lies across leaf n's faces (Across); across_index[n][f]: the index
+     * of the leaf across face f, or no_leaf */
+    std::vector<Across> across(count);
     std::vector<std::array<size_t, 6>> across_index(count);
     const size_t no_leaf = count;
+    const double inf = std::numeric_limits<double>::infinity();
     for_each_index(count, [&](size_t n) {
-        for (int f = 0; f < 6; ++f) {
+        for (size_t f = 0; f < 6; ++f) {
             openvdb::Coord c = leaves.leaf(n).origin();
-            c[f / 2] += f % 2 ? 8 : -8;
-            across[n][f] = tree.probeConstLeaf(c);
-            across_index[n][f] = across[n][f] ? index_of.at(across[n][f]) : no_leaf;
+            c[int(f / 2)] += f % 2 ? 8 : -8;
+            const Leaf *l = tree.probeConstLeaf(c);
+            float w;
+            across[n].leaf[f] = l;
+            across[n].tile[f] = l || !tree.probeValue(c, w) ? inf : std::fabs(double(w)) * inv_dx;
+            across_index[n][f] = l ? index_of.at(l) : no_leaf;
         }
     });
     std::vector<uint64_t> version(count + 1, 0); /* [count]: "no leaf", never changes */
@@ -230,9 +233,8 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
                     for (size_t m : across_index[n])
                         sum += version[m];
                     if (quiet[8 * n + order] == sum) return; /* nothing it reads has moved */
-                    change[i] =
-                        sweep_leaf(leaves.leaf(n), across[n],
-                                   seeds[n] ? seeds[n]->getValueMask() : none, tree, inv_dx, s);
+                    change[i] = sweep_leaf(leaves.leaf(n), across[n],
+                                           seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, s);
                     if (change[i] > 0.0)
                         version[n]++;
                     else
