@@ -982,16 +982,23 @@ struct OvdbRun {
     FloatGrid::Ptr out;
 };
 
+// run() timed into r (an OvdbRun or a VwRun): wall and CPU seconds, and other processes'
+// cores meanwhile.
+template <typename Run, typename F> void timedInto(Run& r, F&& run)
+{
+    const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
+    run();
+    r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
+    r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+}
+
 // GridResampler with `map` (BoxSampler), timed into r (r.out: the output grid).
 template <typename Map>
 void resampleTimed(const Map& map, const FloatGrid& inGrid, int threads, OvdbRun& r)
 {
     openvdb::tools::GridResampler R;
     R.setThreaded(threads > 1);
-    const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
-    R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out);
-    r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
-    r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+    timedInto(r, [&] { R.transformGrid<openvdb::tools::BoxSampler>(map, inGrid, *r.out); });
 }
 
 OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid* src = nullptr,
@@ -1007,10 +1014,7 @@ OvdbRun runOpenVdb(const Input& in, const Case& c, int threads, const FloatGrid*
         const openvdb::Mat4d I2W = in.grid->transform().baseMap()->getAffineMap()->getMat4();
         openvdb::tools::GridTransformer T(I2W * c.fwdWorldRow * I2W.inverse());
         T.setThreaded(threads > 1);
-        const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
-        T.transformGrid<openvdb::tools::BoxSampler>(inGrid, *r.out);
-        r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
-        r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+        timedInto(r, [&] { T.transformGrid<openvdb::tools::BoxSampler>(inGrid, *r.out); });
     } else if (c.bend && !engine) {
         resampleTimed(BendIndexMap(&c.bendWorld, &in.grid->transform(), &inv, &fwd), inGrid,
                       threads, r);
@@ -1187,10 +1191,8 @@ VwRun runVoxwarp(const Input& in, const Case& c, int threads, bool exact,
     vw_error err;
     VwRun r;
     g_finishSeconds = 0;
-    const double t0 = now(), c0 = cpuSeconds(), b0 = machineBusySeconds();
-    const int rc = vw_warp_file(in.file, &c.scene, &o, &res, &err);
-    r.seconds = now() - t0, r.cpu = cpuSeconds() - c0;
-    r.others = std::max(0.0, machineBusySeconds() - b0 - r.cpu) / r.seconds;
+    int rc = 0;
+    timedInto(r, [&] { rc = vw_warp_file(in.file, &c.scene, &o, &res, &err); });
     r.finish = g_finishSeconds;
     if (rc) die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
     r.stats = res.stats;
