@@ -63,12 +63,93 @@ struct Across {
     std::array<double, 6> tile;
 };
 
+/* Which of a leaf's voxels an update could still lower (the locking of Bak, McLaughlin and
+ * Renzi 2010): a voxel's update reads only its six face neighbours, so once updated it
+ * gives the same value again until one of them changes, and is skipped until then. The
+ * output is the same as sweeping every voxel every time.
+ *   dirty[x]: bit (y << 3 | z) of plane x, a voxel to update;
+ *   sent[f]: this leaf's voxels on face f changed since the leaf across f last looked, in
+ *   face bits (x faces: y << 3 | z; y faces: x << 3 | z; z faces: x << 3 | y). Only this
+ *   leaf sets them and only the leaf across f clears them, and the two are never swept at
+ *   once (they differ in colour). */
+struct Locks {
+    uint64_t dirty[8];
+    uint64_t sent[6];
+};
+
+/* Byte b's bits spread to bits 0, 8, ..., 56 (a z face's y bits to its plane word). */
+struct SpreadBytes {
+    uint64_t bits[256];
+    SpreadBytes() : bits{} {
+        for (int b = 0; b < 256; ++b)
+            for (int i = 0; i < 8; ++i)
+                if (b >> i & 1) bits[b] |= uint64_t(1) << (8 * i);
+    }
+};
+const SpreadBytes kSpread;
+
+/* Marks dirty the voxels of this leaf next to those the leaves across its faces changed
+ * since it last looked, and clears what they sent: the leaf across face f sent its face
+ * f ^ 1, whose voxels lie next to this leaf's face f. */
+void take_sent(uint64_t dirty[8], const std::array<Locks *, 6> &across) {
+    for (int f = 0; f < 6; ++f) {
+        if (!across[size_t(f)]) continue;
+        uint64_t &sent = across[size_t(f)]->sent[f ^ 1];
+        const uint64_t bits = sent;
+        if (!bits) continue;
+        sent = 0;
+        const int side = f % 2 ? 7 : 0; /* this leaf's layer along face f's axis */
+        switch (f / 2) {
+        case 0:
+            dirty[side] |= bits;
+            break;
+        case 1:
+            for (int x = 0; x < 8; ++x)
+                dirty[x] |= (bits >> (8 * x) & 0xFFu) << (8 * side);
+            break;
+        default:
+            for (int x = 0; x < 8; ++x)
+                dirty[x] |= kSpread.bits[bits >> (8 * x) & 0xFFu] << side;
+        }
+    }
+}
+
+/* After voxel (x, y, z) (bit = y << 3 | z) changed: its in-leaf neighbours dirty, and
+ * those across a face told through sent. */
+inline void mark_neighbours(Locks &locks, int x, int y, int z, int bit) {
+    const uint64_t one = 1;
+    if (x > 0)
+        locks.dirty[x - 1] |= one << bit;
+    else
+        locks.sent[0] |= one << bit;
+    if (x < 7)
+        locks.dirty[x + 1] |= one << bit;
+    else
+        locks.sent[1] |= one << bit;
+    if (y > 0)
+        locks.dirty[x] |= one << (bit - 8);
+    else
+        locks.sent[2] |= one << (8 * x + z);
+    if (y < 7)
+        locks.dirty[x] |= one << (bit + 8);
+    else
+        locks.sent[3] |= one << (8 * x + z);
+    if (z > 0)
+        locks.dirty[x] |= one << (bit - 1);
+    else
+        locks.sent[4] |= one << (8 * x + y);
+    if (z < 7)
+        locks.dirty[x] |= one << (bit + 1);
+    else
+        locks.sent[5] |= one << (8 * x + y);
+}
+
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
- * non-frozen active voxel lowered to its upwind update. Distances in voxels. Returns the
- * largest change. The leaf's masks are read as eight 64-bit words, word x holding bit
- * (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
+ * non-frozen active voxel that locks marks dirty lowered to its upwind update. Distances in
+ * voxels. Returns the largest change. The leaf's masks are read as eight 64-bit words, word
+ * x holding bit (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
 double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &frozen, double inv_dx,
-                  const int s[3]) {
+                  const int s[3], Locks &locks) {
     /* values and active bits read straight from the buffers (a buffer's every access
      * otherwise checks whether it is loaded), this leaf's and those of the six across its
      * faces (another colour each: not written while this colour sweeps) */
@@ -102,7 +183,7 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
     double change = 0.0;
     for (int i = 0; i < 8; ++i) {
         const int x = s[0] > 0 ? i : 7 - i;
-        if (!work[x]) continue;
+        if (!(work[x] & locks.dirty[x])) continue;
         /* the plane's voxels by anti-diagonals of the sweep's (j, k): a voxel reads its
          * y and z neighbours on the diagonals before (updated) and after (not yet), as it
          * does in row order, so the values are the same; the voxels of one diagonal do not
@@ -110,7 +191,11 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
          * division each) overlap */
         const uint64_t(&diagonal)[15] = kDiagonals.mask[(s[1] < 0) << 1 | (s[2] < 0)];
         for (int d = 0; d < 15; ++d) {
-            for (uint64_t todo = work[x] & diagonal[d]; todo; todo &= todo - 1) {
+            /* (a diagonal's voxels are not each other's neighbours: none of them is
+             * marked dirty again while it is swept) */
+            uint64_t todo = work[x] & locks.dirty[x] & diagonal[d];
+            locks.dirty[x] &= ~todo;
+            for (; todo; todo &= todo - 1) {
                 const int bit = __builtin_ctzll(todo), y = bit >> 3, z = bit & 7;
                 const openvdb::Index n = openvdb::Index(64 * x + bit);
                 const float v = value[n];
@@ -131,6 +216,7 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
                 if (u < old && lowered != v) {
                     value[n] = lowered;
                     change = std::max(change, old - u);
+                    mark_neighbours(locks, x, y, z, bit);
                 }
             }
         }
@@ -190,21 +276,19 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
         const openvdb::Coord o = leaves.leaf(n).origin() >> 3;
         colour[(o.x() & 1) | ((o.y() & 1) << 1) | ((o.z() & 1) << 2)].push_back(n);
     }
-    /* A leaf's sweep in one order reads only the leaf and the six across its faces. Each
-     * leaf counts the sweeps that changed it (version); a sweep that changed nothing notes
-     * the sum of those counts over the seven (they only grow: an equal sum means none
-     * changed), and the same order is skipped for as long as the sum stays: it would read
-     * the same values and change nothing again. Most of a band settles in the first round,
-     * so the rounds after it sweep only near what still moves. */
+    /* A voxel is swept only while something it reads has changed since it was last swept
+     * (Locks): most of a band settles in the first orders, so the sweeps after them visit
+     * only the voxels next to what still moves, and a leaf with none is skipped. */
     const size_t count = leaves.leafCount();
     std::unordered_map<const Leaf *, size_t> index_of;
     for (size_t n = 0; n < count; ++n)
         index_of.emplace(&leaves.leaf(n), n);
-    /* across[n]: what lies across leaf n's faces (Across); across_index[n][f]: the index
-     * of the leaf across face f, or no_leaf */
+    /* across[n]: what lies across leaf n's faces (Across); locks[n]: leaf n's voxels to
+     * sweep, all at first (Locks), and across_locks[n][f] those of the leaf across face f,
+     * or NULL */
     std::vector<Across> across(count);
-    std::vector<std::array<size_t, 6>> across_index(count);
-    const size_t no_leaf = count;
+    std::vector<Locks> locks(count);
+    std::vector<std::array<Locks *, 6>> across_locks(count);
     const double inf = std::numeric_limits<double>::infinity();
     for_each_index(count, [&](size_t n) {
         for (size_t f = 0; f < 6; ++f) {
@@ -214,11 +298,11 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
             float w;
             across[n].leaf[f] = l;
             across[n].tile[f] = l || !tree.probeValue(c, w) ? inf : std::fabs(double(w)) * inv_dx;
-            across_index[n][f] = l ? index_of.at(l) : no_leaf;
+            across_locks[n][f] = l ? &locks[index_of.at(l)] : nullptr;
         }
+        std::fill(std::begin(locks[n].dirty), std::end(locks[n].dirty), ~uint64_t(0));
+        std::fill(std::begin(locks[n].sent), std::end(locks[n].sent), uint64_t(0));
     });
-    std::vector<uint64_t> version(count + 1, 0); /* [count]: "no leaf", never changes */
-    std::vector<uint64_t> quiet(8 * count, UINT64_MAX);
     /* 8 orders a round; rounds until nothing moves by 1e-4 voxels (a band a few voxels
      * wide settles in one or two) */
     for (int round = 0; round < 2 * layers + 2; ++round) {
@@ -229,16 +313,10 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
                 std::vector<double> change(list.size(), 0.0);
                 for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
-                    uint64_t sum = version[n];
-                    for (size_t m : across_index[n])
-                        sum += version[m];
-                    if (quiet[8 * n + order] == sum) return; /* nothing it reads has moved */
-                    change[i] = sweep_leaf(leaves.leaf(n), across[n],
-                                           seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, s);
-                    if (change[i] > 0.0)
-                        version[n]++;
-                    else
-                        quiet[8 * n + order] = sum;
+                    take_sent(locks[n].dirty, across_locks[n]);
+                    change[i] =
+                        sweep_leaf(leaves.leaf(n), across[n],
+                                   seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, s, locks[n]);
                 });
                 for (double c : change)
                     moved = std::max(moved, c);
