@@ -145,11 +145,14 @@ inline void mark_neighbours(Locks &locks, int x, int y, int z, int bit) {
 }
 
 /* One leaf's voxels in sweep order (sx, sy, sz: +1 ascending, -1 descending), each
- * non-frozen active voxel that locks marks dirty lowered to its upwind update. Distances in
- * voxels. Returns the largest change. The leaf's masks are read as eight 64-bit words, word
- * x holding bit (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
+ * non-frozen active voxel that locks marks dirty lowered to its upwind update. A voxel
+ * lowered to a value of magnitude `kept` or more marks no neighbours: an upwind update
+ * reads only the neighbours below its result, so the values below `kept` never depend on
+ * it (they converge to what they would with it marked), and the caller drops the rest.
+ * Returns the largest change, in voxels. The leaf's masks are read as eight 64-bit words,
+ * word x holding bit (y << 3 | z): an in-leaf neighbour's activity is one bit of a word. */
 double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &frozen, double inv_dx,
-                  const int s[3], Locks &locks) {
+                  float kept, const int s[3], Locks &locks) {
     /* values and active bits read straight from the buffers (a buffer's every access
      * otherwise checks whether it is loaded), this leaf's and those of the six across its
      * faces (another colour each: not written while this colour sweeps) */
@@ -216,7 +219,7 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
                 if (u < old && lowered != v) {
                     value[n] = lowered;
                     change = std::max(change, old - u);
-                    mark_neighbours(locks, x, y, z, bit);
+                    if (lowered < kept && lowered > -kept) mark_neighbours(locks, x, y, z, bit);
                 }
             }
         }
@@ -248,7 +251,7 @@ template <typename F> void for_each_index(size_t count, const F &f) {
 
 namespace vw {
 
-void sweep_band_in_place(FloatGrid &grid, int layers) {
+void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     FloatTree &tree = grid.tree();
     const float bg = grid.background();
     const double inv_dx = 1.0 / grid.voxelSize()[0];
@@ -314,9 +317,9 @@ void sweep_band_in_place(FloatGrid &grid, int layers) {
                 for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     take_sent(locks[n].dirty, across_locks[n]);
-                    change[i] =
-                        sweep_leaf(leaves.leaf(n), across[n],
-                                   seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, s, locks[n]);
+                    change[i] = sweep_leaf(leaves.leaf(n), across[n],
+                                           seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, kept,
+                                           s, locks[n]);
                 });
                 for (double c : change)
                     moved = std::max(moved, c);

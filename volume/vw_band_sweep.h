@@ -14,7 +14,10 @@ namespace vw {
  * solves |grad phi| = 1 on the new voxels with the seeds fixed (Godunov upwind update,
  * Gauss-Seidel in the 8 sweep orders, leaves updated in parallel in 8 colours so that no
  * two leaves updated at once touch), and leaves every voxel it reaches active. */
-void sweep_band_in_place(openvdb::FloatGrid &grid, int layers);
+/* kept: only the voxels whose distance ends below it (world units) need converge; the
+ * others end at upper bounds of theirs, which the caller trims (infinity: every voxel
+ * converges). */
+void sweep_band_in_place(openvdb::FloatGrid &grid, int layers, float kept);
 
 } // namespace vw
 

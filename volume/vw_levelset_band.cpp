@@ -69,7 +69,7 @@ extern "C" int vw_out_grid_widen_band(vw_out_grid *g, int layers, char *err, siz
         const float bg = grid.background() + float(layers * grid.voxelSize()[0]);
         /* the band's values stay; the new layers are swept from them, in place */
         openvdb::tools::changeLevelSetBackground(grid.tree(), bg);
-        vw::sweep_band_in_place(grid, layers);
+        vw::sweep_band_in_place(grid, layers, std::numeric_limits<float>::infinity());
         g->background[0] = bg;
         return 0;
     } catch (...) {

@@ -106,7 +106,7 @@ void renormalize_band(FloatGrid &grid, float half_width) {
         openvdb::tools::pruneLevelSet(tree);
         return;
     }
-    vw::sweep_band_in_place(grid, int(std::ceil(half_width)) + 1);
+    vw::sweep_band_in_place(grid, int(std::ceil(half_width)) + 1, bg); /* trimmed at bg */
     trim_to_band(tree, bg);
 }
 
