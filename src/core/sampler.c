@@ -287,21 +287,55 @@ typedef struct vw__box {
     uint8_t on[VW_BOX_MAX];
 } vw__box;
 
+/* The part s .. e (inclusive) of the box's voxels in the leaf-sized cell at c; hi is the
+ * box's last voxel. */
+static inline void vw__cell_part(const vw__box *b, const int32_t hi[3], const int32_t c[3],
+                                 int32_t s[3], int32_t e[3]) {
+    for (int a = 0; a < 3; ++a) {
+        s[a] = c[a] > b->lo[a] ? c[a] : b->lo[a];
+        e[a] = c[a] + 7 < hi[a] ? c[a] + 7 : hi[a];
+    }
+}
+
+static inline void vw__box_last(const vw__box *b, int32_t hi[3]) {
+    for (int a = 0; a < 3; ++a)
+        hi[a] = b->lo[a] + b->n[a] - 1;
+}
+
+/* 1 if a voxel of the box is active: then a stencil in it may weigh one. */
+static int vw__box_any_active(vw_nano_reader *r, const vw__box *b) {
+    int32_t hi[3], c[3], s[3], e[3];
+    vw__box_last(b, hi);
+    for (c[0] = b->lo[0] & ~7; c[0] <= hi[0]; c[0] += 8)
+        for (c[1] = b->lo[1] & ~7; c[1] <= hi[1]; c[1] += 8)
+            for (c[2] = b->lo[2] & ~7; c[2] <= hi[2]; c[2] += 8) {
+                vw__cell_part(b, hi, c, s, e);
+                const vw_nano_region *region = vw__region(r, s[0], s[1], s[2]);
+                if (!region->values) {
+                    if (region->tile_active) return 1;
+                    continue;
+                }
+                unsigned run = ((2u << (e[2] - s[2])) - 1u) << (s[2] & 7);
+                for (int32_t i = s[0]; i <= e[0]; ++i)
+                    for (int32_t j = s[1]; j <= e[1]; ++j) {
+                        uint32_t n0 = ((uint32_t)(i & 7) << 6) | ((uint32_t)(j & 7) << 3);
+                        if ((unsigned)(region->mask[n0 >> 6] >> (n0 & 63)) & run) return 1;
+                    }
+            }
+    return 0;
+}
+
 /* Copies the input over the box, one region lookup per leaf-sized cell it overlaps.
  * Returns 0 if a tile holds -0.0: the one-region path returns a tile's value as it is,
  * where a lerp of eight -0.0 gives +0.0 (the box's voxels are lerped). */
 static int vw__box_fill(vw_nano_reader *r, vw__box *b) {
-    int32_t hi[3], nyz = b->n[1] * b->n[2];
-    for (int a = 0; a < 3; ++a)
-        hi[a] = b->lo[a] + b->n[a] - 1;
+    int32_t hi[3], cell[3], s[3], e[3], nyz = b->n[1] * b->n[2];
+    vw__box_last(b, hi);
     b->all_on = 1;
-    for (int32_t ci = b->lo[0] & ~7; ci <= hi[0]; ci += 8)
-        for (int32_t cj = b->lo[1] & ~7; cj <= hi[1]; cj += 8)
-            for (int32_t ck = b->lo[2] & ~7; ck <= hi[2]; ck += 8) {
-                int32_t s[3] = {ci > b->lo[0] ? ci : b->lo[0], cj > b->lo[1] ? cj : b->lo[1],
-                                ck > b->lo[2] ? ck : b->lo[2]};
-                int32_t e[3] = {ci + 7 < hi[0] ? ci + 7 : hi[0], cj + 7 < hi[1] ? cj + 7 : hi[1],
-                                ck + 7 < hi[2] ? ck + 7 : hi[2]};
+    for (cell[0] = b->lo[0] & ~7; cell[0] <= hi[0]; cell[0] += 8)
+        for (cell[1] = b->lo[1] & ~7; cell[1] <= hi[1]; cell[1] += 8)
+            for (cell[2] = b->lo[2] & ~7; cell[2] <= hi[2]; cell[2] += 8) {
+                vw__cell_part(b, hi, cell, s, e);
                 const vw_nano_region *c = vw__region(r, s[0], s[1], s[2]);
                 if (!c->values) {
                     uint32_t bits;
@@ -434,6 +468,12 @@ void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int 
             out[n] = want[n >> 6] >> (n & 63) & 1u ? value : background;
         for (int word = 0; word < 8; ++word)
             on[word] = active ? want[word] : 0;
+        return;
+    }
+    if (boxed && !vw__box_any_active(r, &b)) { /* no stencil weighs a voxel: all inactive */
+        for (int n = 0; n < 512; ++n)
+            out[n] = background;
+        memset(on, 0, 8 * sizeof *on);
         return;
     }
     boxed = boxed && vw__box_fill(r, &b);

@@ -41,7 +41,10 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
  * want[n >> 6] is set: out[n] and bit n of on[n >> 6] are what vw_sample(r,
  * VW_SAMPLER_LINEAR, position, &out[n]) gives and returns. The other voxels get the
  * background, inactive. (The voxel loop's common case: when the positions' stencils fit a
- * small box, the input over it is read into a dense copy first, one lookup per leaf.) */
+ * small box, the input over it is read into a dense copy first, one lookup per leaf.) Where
+ * that box holds no active voxel, every voxel comes out inactive and every value is the
+ * background, unsampled: the voxel loop drops a leaf with no active voxel, whatever its
+ * values, and a level set's band lies in a few of the leaves its box touches. */
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
                            const uint64_t want[8], float out[512], uint64_t on[8]);
 /* 1 if the linear sampler gives one value and active state at every position in the box

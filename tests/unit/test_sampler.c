@@ -269,7 +269,7 @@ static void check_leaves(const fixture *fx) {
     uint64_t s = 4242;
     static double pos[8 * 33 * 33][3];
     coverage cv = {0};
-    int in_blocks[4] = {0};
+    int in_blocks[4] = {0}, all_background_leaves = 0;
     for (int t = 0; t < 3000; ++t) {
         int sx = t % 2 ? 33 * 33 : 64, sy = t % 2 ? 33 : 8, scattered = t % 5 == 4;
         double x0[3], m[3][3];
@@ -313,23 +313,35 @@ static void check_leaves(const fixture *fx) {
             }
             in_blocks[in_block] += inside;
         }
+        /* a leaf that comes out all inactive may come out all background too (its dense
+         * box held no active voxel), but then every value is, and it may not if one voxel
+         * of it is active */
+        float ref_v[512], bg = fx->nano.background[0];
+        int ref_on[512], any_on = 0, all_bg = 1;
         for (int n = 0; n < 512; ++n) {
-            int v[3] = {n >> 6, (n >> 3) & 7, n & 7};
-            const double *p = pos[v[0] * sx + v[1] * sy + v[2]];
-            float ref_v, bg = fx->nano.background[0];
-            int got_on = (int)(on[n >> 6] >> (n & 63) & 1u), ref_on = 0;
+            const double *p = pos[(n >> 6) * sx + ((n >> 3) & 7) * sy + (n & 7)];
+            ref_on[n] = 0, ref_v[n] = bg;
             if (want[n >> 6] >> (n & 63) & 1u) {
-                ref_on = ref_linear(&ref, p, &ref_v);
-                count(&cv, &ref, p, &ref_v, ref_on);
-            } else {
-                ref_v = bg;
+                ref_on[n] = ref_linear(&ref, p, &ref_v[n]);
+                count(&cv, &ref, p, &ref_v[n], ref_on[n]);
             }
-            expect_same(&out[n], got_on, &ref_v, ref_on, 1, p, "vw_sample_linear_leaf");
+            any_on |= ref_on[n];
+            all_bg &= memcmp(&out[n], &bg, sizeof bg) == 0;
+        }
+        all_background_leaves += !any_on && all_bg;
+        for (int n = 0; n < 512; ++n) {
+            const double *p = pos[(n >> 6) * sx + ((n >> 3) & 7) * sy + (n & 7)];
+            int got_on = (int)(on[n >> 6] >> (n & 63) & 1u);
+            if (!any_on && all_bg)
+                assert_int_equal(got_on, 0);
+            else
+                expect_same(&out[n], got_on, &ref_v[n], ref_on[n], 1, p, "vw_sample_linear_leaf");
         }
     }
     expect_coverage(&cv);
     for (int q = 0; q < 4; ++q)
         assert_true(in_blocks[q] > 5);
+    assert_true(all_background_leaves > 5); /* the shortcut was taken */
 }
 
 /* vw_sample_linear_uniform over boxes: where it says one value, the plain sampler gives
