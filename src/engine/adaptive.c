@@ -293,28 +293,26 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         pieces_tried = 1;
     }
     int h = s / 2;
-    for (int a = 0; a <= 2; ++a)
-        for (int b = 0; b <= 2; ++b)
-            for (int d = 0; d <= 2; ++d) {
-                /* a forward warp's Newton solve starts from the corners' interpolant */
-                double guess[3];
-                if (c->m->solves) vw__trilerp(c, i, j, k, s, 0.5 * a, 0.5 * b, 0.5 * d, guess);
-                vw__exact_hinted(c, i + a * h, j + b * h, k + d * h, c->m->solves ? guess : NULL);
-            }
+    /* the corners' interpolant at the 27 points (n = 9a + 3b + d), once: a forward warp's
+     * Newton solve starts from it, and the error check compares the exact points with it */
+    double ip[27][3];
+    int want_ip = c->m->solves || !sharp;
+    for (int n = 0; n < 27 && want_ip; ++n)
+        vw__trilerp(c, i, j, k, s, 0.5 * (n / 9), 0.5 * (n / 3 % 3), 0.5 * (n % 3), ip[n]);
+    for (int n = 0; n < 27; ++n)
+        vw__exact_hinted(c, i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h,
+                         c->m->solves ? ip[n] : NULL);
     if (!sharp) {
         double err = 0.0;
-        for (int a = 0; a <= 2; ++a)
-            for (int b = 0; b <= 2; ++b)
-                for (int d = 0; d <= 2; ++d) {
-                    if (a % 2 == 0 && b % 2 == 0 && d % 2 == 0) continue; /* a corner */
-                    double ip[3];
-                    const double *ex = c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)];
-                    vw__trilerp(c, i, j, k, s, 0.5 * a, 0.5 * b, 0.5 * d, ip);
-                    double e2 = 0.0;
-                    for (int q = 0; q < 3; ++q)
-                        e2 += (ip[q] - ex[q]) * (ip[q] - ex[q]);
-                    err = fmax(err, e2);
-                }
+        for (int n = 0; n < 27; ++n) {
+            int a = n / 9, b = n / 3 % 3, d = n % 3;
+            if (a % 2 == 0 && b % 2 == 0 && d % 2 == 0) continue; /* a corner */
+            const double *ex = c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)];
+            double e2 = 0.0;
+            for (int q = 0; q < 3; ++q)
+                e2 += (ip[n][q] - ex[q]) * (ip[n][q] - ex[q]);
+            err = fmax(err, e2);
+        }
         double tol = VW_CHECK_FRACTION * c->o->tolerance;
         if (sqrt(err) <= tol) {
             if (vw__cull(c, i, j, k, s)) {
