@@ -2,6 +2,8 @@
  * (vw_band_sweep.h). */
 #include "vw_band_sweep.h"
 
+#include "vw_leaf_faces.h"
+
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
@@ -294,13 +296,11 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     std::vector<std::array<Locks *, 6>> across_locks(count);
     const double inf = std::numeric_limits<double>::infinity();
     for_each_index(count, [&](size_t n) {
+        const vw::LeafFaces faces(tree, leaves.leaf(n).origin());
         for (size_t f = 0; f < 6; ++f) {
-            openvdb::Coord c = leaves.leaf(n).origin();
-            c[int(f / 2)] += f % 2 ? 8 : -8;
-            const Leaf *l = tree.probeConstLeaf(c);
-            float w;
+            const Leaf *l = faces.leaf[f];
             across[n].leaf[f] = l;
-            across[n].tile[f] = l || !tree.probeValue(c, w) ? inf : std::fabs(double(w)) * inv_dx;
+            across[n].tile[f] = faces.tile_on[f] ? std::fabs(double(faces.tile[f])) * inv_dx : inf;
             across_locks[n][f] = l ? &locks[index_of.at(l)] : nullptr;
         }
         std::fill(std::begin(locks[n].dirty), std::end(locks[n].dirty), ~uint64_t(0));

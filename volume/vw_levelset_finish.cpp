@@ -3,8 +3,8 @@
 #include "vw_internal.h"
 
 #include "vw_band_sweep.h"
+#include "vw_leaf_faces.h"
 
-#include <openvdb/math/Stencils.h>
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/Prune.h>
@@ -41,7 +41,9 @@ inline double axis_slope(double lo, double v, double hi) {
  * itself unmoved. Kept for the voxels within one voxel of the surface, the rest
  * deactivated (+-bg by sign): the frozen seeds of the sweep. The corrected values are
  * gathered first (only the kept ones, a few bytes each) and written after, since each
- * reads its neighbours' uncorrected values. */
+ * reads its neighbours' uncorrected values. A voxel's six neighbours (active or not: the
+ * values the flood fill left) are read from its leaf's buffer, or across its faces
+ * (vw::LeafFaces). */
 void keep_corrected_core(FloatGrid &grid) {
     FloatTree &tree = grid.tree();
     const float bg = grid.background();
@@ -53,18 +55,29 @@ void keep_corrected_core(FloatGrid &grid) {
     };
     std::vector<std::vector<Kept>> kept(leaves.leafCount());
     leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t n) {
-        openvdb::math::SevenPointStencil<FloatGrid> s(grid);
-        for (auto it = leaf.beginValueOn(); it; ++it) {
-            s.moveTo(it.getCoord());
-            const double v = *it;
-            const double gx = axis_slope(s.getValue<-1, 0, 0>(), v, s.getValue<1, 0, 0>());
-            const double gy = axis_slope(s.getValue<0, -1, 0>(), v, s.getValue<0, 1, 0>());
-            const double gz = axis_slope(s.getValue<0, 0, -1>(), v, s.getValue<0, 0, 1>());
+        const vw::LeafFaces faces(tree, leaf.origin());
+        const float *value = leaf.buffer().data();
+        /* the neighbour of voxel m one step down (side 0) or up (side 1) along axis q,
+         * whose coordinate along q is c */
+        static const openvdb::Index kStep[3] = {64, 8, 1};
+        auto neighbour = [&](openvdb::Index m, int q, int c, int side) {
+            if (side ? c < 7 : c > 0) return double(value[side ? m + kStep[q] : m - kStep[q]]);
+            return double(faces.value_across(2 * q + side, m));
+        };
+        for (auto it = leaf.cbeginValueOn(); it; ++it) {
+            const openvdb::Index m = it.pos();
+            const int c[3] = {int(m >> 6), int(m >> 3 & 7), int(m & 7)};
+            const double v = value[m];
+            double g2 = 0.0;
+            for (int q = 0; q < 3; ++q) {
+                const double slope =
+                    axis_slope(neighbour(m, q, c[q], 0), v, neighbour(m, q, c[q], 1));
+                g2 += slope * slope;
+            }
             /* a stretch beyond 5x either way (a fold, a flat blend) is left to the sweep */
-            const double g =
-                std::min(5.0, std::max(0.2, std::sqrt(gx * gx + gy * gy + gz * gz) / dx));
+            const double g = std::min(5.0, std::max(0.2, std::sqrt(g2) / dx));
             const double corrected = v / g;
-            if (std::fabs(corrected) < dx) kept[n].push_back({it.pos(), float(corrected)});
+            if (std::fabs(corrected) < dx) kept[n].push_back({m, float(corrected)});
         }
     });
     leaves.foreach ([&](FloatTree::LeafNodeType &leaf, size_t n) {
