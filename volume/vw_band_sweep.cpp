@@ -2,9 +2,10 @@
  * (vw_band_sweep.h). */
 #include "vw_band_sweep.h"
 
+#include "vw_band_dilate.h"
 #include "vw_leaf_faces.h"
+#include "vw_plain_threads.h"
 
-#include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/global_control.h>
@@ -229,26 +230,6 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
     return change * inv_dx;
 }
 
-/* f(i) for i = 0 .. count - 1 on plain threads (as many as TBB may use: --threads), each
- * taking the next index. Not TBB tasks: ThreadSanitizer sees these threads start and join,
- * so it checks the sweep itself (it cannot see TBB's hand-offs, tests/fuzz/tsan.supp). */
-template <typename F> void for_each_index(size_t count, const F &f) {
-    const size_t allowed =
-        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-    const size_t threads = std::max<size_t>(1, std::min(count, allowed));
-    std::atomic<size_t> next{0};
-    auto work = [&] {
-        for (size_t i; (i = next.fetch_add(1)) < count;)
-            f(i);
-    };
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t)
-        pool.emplace_back(work);
-    work();
-    for (std::thread &t : pool)
-        t.join();
-}
-
 } // namespace
 
 namespace vw {
@@ -259,8 +240,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     const double inv_dx = 1.0 / grid.voxelSize()[0];
     /* the seeds, as a bit mask of the same topology (64 bytes a leaf) */
     openvdb::MaskTree frozen(tree, false, openvdb::TopologyCopy());
-    openvdb::tools::dilateActiveValues(tree, layers, openvdb::tools::NN_FACE_EDGE,
-                                       openvdb::tools::IGNORE_TILES);
+    vw::dilate_face_edge(tree, layers);
     openvdb::tree::LeafManager<FloatTree> leaves(tree);
     /* the new voxels start unreached (the largest float, not the background: a sweep
      * several layers out finds distances beyond it), with the sign their inactive value
@@ -268,7 +248,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     const float far = std::numeric_limits<float>::max();
     std::vector<const openvdb::MaskTree::LeafNodeType *> seeds(leaves.leafCount());
     /* (every pass over the leaves on the same plain threads: TSan sees them all) */
-    for_each_index(leaves.leafCount(), [&](size_t n) {
+    vw::for_each_index(leaves.leafCount(), [&](size_t n) {
         Leaf &leaf = leaves.leaf(n);
         seeds[n] = frozen.probeConstLeaf(leaf.origin());
         for (auto it = leaf.beginValueOn(); it; ++it)
@@ -295,7 +275,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     std::vector<Locks> locks(count);
     std::vector<std::array<Locks *, 6>> across_locks(count);
     const double inf = std::numeric_limits<double>::infinity();
-    for_each_index(count, [&](size_t n) {
+    vw::for_each_index(count, [&](size_t n) {
         const vw::LeafFaces faces(tree, leaves.leaf(n).origin());
         for (size_t f = 0; f < 6; ++f) {
             const Leaf *l = faces.leaf[f];
@@ -314,7 +294,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
             const int s[3] = {order & 1 ? -1 : 1, order & 2 ? -1 : 1, order & 4 ? -1 : 1};
             for (const std::vector<size_t> &list : colour) {
                 std::vector<double> change(list.size(), 0.0);
-                for_each_index(list.size(), [&](size_t i) {
+                vw::for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     take_sent(locks[n].dirty, across_locks[n]);
                     change[i] = sweep_leaf(leaves.leaf(n), across[n],
@@ -328,7 +308,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
         if (moved < 1e-4) break;
     }
     /* a voxel no seed reached (none within `layers`) leaves the band */
-    for_each_index(leaves.leafCount(), [&](size_t n) {
+    vw::for_each_index(leaves.leafCount(), [&](size_t n) {
         for (auto it = leaves.leaf(n).beginValueOn(); it; ++it)
             if (std::fabs(*it) == far) it.setValueOff(), it.setValue(*it < 0.0f ? -bg : bg);
     });
