@@ -4,6 +4,8 @@
 
 #include "vw_plain_threads.h"
 
+#include <openvdb/tree/ValueAccessor.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -25,8 +27,10 @@ struct Region {
 };
 
 /* The active voxels around the leaf at `origin` (whether or not the tree has a leaf there),
- * read from the leaves of its 3 x 3 x 3 neighbourhood (tiles count as inactive). */
-void gather(const FloatTree &tree, const Coord &origin, Region &r) {
+ * read from the leaves of its 3 x 3 x 3 neighbourhood (tiles count as inactive) through an
+ * accessor of the caller's thread. */
+void gather(openvdb::tree::ValueAccessor<const FloatTree, false> &tree, const Coord &origin,
+            Region &r) {
     const Leaf *near[3][3][3];
     for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b)
@@ -51,24 +55,31 @@ inline uint16_t with_z_neighbours(uint16_t r) {
     return uint16_t(r | r << 1 | r >> 1);
 }
 
-/* One step of the 18-neighbour dilation over the region (the outermost ring reads past the
- * region as inactive; after `steps` steps only the voxels within kHalo - steps of the
- * region's edge may be short, and the leaf lies kHalo inside). */
-void grow(Region &r) {
-    Region next;
-    for (int x = 0; x < kSide; ++x)
-        for (int y = 0; y < kSide; ++y) {
-            uint16_t v = with_z_neighbours(r.row[x][y]);
-            for (int d = -1; d <= 1; d += 2) {
-                const bool xin = x + d >= 0 && x + d < kSide, yin = y + d >= 0 && y + d < kSide;
-                if (xin) v |= with_z_neighbours(r.row[x + d][y]); /* faces and x-z edges */
-                if (yin) v |= with_z_neighbours(r.row[x][y + d]); /* faces and y-z edges */
-                for (int e = -1; e <= 1 && xin; e += 2)           /* x-y edges */
-                    if (y + e >= 0 && y + e < kSide) v |= r.row[x + d][y + e];
-            }
-            next.row[x][y] = v;
+/* One step of the 18-neighbour dilation, from `from` into `to`, of the rows (x, y) with x
+ * and y in [lo, hi). Each reads the rows next to it, which hold the previous step: the
+ * steps before the last need only the rows within as many voxels of the leaf as steps
+ * remain, so the range shrinks by one a step and never reads past the region. */
+void grow(const Region &from, Region &to, int lo, int hi) {
+    uint16_t z[kSide][kSide]; /* each row with its z neighbours, one ring wider */
+    for (int x = lo - 1; x <= hi; ++x)
+        for (int y = lo - 1; y <= hi; ++y)
+            z[x][y] = with_z_neighbours(from.row[x][y]);
+    for (int x = lo; x < hi; ++x)
+        for (int y = lo; y < hi; ++y) {
+            const unsigned faces = z[x][y] | z[x - 1][y] | z[x + 1][y] | z[x][y - 1] | z[x][y + 1];
+            const unsigned xy_edges = from.row[x - 1][y - 1] | from.row[x - 1][y + 1] |
+                                      from.row[x + 1][y - 1] | from.row[x + 1][y + 1];
+            to.row[x][y] = uint16_t(faces | xy_edges); /* faces and x-z, y-z edges; x-y edges */
         }
-    r = next;
+}
+
+/* The region after `layers` (<= kHalo) steps, in one of the two buffers. */
+const Region &grown_region(Region (&buffer)[2], int layers) {
+    for (int s = 1; s <= layers; ++s) {
+        const int reach = layers - s; /* rows still needed beyond the leaf */
+        grow(buffer[(s - 1) % 2], buffer[s % 2], kHalo - reach, kHalo + 8 + reach);
+    }
+    return buffer[layers % 2];
 }
 
 /* The leaf's own 8^3 of the region, as a leaf's value mask words. */
@@ -98,16 +109,17 @@ void dilate_pass(FloatTree &tree, int layers) {
         bool any;
     };
     std::vector<Grown> grown(origins.size());
-    vw::for_each_index(origins.size(), [&](size_t n) { /* reads the tree only */
-                                                       Region r;
-                                                       gather(tree, origins[n], r);
-                                                       for (int s = 0; s < layers; ++s)
-                                                           grow(r);
-                                                       leaf_words(r, grown[n].words);
-                                                       uint64_t any = 0;
-                                                       for (uint64_t w : grown[n].words)
-                                                           any |= w;
-                                                       grown[n].any = any != 0;
+    /* (reads the tree only; an accessor per leaf: an unregistered one costs nothing) */
+    const FloatTree &source = tree;
+    vw::for_each_index(origins.size(), [&](size_t n) {
+        openvdb::tree::ValueAccessor<const FloatTree, false> access(source);
+        Region r[2];
+        gather(access, origins[n], r[0]);
+        leaf_words(grown_region(r, layers), grown[n].words);
+        uint64_t any = 0;
+        for (uint64_t w : grown[n].words)
+            any |= w;
+        grown[n].any = any != 0;
     });
     /* new leaves one by one (the tree's structure is not shared), then the masks */
     std::vector<Leaf *> leaf(origins.size(), nullptr);
