@@ -227,6 +227,8 @@ double sweep_leaf(Leaf &leaf, const Across &across, const Leaf::NodeMaskType &fr
             }
         }
     }
+    for (int x = 0; x < 8; ++x) /* (a frozen or inactive voxel is never swept) */
+        locks.dirty[x] &= work[x];
     return change * inv_dx;
 }
 
@@ -297,6 +299,10 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
                 vw::for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     take_sent(locks[n].dirty, across_locks[n]);
+                    uint64_t dirty = 0;
+                    for (uint64_t word : locks[n].dirty)
+                        dirty |= word;
+                    if (!dirty) return; /* nothing it reads has changed */
                     change[i] = sweep_leaf(leaves.leaf(n), across[n],
                                            seeds[n] ? seeds[n]->getValueMask() : none, inv_dx, kept,
                                            s, locks[n]);
