@@ -151,6 +151,11 @@ typedef struct vw_fieldset_methods {
      * where affine_over would say no. NULL: never. */
     int (*affine_pieces)(const vw_fieldset *f, const double lo[3], const double hi[3], int max,
                          vw_affine_piece *pieces, vw_pieces_outside *outside);
+    /* For a forward-defined set whose inverse it knows in closed form: 0 and x = F⁻¹(y),
+     * where y has exactly one preimage and F does not fold there; -1 where the set cannot
+     * say so (the engine then solves by Newton from its seeds, as without this method).
+     * NULL: always Newton. */
+    int (*inverse)(const vw_fieldset *f, const double y[3], double x[3]);
 } vw_fieldset_methods;
 
 struct vw_term_index; /* src/core/term_index.c: the core's BVH over supports and foci */

@@ -59,6 +59,8 @@ static int vw__newton(const vw_fieldset *f, const double y[3], const vw_solve_op
 int vw_fieldset_solve(const vw_fieldset *f, const double y[3], const double (*seeds)[3], int n,
                       const vw_solve_opts *o, double x[3], vw_solve_result *r) {
     memset(r, 0, sizeof *r);
+    /* a closed form, where the set has one: no fold there, the residual its rounding's */
+    if (f->methods && f->methods->inverse && f->methods->inverse(f, y, x) == 0) return 0;
     double best[3] = {NAN, NAN, NAN}, best_res = INFINITY, best_J[3][3] = {{0}};
     for (int s = 0; s < n; ++s) {
         double t[3] = {seeds[s][0], seeds[s][1], seeds[s][2]}, J[3][3];

@@ -58,6 +58,7 @@ typedef struct vw__bend_set {
     double tolerance; /* 0: every kink is sharp */
     int ends;         /* finite ends (none for k = 0: the identity) */
     vw__bend_end end[2];
+    int closed_form; /* vw__bend_inverse applies (vw__closed_form_holds) */
 } vw__bend_set;
 
 static const vw_barr_params *vw__params(const vw_fieldset *f) {
@@ -105,10 +106,69 @@ static int vw__near_sharp(const vw_fieldset *f, const double c[3], double radius
     return 0;
 }
 
+/* F⁻¹ in closed form. With e = y − C, H = e·Â, Z = e·N̂ and P = C + ρN̂ the centre of
+ * curvature, the kink planes split the output: beyond end e's plane, (y − P)·t_e > 0 past
+ * the upper end or < 0 before the lower one (the s of near_sharp: (y − C)·t_e − sin θe/k),
+ * the preimage runs straight along that end's tangent,
+ *     h = he + (y − P)·t_e,   z = (1 − cos θe)/k − e·n̂e;
+ * between them F − P = (1 − kz)/k (sin θ Â − cos θ N̂), so kH = (1 − kz) sin θ and
+ * 1 − kZ = (1 − kz) cos θ:
+ *     θ = atan2(kH, 1 − kZ),  h = θ/k,
+ *     z = (1 − √(1 + ε))/k = −(kH² − 2Z + kZ²) / (1 + √(1 + ε)),  ε = (kH)² − 2kZ + (kZ)²
+ * (the second form exact as k → 0). The preimage must have 1 − kz > 0 (else it lies
+ * beyond the centre of curvature, folded: -1, Newton). Unique there: the three regions'
+ * images are disjoint when the bent part turns by less than π (vw__closed_form_holds). */
+static int vw__bend_inverse(const vw_fieldset *f, const double y[3], double x[3]) {
+    const vw__bend_set *set = f->self;
+    if (!set->closed_form) return -1;
+    const vw_barr_params *p = set->p;
+    const double *A = p->axis, *N = p->toward, k = p->rate;
+    double e[3] = {y[0] - p->origin[0], y[1] - p->origin[1], y[2] - p->origin[2]};
+    double H = e[0] * A[0] + e[1] * A[1] + e[2] * A[2], Z = e[0] * N[0] + e[1] * N[1] + e[2] * N[2];
+    double h, z;
+    int beyond = -1;
+    for (int end = 0; end < 2; ++end) {
+        const vw__bend_end *t = &set->end[end];
+        double s = e[0] * t->tangent[0] + e[1] * t->tangent[1] + e[2] * t->tangent[2] - t->shift;
+        if (end == 0 ? s < 0.0 : s > 0.0) {
+            beyond = end;
+            h = p->range[end] + s;
+            z = t->lift - (e[0] * t->radial[0] + e[1] * t->radial[1] + e[2] * t->radial[2]);
+        }
+    }
+    if (beyond < 0) {
+        double kh = k * H, kz = k * Z, eps = kh * kh - 2.0 * kz + kz * kz;
+        h = atan2(kh, 1.0 - kz) / k;
+        z = -(k * H * H - 2.0 * Z + k * Z * Z) / (1.0 + sqrt(1.0 + eps));
+        if (!(h >= p->range[0] && h <= p->range[1])) return -1; /* rounding at a plane */
+    }
+    if (!(1.0 - k * z > 0.0)) return -1;
+    for (int q = 0; q < 3; ++q)
+        x[q] = p->origin[q] + h * A[q] + z * N[q] + (e[q] - H * A[q] - Z * N[q]);
+    return 0;
+}
+
+/* vw__bend_inverse holds where every point of the volume (the ctx's box) lies before the
+ * centre of curvature (k z < 1: nothing folds, so no output point has a second, folded
+ * preimage in the volume), the range is finite and turns the axis by less than π either
+ * way from h = 0 (θ = atan2(...) does not wrap). Else the engine keeps to Newton. */
+static int vw__closed_form_holds(const vw_barr_params *p, const vw_construct_ctx *ctx) {
+    const double kHalfTurn = 3.14159265358979323846;
+    double z[8];
+    if (p->rate == 0.0 || !isfinite(p->range[0]) || !isfinite(p->range[1])) return 0;
+    if (!(fabs(p->rate * p->range[0]) < kHalfTurn && fabs(p->rate * p->range[1]) < kHalfTurn))
+        return 0;
+    if (!vw_barr_volume_heights(p, ctx, p->toward, z)) return 0;
+    for (int c = 0; c < 8; ++c)
+        if (!(p->rate * z[c] < 1.0)) return 0;
+    return 1;
+}
+
 static const vw_fieldset_methods vw__methods = {.evaluate = vw__bend,
                                                 .jacobian = vw__bend_jacobian,
                                                 .near_sharp = vw__near_sharp,
-                                                .evaluate_jacobian = vw__bend_both};
+                                                .evaluate_jacobian = vw__bend_both,
+                                                .inverse = vw__bend_inverse};
 
 static int vw__parse(const json_t *json, const char *path, void **params, vw_error *err) {
     static const char *const extra[] = {"toward", "range", NULL};
@@ -180,6 +240,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
         }
         end->shift = sin(th) / k, end->lift = (1.0 - cos(th)) / k;
     }
+    set->closed_form = vw__closed_form_holds(p, ctx);
     *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
                          .direction = VW_DEFINES_FORWARD,
                          .methods = &vw__methods,

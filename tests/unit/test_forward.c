@@ -368,6 +368,70 @@ static void test_bend_jacobian(void **state) {
     vw_scene_free(&scene);
 }
 
+/* The bend's closed-form inverse (barr_bend.c, vw__bend_inverse): with the volume known and
+ * nothing in it folded, every point F(x), inside the range and beyond either end, gives x
+ * back; the centre of curvature, whose preimage would be folded, is left to Newton; and a
+ * volume that reaches past the centre of curvature, or an infinite range, turns it off. */
+static void test_bend_inverse(void **state) {
+    (void)state;
+    const char *json = "{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0.1,-0.2,0.3],"
+                       "\"axis\":[1,2,2],\"toward\":[0,1,0],\"rate\":0.6,\"range\":[-0.4,0.3]}]}";
+    vw_scene scene;
+    vw_stack stack;
+    tu_build(json, 0.01, &scene, &stack); /* no volume: no closed form */
+    const vw_fieldset *f = &stack.levels[0].fields;
+    double y0[3] = {0.2, 0.1, 0.4}, x[3];
+    assert_int_equal(f->methods->inverse(f, y0, x), -1);
+    vw_stack_free(&stack);
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx,
+                            .voxel_size = 0.01,
+                            .has_volume = 1,
+                            .volume_lo = {-0.6, -0.6, -0.6},
+                            .volume_hi = {0.6, 0.6, 0.6}};
+    vw_error err = {0};
+    if (vw_stack_build(&scene, &ctx, &stack, &err)) fail_msg("stack: %s", err.message);
+    f = &stack.levels[0].fields;
+    /* points placed in the bend's own frame: h along Â = (1, 2, 2)/3 over all three parts,
+     * z along N̂ (the toward (0, 1, 0) made perpendicular to Â) with k z <= 0.3, and the
+     * third coordinate along Â × N̂ */
+    const double A[3] = {1 / 3.0, 2 / 3.0, 2 / 3.0}, n = sqrt(45.0) / 9.0;
+    const double N[3] = {-2 / 9.0 / n, 5 / 9.0 / n, -4 / 9.0 / n};
+    const double B[3] = {A[1] * N[2] - A[2] * N[1], A[2] * N[0] - A[0] * N[2],
+                         A[0] * N[1] - A[1] * N[0]};
+    uint64_t seed = 9;
+    int inside = 0, before = 0, after = 0;
+    for (int m = 0; m < 300; ++m) {
+        double h = tu_rand(&seed, -1.2, 1.1), z = tu_rand(&seed, -0.8, 0.5),
+               b = tu_rand(&seed, -0.5, 0.5), p[3], y[3];
+        for (int q = 0; q < 3; ++q)
+            p[q] = (q == 0 ? 0.1 : q == 1 ? -0.2 : 0.3) + h * A[q] + z * N[q] + b * B[q];
+        h<-0.4 ? ++before : h> 0.3 ? ++after : ++inside;
+        f->methods->evaluate(f, p, y);
+        assert_int_equal(f->methods->inverse(f, y, x), 0);
+        if (dist(x, p) > 1e-12)
+            fail_msg("F^-1(F(x)) off by %g at h = %g, z = %g", dist(x, p), h, z);
+    }
+    assert_true(inside > 50 && before > 50 && after > 50);
+    /* past the upper end's kink plane but beyond the centre of curvature P = C + N̂/k: its
+     * preimage would have z > 1/k, folded: left to Newton */
+    const double th = 0.6 * 0.3;
+    double folded[3];
+    for (int q = 0; q < 3; ++q)
+        folded[q] = (q == 0   ? 0.1
+                     : q == 1 ? -0.2
+                              : 0.3) +
+                    N[q] / 0.6 + 0.2 * (cos(th) * A[q] + sin(th) * N[q]) -
+                    0.3 * (sin(th) * A[q] - cos(th) * N[q]);
+    assert_int_equal(f->methods->inverse(f, folded, x), -1);
+    vw_stack_free(&stack);
+    ctx.volume_hi[1] = 2.0; /* the corner (-0.6, 2, -0.6) has k z = 1.4: folded */
+    if (vw_stack_build(&scene, &ctx, &stack, &err)) fail_msg("stack: %s", err.message);
+    f = &stack.levels[0].fields;
+    assert_int_equal(f->methods->inverse(f, y0, x), -1);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 /* "invert": true on a feature warp is its true inverse: D(D⁻¹(y)) = y. */
 static void test_invert(void **state) {
     (void)state;
@@ -566,6 +630,7 @@ int main(void) {
         cmocka_unit_test(test_barr),
         cmocka_unit_test(test_bend_near_sharp),
         cmocka_unit_test(test_bend_jacobian),
+        cmocka_unit_test(test_bend_inverse),
         cmocka_unit_test(test_invert),
         cmocka_unit_test(test_bbox_space),
         cmocka_unit_test(test_bvh),
