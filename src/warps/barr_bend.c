@@ -125,7 +125,7 @@ static int vw__bend_inverse(const vw_fieldset *f, const double y[3], double x[3]
     const double *A = p->axis, *N = p->toward, k = p->rate;
     double e[3] = {y[0] - p->origin[0], y[1] - p->origin[1], y[2] - p->origin[2]};
     double H = e[0] * A[0] + e[1] * A[1] + e[2] * A[2], Z = e[0] * N[0] + e[1] * N[1] + e[2] * N[2];
-    double h, z;
+    double h = 0.0, z = 0.0;
     int beyond = -1;
     for (int end = 0; end < 2; ++end) {
         const vw__bend_end *t = &set->end[end];
