@@ -368,10 +368,56 @@ static void test_bend_jacobian(void **state) {
     vw_scene_free(&scene);
 }
 
+/* The frame of test_bend_inverse's bends: origin C, axis Â = (1, 2, 2)/3, N̂ the toward
+ * (0, 1, 0) made perpendicular to Â, and Â × N̂. */
+static const double kBendC[3] = {0.1, -0.2, 0.3}, kBendA[3] = {1 / 3.0, 2 / 3.0, 2 / 3.0};
+static void bend_frame(double N[3], double B[3]) {
+    const double n = sqrt(45.0) / 9.0, *A = kBendA;
+    N[0] = -2 / 9.0 / n, N[1] = 5 / 9.0 / n, N[2] = -4 / 9.0 / n;
+    B[0] = A[1] * N[2] - A[2] * N[1], B[1] = A[2] * N[0] - A[0] * N[2],
+    B[2] = A[0] * N[1] - A[1] * N[0];
+}
+
+/* F⁻¹(F(x)) = x for 300 points x placed in the bend's frame, h in [h_lo, h_hi] (over both
+ * ends of the range [h0, h1] and its inside), z in [z_lo, z_hi] (unfolded: k z < 1). */
+static void check_bend_round_trip(const vw_fieldset *f, double h0, double h1, double h_lo,
+                                  double h_hi, double z_lo, double z_hi) {
+    double N[3], B[3], x[3];
+    bend_frame(N, B);
+    uint64_t seed = 9;
+    int inside = 0, before = 0, after = 0;
+    for (int m = 0; m < 300; ++m) {
+        double h = tu_rand(&seed, h_lo, h_hi), z = tu_rand(&seed, z_lo, z_hi),
+               b = tu_rand(&seed, -0.5, 0.5), p[3], y[3];
+        for (int q = 0; q < 3; ++q)
+            p[q] = kBendC[q] + h * kBendA[q] + z * N[q] + b * B[q];
+        if (h < h0)
+            ++before;
+        else if (h > h1)
+            ++after;
+        else
+            ++inside;
+        f->methods->evaluate(f, p, y);
+        assert_int_equal(f->methods->inverse(f, y, x), 0);
+        if (dist(x, p) > 1e-12)
+            fail_msg("F^-1(F(x)) off by %g at h = %g, z = %g", dist(x, p), h, z);
+    }
+    assert_true(inside > 50 && before > 50 && after > 50);
+}
+
+static void build_with_volume(vw_scene *scene, double half, double y_hi, vw_stack *stack) {
+    vw_construct_ctx ctx = {.struct_size = sizeof ctx, .voxel_size = 0.01, .has_volume = 1};
+    for (int q = 0; q < 3; ++q)
+        ctx.volume_lo[q] = -half, ctx.volume_hi[q] = q == 1 ? y_hi : half;
+    vw_error err = {0};
+    if (vw_stack_build(scene, &ctx, stack, &err)) fail_msg("stack: %s", err.message);
+}
+
 /* The bend's closed-form inverse (barr_bend.c, vw__bend_inverse): with the volume known and
  * nothing in it folded, every point F(x), inside the range and beyond either end, gives x
- * back; the centre of curvature, whose preimage would be folded, is left to Newton; and a
- * volume that reaches past the centre of curvature, or an infinite range, turns it off. */
+ * back, for a positive rate and for a negative one over a range away from h = 0; a point
+ * whose preimage would be folded is left to Newton; and no volume, or one that reaches past
+ * the centre of curvature, turns it off. */
 static void test_bend_inverse(void **state) {
     (void)state;
     const char *json = "{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0.1,-0.2,0.3],"
@@ -380,54 +426,34 @@ static void test_bend_inverse(void **state) {
     vw_stack stack;
     tu_build(json, 0.01, &scene, &stack); /* no volume: no closed form */
     const vw_fieldset *f = &stack.levels[0].fields;
-    double y0[3] = {0.2, 0.1, 0.4}, x[3];
+    double y0[3] = {0.2, 0.1, 0.4}, x[3], N[3], B[3];
     assert_int_equal(f->methods->inverse(f, y0, x), -1);
     vw_stack_free(&stack);
-    vw_construct_ctx ctx = {.struct_size = sizeof ctx,
-                            .voxel_size = 0.01,
-                            .has_volume = 1,
-                            .volume_lo = {-0.6, -0.6, -0.6},
-                            .volume_hi = {0.6, 0.6, 0.6}};
-    vw_error err = {0};
-    if (vw_stack_build(&scene, &ctx, &stack, &err)) fail_msg("stack: %s", err.message);
+    build_with_volume(&scene, 0.6, 0.6, &stack); /* k z <= 0.81 over the box */
     f = &stack.levels[0].fields;
-    /* points placed in the bend's own frame: h along Â = (1, 2, 2)/3 over all three parts,
-     * z along N̂ (the toward (0, 1, 0) made perpendicular to Â) with k z <= 0.3, and the
-     * third coordinate along Â × N̂ */
-    const double A[3] = {1 / 3.0, 2 / 3.0, 2 / 3.0}, n = sqrt(45.0) / 9.0;
-    const double N[3] = {-2 / 9.0 / n, 5 / 9.0 / n, -4 / 9.0 / n};
-    const double B[3] = {A[1] * N[2] - A[2] * N[1], A[2] * N[0] - A[0] * N[2],
-                         A[0] * N[1] - A[1] * N[0]};
-    uint64_t seed = 9;
-    int inside = 0, before = 0, after = 0;
-    for (int m = 0; m < 300; ++m) {
-        double h = tu_rand(&seed, -1.2, 1.1), z = tu_rand(&seed, -0.8, 0.5),
-               b = tu_rand(&seed, -0.5, 0.5), p[3], y[3];
-        for (int q = 0; q < 3; ++q)
-            p[q] = (q == 0 ? 0.1 : q == 1 ? -0.2 : 0.3) + h * A[q] + z * N[q] + b * B[q];
-        h<-0.4 ? ++before : h> 0.3 ? ++after : ++inside;
-        f->methods->evaluate(f, p, y);
-        assert_int_equal(f->methods->inverse(f, y, x), 0);
-        if (dist(x, p) > 1e-12)
-            fail_msg("F^-1(F(x)) off by %g at h = %g, z = %g", dist(x, p), h, z);
-    }
-    assert_true(inside > 50 && before > 50 && after > 50);
+    check_bend_round_trip(f, -0.4, 0.3, -1.2, 1.1, -0.8, 0.5);
     /* past the upper end's kink plane but beyond the centre of curvature P = C + N̂/k: its
      * preimage would have z > 1/k, folded: left to Newton */
     const double th = 0.6 * 0.3;
     double folded[3];
+    bend_frame(N, B);
     for (int q = 0; q < 3; ++q)
-        folded[q] = (q == 0   ? 0.1
-                     : q == 1 ? -0.2
-                              : 0.3) +
-                    N[q] / 0.6 + 0.2 * (cos(th) * A[q] + sin(th) * N[q]) -
-                    0.3 * (sin(th) * A[q] - cos(th) * N[q]);
+        folded[q] = kBendC[q] + N[q] / 0.6 + 0.2 * (cos(th) * kBendA[q] + sin(th) * N[q]) -
+                    0.3 * (sin(th) * kBendA[q] - cos(th) * N[q]);
     assert_int_equal(f->methods->inverse(f, folded, x), -1);
     vw_stack_free(&stack);
-    ctx.volume_hi[1] = 2.0; /* the corner (-0.6, 2, -0.6) has k z = 1.4: folded */
-    if (vw_stack_build(&scene, &ctx, &stack, &err)) fail_msg("stack: %s", err.message);
+    build_with_volume(&scene, 0.6, 2.0, &stack); /* the corner (-0.6, 2, -0.6): k z = 1.4 */
     f = &stack.levels[0].fields;
     assert_int_equal(f->methods->inverse(f, y0, x), -1);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    /* a negative rate, over a range that does not hold h = 0 */
+    tu_build("{\"voxwarp\":1,\"warps\":[{\"type\":\"bend\",\"origin\":[0.1,-0.2,0.3],"
+             "\"axis\":[1,2,2],\"toward\":[0,1,0],\"rate\":-0.9,\"range\":[0.2,1.0]}]}",
+             0.01, &scene, &stack);
+    vw_stack_free(&stack);
+    build_with_volume(&scene, 0.3, 0.3, &stack); /* k z <= 0.77 over the box */
+    check_bend_round_trip(&stack.levels[0].fields, 0.2, 1.0, -0.5, 1.6, -0.5, 0.8);
     vw_stack_free(&stack);
     vw_scene_free(&scene);
 }
