@@ -278,6 +278,11 @@ static int vw__fill_exactly_affine(vw_fill_ctx *c, int i, int j, int k, int s) {
     return 1;
 }
 
+/* Is point n = 9a + 3b + d (a, b, d in 0 .. 2) of a cube's 27 one of its 8 corners? */
+static int vw__cube_corner(int n) {
+    return n / 9 % 2 == 0 && n / 3 % 3 % 2 == 0 && n % 3 % 2 == 0;
+}
+
 static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
     if (s == 1) {
@@ -294,20 +299,26 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
     }
     int h = s / 2;
     /* the corners' interpolant at the 27 points (n = 9a + 3b + d), once: a forward warp's
-     * Newton solve starts from it, and the error check compares the exact points with it */
+     * Newton solve starts from it, and the error check compares the exact points with it.
+     * Not at the corners themselves: they are exact already (neither reads it there). */
     double ip[27][3];
     int want_ip = c->m->solves || !sharp;
     for (int n = 0; n < 27 && want_ip; ++n)
-        vw__trilerp(c, i, j, k, s, 0.5 * (n / 9), 0.5 * (n / 3 % 3), 0.5 * (n % 3), ip[n]);
+        if (!vw__cube_corner(n))
+            vw__trilerp(c, i, j, k, s, 0.5 * (n / 9), 0.5 * (n / 3 % 3), 0.5 * (n % 3), ip[n]);
+        else
+            memcpy(ip[n],
+                   c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)],
+                   sizeof ip[n]);
     for (int n = 0; n < 27; ++n)
         vw__exact_hinted(c, i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h,
                          c->m->solves ? ip[n] : NULL);
     if (!sharp) {
         double err = 0.0;
         for (int n = 0; n < 27; ++n) {
-            int a = n / 9, b = n / 3 % 3, d = n % 3;
-            if (a % 2 == 0 && b % 2 == 0 && d % 2 == 0) continue; /* a corner */
-            const double *ex = c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)];
+            if (vw__cube_corner(n)) continue;
+            const double *ex =
+                c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)];
             double e2 = 0.0;
             for (int q = 0; q < 3; ++q)
                 e2 += (ip[n][q] - ex[q]) * (ip[n][q] - ex[q]);
