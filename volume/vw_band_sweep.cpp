@@ -8,14 +8,10 @@
 
 #include <openvdb/tree/LeafManager.h>
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <limits>
-#include <thread>
 #include <unordered_map>
 #include <vector>
 
