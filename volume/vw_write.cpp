@@ -1,5 +1,6 @@
 /* vw_write.cpp - writing .vdb files atomically (temporary file + rename). */
 #include "vw_internal.h"
+#include "vw_parallel_buffers.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -50,7 +51,7 @@ std::string write_file(const std::string &tmp, const openvdb::GridCPtrVec &grids
      * (e.g. ENOSPC) when we look afterwards. */
     errno = 0;
     try {
-        writer.write_to(os, grids, meta);
+        writer.write_to(os, vw::with_parallel_buffers(grids), meta);
         if (os) os.flush();
     } catch (...) {
         return vw::describe_current_exception();

@@ -2130,8 +2130,9 @@ int main(int argc, char** argv)
         std::find(cfg.threads.begin(), cfg.threads.end(), 2) != cfg.threads.end();
     if (haveScaling) {
         std::printf("\n## Speed-up, 2 threads over 1 (time(1) / time(2))\n\n");
-        std::printf("| input | case | voxwarp w+f | voxwarp warp | voxwarp finish | exact w+f | OpenVDB |\n");
-        std::printf("|---|---|--:|--:|--:|--:|--:|\n");
+        std::printf("| input | case | voxwarp w+f | voxwarp warp | voxwarp finish | exact w+f | OpenVDB "
+                    "| voxwarp whole run | OpenVDB whole run |\n");
+        std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
                 if (!c.runsOn(in.name)) continue;
@@ -2141,12 +2142,14 @@ int main(int argc, char** argv)
                 auto ratio = [](double t1, double t2) { // "-": a side not run (no exact, no OpenVDB)
                     return t2 > 0 ? fmt("%.2fx", t1 / t2) : std::string("-");
                 };
-                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %s | %s |\n", in.name.c_str(),
-                            c.name.c_str(), a->def.seconds / b->def.seconds,
+                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %s | %s | %s | %s |\n",
+                            in.name.c_str(), c.name.c_str(), a->def.seconds / b->def.seconds,
                             a->def.warp() / b->def.warp(),
                             b->def.finish > 0 ? a->def.finish / b->def.finish : 0.0,
                             ratio(a->exact.seconds, b->exact.seconds).c_str(),
-                            ratio(a->ovdb.seconds, b->ovdb.seconds).c_str());
+                            ratio(a->ovdb.seconds, b->ovdb.seconds).c_str(),
+                            ratio(a->vwWhole.seconds, b->vwWhole.seconds).c_str(),
+                            ratio(a->ovdbWhole.seconds, b->ovdbWhole.seconds).c_str());
             }
     }
 
