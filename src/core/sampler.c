@@ -458,6 +458,11 @@ int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double
     return vw__box_of(lo, hi, &b) && vw__box_uniform(r, &b, value, active);
 }
 
+int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const double hi[3]) {
+    vw__box b;
+    return vw__box_of(lo, hi, &b) && !vw__box_any_active(r, &b);
+}
+
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
                            const uint64_t want[8], float out[512], uint64_t on[8]) {
     vw__box b;

@@ -54,6 +54,11 @@ void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int 
  * box is not a small finite one. */
 int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double hi[3],
                              float *value, int *active);
+/* 1 if the linear sampler's stencil at every position in the box [lo, hi] weighs no
+ * active voxel (every position comes out inactive), as vw_sample_linear_leaf's shortcut
+ * for a leaf whose positions lie in the box. 0 if one may, or if the box is not a small
+ * finite one. */
+int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const double hi[3]);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
  * c from a sample at x + 1/2 e_c. */

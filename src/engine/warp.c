@@ -217,15 +217,25 @@ static int vw__group_leaf_sampled(const vw__group *g, vw_sampler_kind kind) {
     return 1;
 }
 
-/* vw_lattice.uniform_fn: 1 if every grid of the group is uniform over the box; what each
- * reads there is kept for the leaf. */
+/* vw_lattice.uniform_fn: 1 if every grid of the group is uniform over the box, or shows
+ * nothing active there; what each reads is kept for the leaf. A grid none of whose
+ * stencils over the box weighs an active voxel gives the leaf no active voxel: its values
+ * are then the background, as vw_sample_linear_leaf gives them, since the voxel loop drops
+ * such a leaf whatever its values (sampler.h). So a piecewise fill need not fill a leaf
+ * that maps beside the input's active voxels. */
 static int vw__uniform_over(void *user, int leaf, const double lo[3], const double hi[3]) {
     vw__worker *w = user;
     for (int q = 0; q < w->s->g->count; ++q) {
         int active;
-        if (!vw_sample_linear_uniform(&w->readers[q], lo, hi, &w->uniform_value[leaf][q], &active))
+        float *value = &w->uniform_value[leaf][q];
+        if (vw_sample_linear_uniform(&w->readers[q], lo, hi, value, &active)) {
+            w->uniform_active[leaf][q] = (uint8_t)active;
+        } else if (vw_sample_linear_inactive(&w->readers[q], lo, hi)) {
+            *value = w->s->g->info[q]->background[0];
+            w->uniform_active[leaf][q] = 0;
+        } else {
             return 0;
-        w->uniform_active[leaf][q] = (uint8_t)active;
+        }
     }
     return 1;
 }

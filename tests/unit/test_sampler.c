@@ -52,6 +52,11 @@ static int cell_kind(int a, int b, int c) {
     return h < 6 ? 1 : h < 8 ? 2 : 0;
 }
 
+/* A leaf cell whose voxels x = 3 .. 7 are all inactive (their values stay). */
+static int half_active(int a, int b, int c) {
+    return (a + b + c) % 4 == 0;
+}
+
 static float random_value(uint64_t *s) {
     double r = tu_rand(s, 0.0, 1.0);
     if (r < 0.02) return INFINITY;
@@ -96,6 +101,7 @@ static void make_fixture(fixture *fx, const char *seed, int nc) {
                         mask[w] = 0;
                         for (int t = 0; t < 64; ++t)
                             if (tu_rand(&s, 0.0, 1.0) < 0.7) mask[w] |= (uint64_t)1 << t;
+                        if (half_active(a, b, c) && w >= 3) mask[w] = 0;
                     }
                     vw_leaf_set_mask(leaf, mask);
                     vw_out_grid_add_leaf(g, leaf);
@@ -388,6 +394,52 @@ static void check_uniform_boxes(const fixture *fx) {
     assert_int_equal(vw_sample_linear_uniform(&r, lo, hi, &value, &active), 0);
 }
 
+/* vw_sample_linear_inactive over boxes: where it says nothing active, the plain sampler
+ * gives an inactive voxel at the box's corners and at random points in it; it must say so
+ * for boxes beside active voxels in leaves that hold some (where no tile rule could), and
+ * not for boxes not a number or far out. */
+static void check_inactive_boxes(const fixture *fx) {
+    vw_nano_reader r, ref;
+    vw_nano_reader_init(&r, &fx->nano);
+    vw_nano_reader_init(&ref, &fx->nano);
+    uint64_t s = 4242;
+    int inactive = 0, beside_leaves = 0;
+    for (int t = 0; t < 4000; ++t) {
+        double lo[3], hi[3];
+        random_position(&s, lo);
+        for (int a = 0; a < 3; ++a)
+            hi[a] = lo[a] + (t % 7 == 0 ? 0.0 : tu_rand(&s, 0.0, 6.0));
+        int cell[3] = {(int)tu_rand(&s, 0.0, CELLS), (int)tu_rand(&s, 0.0, CELLS),
+                       (int)tu_rand(&s, 0.0, CELLS)};
+        if (t % 2 && cell_kind(cell[0], cell[1], cell[2]) == 1 &&
+            block_of(cell[0], cell[1], cell[2]) < 0 && half_active(cell[0], cell[1], cell[2]))
+            for (int a = 0; a < 3; ++a) { /* the stencils stay in x = 3 .. 7 of the leaf */
+                lo[a] = LO + 8 * cell[a] + (a ? tu_rand(&s, 0.0, 4.0) : tu_rand(&s, 3.0, 4.0));
+                hi[a] = lo[a] + tu_rand(&s, 0.0, 2.5);
+            }
+        if (!vw_sample_linear_inactive(&r, lo, hi)) continue;
+        inactive++;
+        float value;
+        int on;
+        beside_leaves += !vw_sample_linear_uniform(&r, lo, hi, &value, &on);
+        for (int n = 0; n < 208; ++n) {
+            double x[3];
+            for (int a = 0; a < 3; ++a)
+                x[a] = n < 8 ? (n >> a & 1 ? hi[a] : lo[a]) : tu_rand(&s, lo[a], hi[a]);
+            float want;
+            if (ref_linear(&ref, x, &want))
+                fail_msg("vw_sample_linear_inactive: active at (%g, %g, %g)", x[0], x[1], x[2]);
+        }
+    }
+    print_message("inactive boxes: %d, %d of them not of one tile value\n", inactive,
+                  beside_leaves);
+    assert_true(inactive > 50 && beside_leaves > 20);
+    double lo[3] = {LO + 2.0, LO + 2.0, NAN}, hi[3] = {LO + 3.0, LO + 3.0, LO + 3.0}, far = 2e9;
+    assert_int_equal(vw_sample_linear_inactive(&r, lo, hi), 0);
+    lo[2] = -far, hi[2] = far;
+    assert_int_equal(vw_sample_linear_inactive(&r, lo, hi), 0);
+}
+
 static void test_scalar(void **state) {
     (void)state;
     fixture fx;
@@ -395,6 +447,7 @@ static void test_scalar(void **state) {
     check_voxels(&fx);
     check_leaves(&fx);
     check_uniform_boxes(&fx);
+    check_inactive_boxes(&fx);
     vw_file_close(fx.file);
 }
 
