@@ -39,8 +39,9 @@ static void vw__planes_at(const vw_affine_piece *p, const double y[3], double v[
             p->plane[r][0] * y[0] + p->plane[r][1] * y[1] + p->plane[r][2] * y[2] + p->plane[r][3];
 }
 
+/* (&, not &&: one test instead of four branches a search mispredicts) */
 static int vw__inside_planes(const double v[4]) {
-    return v[0] >= 0.0 && v[1] >= 0.0 && v[2] >= 0.0 && v[3] >= 0.0;
+    return (v[0] >= 0.0) & (v[1] >= 0.0) & (v[2] >= 0.0) & (v[3] >= 0.0);
 }
 
 /* The piece holding y and its plane values there, or -1: a walk from `first` across the
@@ -62,8 +63,8 @@ static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int f
         int p = list[e];
         vw__planes_at(&pc[p], y, v);
         if (vw__inside_planes(v)) return p;
-        *near |= v[0] >= -VW_PIECE_SLACK && v[1] >= -VW_PIECE_SLACK && v[2] >= -VW_PIECE_SLACK &&
-                 v[3] >= -VW_PIECE_SLACK;
+        *near |= (v[0] >= -VW_PIECE_SLACK) & (v[1] >= -VW_PIECE_SLACK) & (v[2] >= -VW_PIECE_SLACK) &
+                 (v[3] >= -VW_PIECE_SLACK);
     }
     return -1;
 }
@@ -322,24 +323,47 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
     return need & ((((uint64_t)1 << s) << 1) - 1);
 }
 
+/* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]):
+ * inv_g[r] = 1 / g_r (0 where g_r = 0); enter_bias[r] = 0 where the plane rises (g_r > 0),
+ * else -inf, and leave_bias[r] = 0 where it falls, else +inf, so that a plane's crossing
+ * t_r plus its biases moves only the end of the interval it bounds; parallel: bit r where
+ * g_r = 0. */
+typedef struct vw__row_planes {
+    double inv_g[4], enter_bias[4], leave_bias[4];
+    unsigned parallel;
+} vw__row_planes;
+
+static void vw__row_planes_of(const vw_affine_piece *p, vw__row_planes *rp) {
+    rp->parallel = 0;
+    for (int r = 0; r < 4; ++r) {
+        double g = p->plane[r][2];
+        rp->inv_g[r] = g != 0.0 ? 1.0 / g : 0.0;
+        rp->enter_bias[r] = g > 0.0 ? 0.0 : -INFINITY;
+        rp->leave_bias[r] = g < 0.0 ? 0.0 : INFINITY;
+        rp->parallel |= (unsigned)(g == 0.0) << r;
+    }
+}
+
 /* The points of a row, d = 0 .. s from y along +z, in piece p (its planes' values all
  * >= 0), as bits. Each plane's value is linear in d, v_r + g_r d, so they are one interval
- * of d, cut from [0, s] by the planes that rise (g_r > 0) and those that fall; inv_g[r] =
- * 1 / g_r. (Rounding may leave out a point on a plane: the row's search finds it.) */
-static uint64_t vw__row_span(const vw_affine_piece *p, const double inv_g[4], const double y[3],
+ * of d, cut from [0, s] at t_r = -v_r / g_r by the planes that rise (g_r > 0: enter) and
+ * those that fall (leave). Without branches (the signs of g_r follow no pattern a branch
+ * predictor learns): a crossing biased by +-inf leaves the other end as it is (a NaN from
+ * inf - inf compares false and does too). A parallel plane (g_r = 0) that y lies off
+ * leaves no point. (Rounding may leave out a point on a plane: the row's search finds it.) */
+static uint64_t vw__row_span(const vw_affine_piece *p, const vw__row_planes *rp, const double y[3],
                              int s) {
     double enter = 0.0, leave = s, v[4];
+    unsigned off = 0;
     vw__planes_at(p, y, v);
-    for (int r = 0; r < 4; ++r) { /* (comparisons, not libm: no NaN reaches here) */
-        double g = p->plane[r][2], t = -v[r] * inv_g[r];
-        if (g > 0.0)
-            enter = t > enter ? t : enter;
-        else if (g < 0.0)
-            leave = t < leave ? t : leave;
-        else if (v[r] < 0.0) /* parallel to the row, and off this side of the plane */
-            return 0;
+    for (int r = 0; r < 4; ++r) {
+        double t = -v[r] * rp->inv_g[r], te = t + rp->enter_bias[r], tl = t + rp->leave_bias[r];
+        enter = te > enter ? te : enter;
+        leave = tl < leave ? tl : leave;
+        off |= (unsigned)(v[r] < 0.0) << r;
     }
-    if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
+    if (off & rp->parallel) return 0; /* parallel to the row, and off this side of the plane */
+    if (!(enter <= leave)) return 0;  /* then 0 <= enter <= leave <= s */
     int d0 = (int)enter, d1 = (int)leave;
     d0 += d0 < enter;
     return d0 <= d1 ? (((uint64_t)2 << (d1 - d0)) - 1) << d0 : 0;
@@ -349,10 +373,10 @@ static uint64_t vw__row_span(const vw_affine_piece *p, const double inv_g[4], co
  * map stepped by its z column, takes them out of *open and notes p as their owner; `also`
  * (a bit or 0) is filled too if open (a point the search placed in p that rounding left
  * off the interval). Returns 1 if it filled any. */
-static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const double inv_g[4],
+static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const vw__row_planes *rp,
                          const double y[3], int s, int at, uint64_t also, uint64_t *open,
                          int owner[]) {
-    uint64_t take = (vw__row_span(&pc[p], inv_g, y, s) | also) & *open;
+    uint64_t take = (vw__row_span(&pc[p], rp, y, s) | also) & *open;
     if (!take) return 0;
     *open &= ~take;
     const vw_affine *map = &pc[p].map;
@@ -433,10 +457,9 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                           const int ijk[3], int s, const uint8_t *skip, int log2e, int nl,
                           int *any_outside) {
     vw_lattice *l = c->l;
-    double inv_g[VW_PIECES_MAX][4];
+    vw__row_planes rp[VW_PIECES_MAX];
     for (int p = 0; p < n; ++p)
-        for (int r = 0; r < 4; ++r)
-            inv_g[p][r] = pc[p].plane[r][2] != 0.0 ? 1.0 / pc[p].plane[r][2] : 0.0;
+        vw__row_planes_of(&pc[p], &rp[p]);
     uint64_t all = (((uint64_t)1 << s) << 1) - 1;
     vw__takers last = {{0}, 0}, first_of_plane = {{0}, 0}; /* row (a, b - 1); row (a - 1, 0) */
     int owner[VW_LATTICE], before[VW_LATTICE], first_before[VW_LATTICE]; /* the same, per point */
@@ -458,7 +481,7 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
             double y[3] = {lo[0] + a, lo[1] + b, lo[2]};
             vw__takers now = {{0}, 0};
             for (int e = 0; e < last.n && open; ++e)
-                if (vw__fill_span(l, pc, last.piece[e], inv_g[last.piece[e]], y, s, at, 0, &open,
+                if (vw__fill_span(l, pc, last.piece[e], &rp[last.piece[e]], y, s, at, 0, &open,
                                   owner))
                     now.piece[now.n++] = last.piece[e];
             const int *list;
@@ -473,7 +496,7 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                                                        : from;
                 int p = vw__piece_of(pc, list, m, start, yd, v, &near);
                 if (p >= 0) {
-                    vw__fill_span(l, pc, p, inv_g[p], y, s, at, (uint64_t)1 << d, &open, owner);
+                    vw__fill_span(l, pc, p, &rp[p], y, s, at, (uint64_t)1 << d, &open, owner);
                     if (now.n < VW_ROW_TAKERS) now.piece[now.n++] = p;
                     from = p;
                     continue;
