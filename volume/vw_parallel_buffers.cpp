@@ -17,20 +17,35 @@ namespace {
 constexpr size_t kWindowLeaves = 4096;
 constexpr size_t kGrainLeaves = 64;
 
-/* What io::writeCompressedValues reads from the stream it writes to, copied to one that
- * collects a range of leaves. */
-void copy_stream_state(const std::ostream &from, std::ostream &to) {
-    std::ios_base &src = const_cast<std::ostream &>(from);
-    openvdb::io::setVersion(to, openvdb::io::getLibraryVersion(src),
-                            openvdb::io::getFormatVersion(src));
-    openvdb::io::setDataCompression(to, openvdb::io::getDataCompression(src));
-    openvdb::io::setGridBackgroundValuePtr(to, openvdb::io::getGridBackgroundValuePtr(src));
-    openvdb::io::StreamMetadata::Ptr meta = openvdb::io::getStreamMetadataPtr(src);
-    openvdb::io::setStreamMetadataPtr(to, meta, /*transfer=*/false);
-    openvdb::io::setGridClass(to, openvdb::io::getGridClass(src));
-    openvdb::io::setHalfFloat(to, openvdb::io::getHalfFloat(src));
-    openvdb::io::setWriteGridStatsMetadata(to, openvdb::io::getWriteGridStatsMetadata(src));
-}
+/* What io::writeCompressedValues reads from the stream it writes to, read once from the
+ * archive's stream and given to each stream that collects a range of leaves. Read before
+ * the threads start: even io's getters may grow a stream's word array (ios_base::iword). */
+struct StreamState {
+    openvdb::VersionId library;
+    uint32_t format, compression, grid_class;
+    const void *background;
+    openvdb::io::StreamMetadata::Ptr meta;
+    bool half, stats;
+
+    explicit StreamState(std::ostream &os)
+        : library(openvdb::io::getLibraryVersion(os)), format(openvdb::io::getFormatVersion(os)),
+          compression(openvdb::io::getDataCompression(os)),
+          grid_class(openvdb::io::getGridClass(os)),
+          background(openvdb::io::getGridBackgroundValuePtr(os)),
+          meta(openvdb::io::getStreamMetadataPtr(os)), half(openvdb::io::getHalfFloat(os)),
+          stats(openvdb::io::getWriteGridStatsMetadata(os)) {}
+
+    void apply_to(std::ostream &to) const {
+        openvdb::io::setVersion(to, library, format);
+        openvdb::io::setDataCompression(to, compression);
+        openvdb::io::setGridBackgroundValuePtr(to, background);
+        openvdb::io::StreamMetadata::Ptr shared = meta;
+        openvdb::io::setStreamMetadataPtr(to, shared, /*transfer=*/false);
+        openvdb::io::setGridClass(to, grid_class);
+        openvdb::io::setHalfFloat(to, half);
+        openvdb::io::setWriteGridStatsMetadata(to, stats);
+    }
+};
 
 template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid<TreeT> {
   public:
@@ -50,6 +65,7 @@ template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid
         for (auto it = this->constTree().cbeginLeaf(); it; ++it)
             leaves.push_back(it.getLeaf());
         const bool half = this->saveFloatAsHalf();
+        const StreamState state(os);
         std::vector<std::string> parts;
         for (size_t start = 0; start < leaves.size(); start += kWindowLeaves) {
             const size_t end = std::min(leaves.size(), start + kWindowLeaves);
@@ -59,7 +75,7 @@ template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid
                                   for (size_t p = r.begin(); p != r.end(); ++p) {
                                       std::ostringstream part(std::ios_base::out |
                                                               std::ios_base::binary);
-                                      copy_stream_state(os, part);
+                                      state.apply_to(part);
                                       const size_t lo = start + p * kGrainLeaves,
                                                    hi = std::min(end, lo + kGrainLeaves);
                                       for (size_t i = lo; i < hi; ++i)
