@@ -1830,8 +1830,10 @@ int main(int argc, char** argv)
             if (!c.runsOn(in.name)) continue;
             const std::string key = in.name + "|" + c.name;
             std::vector<Row> caseRows;
-            // the bunny is there for the FFD's targets: default-mode runs and OpenVDB's, without
-            // the exact, whole-run and voxelized-copy extras (a minute more between them)
+            // the bunny is there for the FFD's and issue 12's feature targets: default-mode runs
+            // and OpenVDB's, without the exact, OpenVDB whole-run and voxelized-copy extras (a
+            // minute more between them); voxwarp's own whole run (a second) stays, for the
+            // whole run's 2-over-1
             const bool extras = in.name != "bunny";
             for (int t : cfg.threads) {
                 Row r;
@@ -1842,9 +1844,8 @@ int main(int argc, char** argv)
                     r.exact = bestOf<VwRun>(cfg, [&] { return runVoxwarp(in, c, t, true, ""); });
                 if (cfg.openvdb && !c.cage)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
-                if (extras)
-                    r.vwWhole = bestOf<WholeRun>(
-                        cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
+                r.vwWhole = bestOf<WholeRun>(
+                    cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
                 if (cfg.openvdb && !c.cage && extras)
                     r.ovdbWhole = bestOf<WholeRun>(
                         cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
@@ -2330,6 +2331,16 @@ int main(int argc, char** argv)
                 targets.push_back({fmt("%s %s: 2 threads >= 1.8x 1 thread", in.name.c_str(), c.name.c_str()),
                                    fmt("%.2fx (warp only %.2fx)", s, a->def.warp() / b->def.warp()),
                                    s >= 1.8});
+                // issue 12: the warp call without its finish, and the whole run in one process
+                if (a->vwWhole.seconds > 0 && b->vwWhole.seconds > 0) {
+                    const double warp = a->def.warp() / b->def.warp(),
+                                 whole = a->vwWhole.seconds / b->vwWhole.seconds;
+                    targets.push_back({fmt("%s %s: 2 threads over 1 >= 1.9x for the warp, >= 1.7x "
+                                           "for the whole run",
+                                           in.name.c_str(), c.name.c_str()),
+                                       fmt("warp %.2fx, whole run %.2fx", warp, whole),
+                                       warp >= 1.9 && whole >= 1.7});
+                }
             }
     if (cfg.memory)
         for (const Input& in : inputs)
