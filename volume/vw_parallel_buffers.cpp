@@ -12,8 +12,9 @@
 
 namespace {
 
-/* Leaves compressed together before they are written: bounds the memory the compressed
- * copies take (a few MB) while leaving each thread many leaves. */
+/* Leaves compressed together before they are written: bounds the memory the copies take
+ * (at most a window's values uncompressed: 8 MB of floats, 25 MB of vec3, plus masks)
+ * while leaving each thread many leaves. */
 constexpr size_t kWindowLeaves = 4096;
 constexpr size_t kGrainLeaves = 64;
 
