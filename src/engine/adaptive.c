@@ -283,6 +283,11 @@ static int vw__cube_corner(int n) {
     return n / 9 % 2 == 0 && n / 3 % 3 % 2 == 0 && n % 3 % 2 == 0;
 }
 
+/* The lattice position of point n of the 27 of the cube at (i, j, k) with half edge h. */
+static const double *vw__cube_pos(const vw_fill_ctx *c, int i, int j, int k, int h, int n) {
+    return c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)];
+}
+
 static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
     if (s == 1) {
@@ -307,9 +312,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         if (!vw__cube_corner(n))
             vw__trilerp(c, i, j, k, s, 0.5 * (n / 9), 0.5 * (n / 3 % 3), 0.5 * (n % 3), ip[n]);
         else
-            memcpy(ip[n],
-                   c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)],
-                   sizeof ip[n]);
+            memcpy(ip[n], vw__cube_pos(c, i, j, k, h, n), sizeof ip[n]);
     for (int n = 0; n < 27; ++n)
         vw__exact_hinted(c, i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h,
                          c->m->solves ? ip[n] : NULL);
@@ -317,8 +320,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         double err = 0.0;
         for (int n = 0; n < 27; ++n) {
             if (vw__cube_corner(n)) continue;
-            const double *ex =
-                c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)];
+            const double *ex = vw__cube_pos(c, i, j, k, h, n);
             double e2 = 0.0;
             for (int q = 0; q < 3; ++q)
                 e2 += (ip[n][q] - ex[q]) * (ip[n][q] - ex[q]);
