@@ -211,6 +211,9 @@ typedef struct voxwarp_stats {
     /* output leaves (8^3 voxels) written as one value without sampling, their positions
      * mapping into input tiles of one value (--stats "leaves_uniform") */
     uint64_t leaves_uniform;
+    /* output voxels filled where only their values were proved, not their positions: they
+     * map into input regions of one value (--stats "voxels_by_value") */
+    uint64_t voxels_by_value;
 } voxwarp_stats_t;
 
 /* Warps `in` by the scene: *out gets a new volume (the input's grids, the warped ones

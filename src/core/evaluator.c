@@ -1,5 +1,6 @@
 /* The evaluator of Eq. 3/4 (Milliron et al. 2002): D(y) = Σ ŵ_i (s_i · T_i(y))(y), visiting
  * only the terms that reach y (src/core/term_index.c). */
+#include "core/box3.h"
 #include "core/framework.h"
 #include "core/term_index.h"
 
@@ -211,6 +212,99 @@ int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out) {
     if (!same && !(f->count == 1 && f->terms[0].weight_fn == NULL)) return 0;
     *out = vw_affine_scaled(&f->terms[0].transform, f->terms[0].strength, f->method);
     return 1;
+}
+
+/* The box of term t's displacement s_i (T_i − I)(y) over the box `in` (constant terms
+ * only: 0 for a strength or transformation field). */
+static int vw__term_moves(const vw_fieldset *f, const vw_term *t, const vw_box3 *in,
+                          vw_box3 *moves) {
+    if (t->strength_fn || t->transform_fn) return 0;
+    double strength = t->strength;
+    vw_affine E = t->transform;
+    if (f->method == VW_SCALE_COMPOSITION && strength != 1.0)
+        E = vw_affine_scaled(&E, strength, VW_SCALE_COMPOSITION), strength = 1.0;
+    for (int r = 0; r < 3; ++r) { /* E − I, times the strength left */
+        E.m[r][r] -= 1.0;
+        for (int c = 0; c < 4; ++c)
+            E.m[r][c] *= strength;
+    }
+    *moves = vw_box3_empty();
+    vw_box3_grow_affine(moves, in, &E);
+    return 1;
+}
+
+/* The range of term t's weight over the world box `in`: [1, 1] for a constant one, 0 for
+ * one that may vanish or is not finite there, or 0 (no range) without weight_range_fn. */
+static int vw__term_weights(const vw_term *t, const vw_box3 *in, double *wmin, double *wmax) {
+    if (!t->weight_fn) {
+        *wmin = *wmax = 1.0;
+    } else if (!t->weight_range_fn || !t->weight_range_fn(t->ctx, in->lo, in->hi, wmin, wmax)) {
+        return 0;
+    }
+    if (t->has_support) {
+        int inside = 1, meets = 1;
+        for (int q = 0; q < 3; ++q) {
+            inside &= in->lo[q] >= t->support_min[q] && in->hi[q] <= t->support_max[q];
+            meets &= in->hi[q] >= t->support_min[q] && in->lo[q] <= t->support_max[q];
+        }
+        if (!inside) *wmin = 0.0;
+        if (!meets) *wmax = 0.0;
+    }
+    return *wmin >= 0.0 && *wmin <= *wmax && *wmax < INFINITY;
+}
+
+/* Eq. 3 in the displacement form is y + Σ ŵ_i v_i(y), v_i = s_i (T_i(y) − y), with ŵ_i ≥ 0
+ * summing to 1, or y itself where no term weighs. Over a box each v_i, an affine function,
+ * lies in the box V_i of its image, so D(y) − y lies in the bbox of 0 and every V_i. With
+ * each weight's range [m_i, M_i] over the box, ŵ_i <= u_i = M_i / (M_i + Σ_{j≠i} m_j); then
+ * for r the term of largest lower bound m_r / (m_r + Σ_{j≠r} M_j), Σ ŵ_i v_i <=
+ * hi(V_r) + Σ_{i≠r} u_i max(0, hi(V_i) − hi(V_r)) on each axis (and the same below), which
+ * is tighter where one term dominates. Each bound holds; the box takes the tighter. */
+int vw_fieldset_range_box(const vw_fieldset *f, const double lo[3], const double hi[3],
+                          double out_lo[3], double out_hi[3]) {
+    if (f->methods && f->methods->evaluate) return 0;
+    enum { VW_RANGE_TERMS = 256 }; /* terms bounded by weight; more take the hull alone */
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    vw_box3 hull = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}}, V[VW_RANGE_TERMS];
+    double m[VW_RANGE_TERMS], M[VW_RANGE_TERMS], sum_m = 0.0, sum_M = 0.0;
+    int weighed = f->count <= VW_RANGE_TERMS;
+    for (int i = 0; i < f->count; ++i) {
+        vw_box3 moves;
+        if (!vw__term_moves(f, &f->terms[i], &in, &moves)) return 0;
+        for (int q = 0; q < 3; ++q) {
+            hull.lo[q] = fmin(hull.lo[q], moves.lo[q]);
+            hull.hi[q] = fmax(hull.hi[q], moves.hi[q]);
+        }
+        if (weighed && vw__term_weights(&f->terms[i], &in, &m[i], &M[i])) {
+            V[i] = moves;
+            sum_m += m[i], sum_M += M[i];
+        } else {
+            weighed = 0;
+        }
+    }
+    if (weighed && sum_m > 0.0) { /* some term weighs everywhere: never the identity */
+        int r = 0;
+        for (int i = 1; i < f->count; ++i)
+            if (m[i] / (m[i] + sum_M - M[i]) > m[r] / (m[r] + sum_M - M[r])) r = i;
+        vw_box3 dominated = V[r];
+        for (int i = 0; i < f->count; ++i) {
+            if (i == r) continue;
+            double u = fmin(1.0, M[i] / (M[i] + sum_m - m[i]));
+            for (int q = 0; q < 3; ++q) {
+                dominated.hi[q] += u * fmax(0.0, V[i].hi[q] - V[r].hi[q]);
+                dominated.lo[q] -= u * fmax(0.0, V[r].lo[q] - V[i].lo[q]);
+            }
+        }
+        for (int q = 0; q < 3; ++q) {
+            hull.lo[q] = fmax(hull.lo[q], dominated.lo[q]);
+            hull.hi[q] = fmin(hull.hi[q], dominated.hi[q]);
+        }
+    }
+    for (int q = 0; q < 3; ++q) {
+        out_lo[q] = lo[q] + hull.lo[q];
+        out_hi[q] = hi[q] + hull.hi[q];
+    }
+    return isfinite(out_lo[0] + out_lo[1] + out_lo[2] + out_hi[0] + out_hi[1] + out_hi[2]);
 }
 
 int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],

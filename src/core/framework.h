@@ -59,6 +59,11 @@ typedef struct vw_term {
      * set's map is computed in closed form with the map (vw_fieldset_evaluate_jacobian:
      * Newton's steps for a forward warp) instead of by central differences. */
     vw_field_grad_fn weight_grad_fn;
+    /* The range of w_i over the world box [lo, hi], optional: 1 and *wmin <= w_i <= *wmax
+     * there, or 0. With it on every term, vw_fieldset_range_box bounds each normalized
+     * weight, not only their sum. */
+    int (*weight_range_fn)(const void *ctx, const double lo[3], const double hi[3], double *wmin,
+                           double *wmax);
     /* ln w_i, optional: the evaluator falls back on it when Σ w_j overflows or
      * underflows double (steep weights, e.g. large p or b), since ŵ_i = w_i / Σ w_j
      * only depends on the differences of the logarithms. */
@@ -244,6 +249,11 @@ int vw_fieldset_near_sharp(const vw_fieldset *f, const double centre[3], double 
  * a single term with constant weight, the set's map is affine: writes it and returns 1.
  * (Sets with a whole-set evaluate or transformation fields are never affine here.) */
 int vw_fieldset_as_affine(const vw_fieldset *f, vw_affine *out);
+/* 1 and a box [out_lo, out_hi] holding the set's map of every point of the box [lo, hi],
+ * for a set evaluated by Eq. 3 whose terms have constant transforms and strengths (the
+ * hull of the terms' displacements, whatever the weights); 0 for any other set. */
+int vw_fieldset_range_box(const vw_fieldset *f, const double lo[3], const double hi[3],
+                          double out_lo[3], double out_hi[3]);
 /* The set's affine_over (0 without one). */
 int vw_fieldset_affine_over(const vw_fieldset *f, const double lo[3], const double hi[3],
                             vw_affine *A);

@@ -278,8 +278,10 @@ int vw_sample_flags(vw_nano_reader *r, vw_sampler_kind kind, int flags, const do
     return active;
 }
 
-/* The dense input box of vw_sample_linear_leaf: voxels lo .. lo + n - 1, x-major. */
-enum { VW_BOX_MAX = 4096 };
+/* The dense input box of vw_sample_linear_leaf: voxels lo .. lo + n - 1, x-major. A box
+ * only asked about (uniform, inactive) holds no copy and may be larger: it is walked a
+ * leaf-sized cell at a time. */
+enum { VW_BOX_MAX = 4096, VW_QUERY_MAX = 1 << 21 };
 typedef struct vw__box {
     int32_t lo[3], n[3];
     int all_on; /* every voxel of the box is active (vw__box_fill) */
@@ -420,14 +422,14 @@ static inline int vw__box_sample(const vw__box *b, const double x[3], const int3
  * to it, never lowers one) + 1 (the stencil's reach); twice VW_SNAP for the rounding of
  * the sum. 0 if it holds more than VW_BOX_MAX voxels, or lies outside VW_COORD_LIMIT, or
  * is empty or not a number. */
-static int vw__box_of(const double lo[3], const double hi[3], vw__box *b) {
+static int vw__box_of(const double lo[3], const double hi[3], size_t max, vw__box *b) {
     size_t voxels = 1;
     for (int a = 0; a < 3; ++a) {
         if (!(lo[a] <= hi[a] && lo[a] > -VW_COORD_LIMIT && hi[a] < VW_COORD_LIMIT)) return 0;
         b->lo[a] = (int32_t)floor(lo[a]);
         b->n[a] = (int32_t)floor(hi[a] + 2.0 * VW_SNAP) - b->lo[a] + 2;
         voxels *= (size_t)b->n[a];
-        if (voxels > VW_BOX_MAX) return 0;
+        if (voxels > max) return 0;
     }
     return 1;
 }
@@ -449,18 +451,18 @@ static int vw__leaf_box(const double (*p)[3], int sx, int sy, const uint64_t wan
                     nan |= x[z][a] != x[z][a];
                 }
     }
-    return !nan && vw__box_of(lo, hi, b);
+    return !nan && vw__box_of(lo, hi, VW_BOX_MAX, b);
 }
 
 int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double hi[3],
                              float *value, int *active) {
     vw__box b;
-    return vw__box_of(lo, hi, &b) && vw__box_uniform(r, &b, value, active);
+    return vw__box_of(lo, hi, VW_QUERY_MAX, &b) && vw__box_uniform(r, &b, value, active);
 }
 
 int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const double hi[3]) {
     vw__box b;
-    return vw__box_of(lo, hi, &b) && !vw__box_any_active(r, &b);
+    return vw__box_of(lo, hi, VW_QUERY_MAX, &b) && !vw__box_any_active(r, &b);
 }
 
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,

@@ -51,13 +51,13 @@ void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int 
  * [lo, hi] (input index space), in *value and *active: the box's stencils read tiles of
  * one value alone, as vw_sample_linear_leaf's shortcut for a leaf whose positions lie in
  * the box (so a leaf known to map into the box needs no positions). 0 if not, or if the
- * box is not a small finite one. */
+ * box is not a finite one of at most 128^3 voxels. */
 int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double hi[3],
                              float *value, int *active);
 /* 1 if the linear sampler's stencil at every position in the box [lo, hi] weighs no
  * active voxel (every position comes out inactive), as vw_sample_linear_leaf's shortcut
- * for a leaf whose positions lie in the box. 0 if one may, or if the box is not a small
- * finite one. */
+ * for a leaf whose positions lie in the box. 0 if one may, or if the box is not a finite
+ * one of at most 128^3 voxels. */
 int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const double hi[3]);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component

@@ -123,6 +123,27 @@ int vw_stack_level_near_sharp(const vw_stack *s, int level, const double centre[
     return vw_fieldset_near_sharp(&l->fields, c, l->local ? radius / l->local_scale : radius);
 }
 
+int vw_stack_level_range_box(const vw_stack *s, int level, const double lo[3], const double hi[3],
+                             double out_lo[3], double out_hi[3]) {
+    const vw_stack_level *l = &s->levels[level];
+    if (vw_stack_level_solves(l)) return 0;
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, range;
+    if (l->local) {
+        vw_box3 box = vw_box3_empty();
+        vw_box3_grow_affine(&box, &in, &l->to_local);
+        in = box;
+    }
+    if (!vw_fieldset_range_box(&l->fields, in.lo, in.hi, range.lo, range.hi)) return 0;
+    if (l->local) {
+        vw_box3 box = vw_box3_empty();
+        vw_box3_grow_affine(&box, &range, &l->to_world);
+        range = box;
+    }
+    memcpy(out_lo, range.lo, sizeof range.lo);
+    memcpy(out_hi, range.hi, sizeof range.hi);
+    return 1;
+}
+
 int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3], const double hi[3],
                                vw_affine *A) {
     const vw_stack_level *l = &s->levels[level];

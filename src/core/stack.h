@@ -73,6 +73,10 @@ int vw_stack_level_near_sharp(const vw_stack *s, int level, const double centre[
  * (vw_fieldset_affine_over; never a level that is solved). 0 otherwise. */
 int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3], const double hi[3],
                                vw_affine *A);
+/* 1 and a world box holding the level's inverse-mapping step of every point of the world
+ * box [lo, hi] (vw_fieldset_range_box; never a level that is solved). 0 otherwise. */
+int vw_stack_level_range_box(const vw_stack *s, int level, const double lo[3], const double hi[3],
+                             double out_lo[3], double out_hi[3]);
 /* The level's pieces over the world box [lo, hi] (vw_fieldset_affine_pieces, in world
  * space): their count, or -1 (no such set, too many, or a level that is solved). */
 int vw_stack_level_affine_pieces(const vw_stack *s, int level, const double lo[3],

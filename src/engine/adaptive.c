@@ -23,6 +23,7 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->pos = malloc(n * sizeof *l->pos);
     l->state = malloc(n);
     l->culled = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    l->by_value = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     l->folded = malloc(n);
     l->eval = malloc(sizeof *l->eval);
     l->pieces = malloc(VW_PIECES_MAX * sizeof *l->pieces);
@@ -32,8 +33,9 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->row_fill = malloc(rows * sizeof *l->row_fill);
     l->row_items = malloc(VW_ROW_ITEMS * sizeof *l->row_items);
     l->all_pieces = malloc(VW_PIECES_MAX * sizeof *l->all_pieces);
-    if (!l->pos || !l->state || !l->culled || !l->folded || !l->eval || !l->pieces ||
-        !l->no_piece || !l->row_start || !l->row_fill || !l->row_items || !l->all_pieces) {
+    if (!l->pos || !l->state || !l->culled || !l->by_value || !l->folded || !l->eval ||
+        !l->pieces || !l->no_piece || !l->row_start || !l->row_fill || !l->row_items ||
+        !l->all_pieces) {
         vw_lattice_free(l);
         return -1;
     }
@@ -48,6 +50,7 @@ void vw_lattice_free(vw_lattice *l) {
     free(l->pos);
     free(l->state);
     free(l->culled);
+    free(l->by_value);
     free(l->folded);
     free(l->eval);
     free(l->pieces);
@@ -142,14 +145,14 @@ void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s) {
     c->l->culled_voxels += (uint64_t)s * s * s;
 }
 
-/* The cube's trilinear interpolant at every lattice point not yet set, row by row: along
- * each row (a, b) it is linear in d, so its two ends (bilinear in the end faces) and a
- * step give every point with three multiply-adds. */
-static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
+/* The cube's trilinear interpolant at its lattice points (a, b, d) in 0 .. n - 1 whose state
+ * is below `keep`, row by row: along each row (a, b) it is linear in d, so its two ends
+ * (bilinear in the end faces) and a step give every point with three multiply-adds. */
+static void vw__interpolate_points(vw_fill_ctx *c, int i, int j, int k, int s, int n, int keep) {
     double inv = 1.0 / s;
     const double(*p)[3] = (const double(*)[3])c->l->pos;
-    for (int a = 0; a <= s; ++a)
-        for (int b = 0; b <= s; ++b) {
+    for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
             int n0 = vw_lattice_index(i + a, j + b, k);
             double u = a * inv, v = b * inv, end[2][3], step[3];
             for (int e = 0; e < 2; ++e) { /* the row's ends, at d = 0 and d = s */
@@ -164,8 +167,8 @@ static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
             }
             for (int q = 0; q < 3; ++q)
                 step[q] = (end[1][q] - end[0][q]) * inv;
-            for (int d = 0; d <= s; ++d) {
-                if (c->l->state[n0 + d]) continue;
+            for (int d = 0; d < n; ++d) {
+                if (c->l->state[n0 + d] >= keep) continue;
                 for (int q = 0; q < 3; ++q)
                     c->l->pos[n0 + d][q] = end[0][q] + d * step[q];
                 c->l->state[n0 + d] = 1;
@@ -173,24 +176,9 @@ static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
         }
 }
 
-/* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
- * bbox of its 27 exact points, padded by the bbox's own largest side (a map that strays
- * farther than its samples' spread inside one cube is one the error check cannot follow
- * either), the tolerance and the sampler's reach, misses every input's active region.
- * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
- * lattice border or a feature far from the volume otherwise forces exact evaluations all
- * through empty space. */
-static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int s) {
-    int h = s / 2;
-    vw_box3 box = vw_box3_empty();
-    for (int a = 0; a <= 2; ++a)
-        for (int b = 0; b <= 2; ++b)
-            for (int d = 0; d <= 2; ++d)
-                vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)]);
-    double spread = 0.0;
-    for (int q = 0; q < 3; ++q)
-        spread = fmax(spread, box.hi[q] - box.lo[q]);
-    return vw_fill_misses_input(c, &box, spread);
+/* The cube's trilinear interpolant at every lattice point of it not yet set. */
+static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw__interpolate_points(c, i, j, k, s, s + 1, 1);
 }
 
 /* The leaf at (i, j, k), when the owner's uniform_fn says every grid shows one value over
@@ -288,8 +276,78 @@ static const double *vw__cube_pos(const vw_fill_ctx *c, int i, int j, int k, int
     return c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)];
 }
 
+/* The bbox of the cube's 27 exact points, and its largest side (`spread`). */
+static vw_box3 vw__split_box(const vw_fill_ctx *c, int i, int j, int k, int s, double *spread) {
+    int h = s / 2;
+    vw_box3 box = vw_box3_empty();
+    for (int a = 0; a <= 2; ++a)
+        for (int b = 0; b <= 2; ++b)
+            for (int d = 0; d <= 2; ++d)
+                vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)]);
+    *spread = 0.0;
+    for (int q = 0; q < 3; ++q)
+        *spread = fmax(*spread, box.hi[q] - box.lo[q]);
+    return box;
+}
+
+/* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
+ * bbox of its 27 exact points, padded by the bbox's own largest side (a map that strays
+ * farther than its samples' spread inside one cube is one the error check cannot follow
+ * either), the tolerance and the sampler's reach, misses every input's active region.
+ * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
+ * lattice border or a feature far from the volume otherwise forces exact evaluations all
+ * through empty space. */
+static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int s) {
+    double spread;
+    vw_box3 box = vw__split_box(c, i, j, k, s, &spread);
+    return vw_fill_misses_input(c, &box, spread);
+}
+
+/* A cube whose voxels' values do not depend on where in its image each lands: the
+ * mapping proves a box that holds the image of the whole cube (vw_mapping_range_box), and
+ * there every grid reads one value, or shows nothing active (the owner's uniform_fn). The
+ * exact position of each voxel and its trilinear interpolant from the corners (a convex
+ * combination of exact positions) lie in that box, so both read the same values: the
+ * cube is filled so, with no check and no more evaluations. The error that shows, in the
+ * values, is zero whatever the positions'; the voxels are marked `by_value`. A box that
+ * misses every input's active region culls the cube instead. Only where a voxel reads its
+ * own point alone (no forward neighbours: no Jacobian), and not where a corner folds (the
+ * voxel loop counts folded voxels). */
+static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw_lattice *l = c->l;
+    if (!l->uniform_fn || l->forward_neighbours) return 0;
+    double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
+    double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s};
+    vw_box3 range;
+    if (!vw_mapping_range_box(c->m, lo, hi, range.lo, range.hi)) return 0;
+    if (vw_fill_misses_input(c, &range, 0.0)) {
+        vw_fill_mark_culled(c, i, j, k, s);
+        return 1;
+    }
+    for (int n = 0; n < 8; ++n)
+        if (l->folded[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
+                                       k + ((n & 4) ? s : 0))])
+            return 0;
+    if (!l->uniform_fn(l->uniform_user, -1, range.lo, range.hi)) return 0;
+    if (vw__cull(c, i, j, k, s)) { /* as an accepted cube: its corners' box is the fill's */
+        vw_fill_mark_culled(c, i, j, k, s);
+        return 1;
+    }
+    /* the cube's own voxels, over what a neighbour may have interpolated there (its far
+     * face, forward neighbours it does not read); the far faces stay the neighbours' */
+    vw__interpolate_points(c, i, j, k, s, s, 2);
+    for (int a = i; a < i + s && a < VW_BLOCK; ++a)
+        for (int b = j; b < j + s && b < VW_BLOCK; ++b)
+            memset(&l->by_value[(a * VW_BLOCK + b) * VW_BLOCK + k], 1,
+                   (size_t)((k + s > VW_BLOCK ? VW_BLOCK : k + s) - k));
+    l->by_value_voxels += (uint64_t)s * s * s;
+    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0);
+    return 1;
+}
+
 static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (s > 1 && vw__fill_exactly_affine(c, i, j, k, s)) return;
+    if (s > 1 && vw__fill_by_value(c, i, j, k, s)) return;
     if (s == 1) {
         if (vw__cull(c, i, j, k, 1)) vw_fill_mark_culled(c, i, j, k, 1);
         return;
@@ -398,6 +456,7 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
     memset(l->state, 0, n);
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    memset(l->by_value, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     memset(l->folded, 0, n);
     memset(l->no_piece, 0, n);
     memset(l->uniform, 0, sizeof l->uniform);

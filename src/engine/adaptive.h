@@ -29,6 +29,8 @@ typedef struct vw_lattice {
     double (*pos)[3];    /* VW_LATTICE^3 input index positions, x-major */
     uint8_t *state;      /* 0 unknown, 1 interpolated, 2 exact */
     uint8_t *culled;     /* VW_BLOCK^3 voxels: 1 if culled */
+    uint8_t *by_value;   /* VW_BLOCK^3 voxels: 1 if filled where only the values were
+                          * proved, not the positions (adaptive.c, vw__fill_by_value) */
     uint8_t *folded;     /* per lattice point: 1 if a forward warp folds there */
     vw_stack_eval *eval; /* the thread's inversion state and counters */
     /* the piecewise fill's scratch (piece_fill.c, lattice_fill.h) */
@@ -39,14 +41,16 @@ typedef struct vw_lattice {
     int *all_pieces;           /* and 0 .. VW_PIECES_MAX - 1 for a cube without them */
     uint64_t evaluations;
     uint64_t culled_voxels;
+    uint64_t by_value_voxels; /* counter: voxels of the cubes vw__fill_by_value filled */
     /* Leaves (8³ voxels, leaf (a, b, c) of the block at (a * 4 + b) * 4 + c) that the fill
      * proved to show one value: every voxel of the leaf has a preimage, in
      * uniform_box[leaf] (input index space), and uniform_fn said the input is uniform over
      * that box. The piecewise fill then sets none of the leaf's lattice points (except
      * those it shares with other leaves); the other fills have set them already.
      * uniform_fn is the owner's (NULL: never; the voxel loop sets it only where a leaf's
-     * values follow from that box alone); it may keep what it read for `leaf`: the last
-     * call for a leaf that is marked is the one that marked it. */
+     * values follow from that box alone); it may keep what it read for `leaf` (>= 0): the
+     * last call for a leaf that is marked is the one that marked it. With leaf -1 it
+     * keeps nothing: the fill asks about a cube's image (vw__fill_by_value). */
     int (*uniform_fn)(void *user, int leaf, const double lo[3], const double hi[3]);
     /* 1 (vw_lattice_alloc's default): a voxel may read its forward neighbours' points too
      * (vw_lattice_jacobian); 0: its own point alone, so the piecewise fill sets no more */

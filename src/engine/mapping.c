@@ -97,6 +97,23 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
     return 1;
 }
 
+int vw_mapping_range_box(const vw_mapping *m, const double lo[3], const double hi[3],
+                         double out_lo[3], double out_hi[3]) {
+    const vw_stack *s = m->stack;
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
+    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    for (int i = s->count - 1; i >= 0; --i) {
+        vw_box3 next;
+        if (!vw_stack_level_range_box(s, i, box.lo, box.hi, next.lo, next.hi)) return 0;
+        box = next;
+    }
+    vw_box3 out = vw_box3_empty();
+    vw_box3_grow_affine(&out, &box, &m->world_to_in_index);
+    memcpy(out_lo, out.lo, sizeof out.lo);
+    memcpy(out_hi, out.hi, sizeof out.hi);
+    return 1;
+}
+
 int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const double hi[3], int max,
                              vw_affine_piece *pieces, vw_pieces_outside *outside) {
     memset(outside, 0, sizeof *outside);

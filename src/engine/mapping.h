@@ -41,6 +41,11 @@ int vw_mapping_near_sharp(const vw_mapping *m, const double centre[3], double ra
  * can tell (always 0 unless m->piecewise_affine). */
 int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double hi[3],
                            vw_affine *A);
+/* 1 and a box [out_lo, out_hi] of input index space holding the mapping of every point of
+ * the box [lo, hi] of output index space: each level's vw_stack_level_range_box over the
+ * box the levels before it give. 0 when a level cannot bound its map so. */
+int vw_mapping_range_box(const vw_mapping *m, const double lo[3], const double hi[3],
+                         double out_lo[3], double out_hi[3]);
 
 /* The pieces of the mapping over the box [lo, hi] of output index space (maps: output index
  * -> input index; planes: of output index points), at most `max`: one level's

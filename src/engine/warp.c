@@ -87,8 +87,8 @@ typedef struct vw__worker {
     vw_nano_reader readers[VW_MAX_GROUP];
     vw_lattice lattice;
     /* what vw__uniform_over read for each leaf it accepted: each grid's value and state */
-    float uniform_value[VW_LEAVES][VW_MAX_GROUP];
-    uint8_t uniform_active[VW_LEAVES][VW_MAX_GROUP];
+    float uniform_value[VW_LEAVES + 1][VW_MAX_GROUP]; /* the last: for leaf -1, kept for none */
+    uint8_t uniform_active[VW_LEAVES + 1][VW_MAX_GROUP];
     uint64_t evaluated, active, culled_blocks;
     uint64_t unresolved, folded;  /* voxels without a preimage, voxels where F folds */
     int64_t act_lo[3], act_hi[3]; /* active output voxel bbox */
@@ -225,6 +225,7 @@ static int vw__group_leaf_sampled(const vw__group *g, vw_sampler_kind kind) {
  * that maps beside the input's active voxels. */
 static int vw__uniform_over(void *user, int leaf, const double lo[3], const double hi[3]) {
     vw__worker *w = user;
+    if (leaf < 0) leaf = VW_LEAVES;
     for (int q = 0; q < w->s->g->count; ++q) {
         int active;
         float *value = &w->uniform_value[leaf][q];
@@ -552,6 +553,7 @@ static int vw__run_group(vw__group *g, const vw_warp_opts *opts, vw_warp_stats *
         stats->unresolved_voxels += w->unresolved;
         stats->folded_voxels += w->folded;
         stats->leaves_uniform += w->lattice.uniform_leaves;
+        stats->voxels_by_value += w->lattice.by_value_voxels;
         if (w->lattice.eval) {
             stats->inverse_solves += w->lattice.eval->solves;
             double r = w->lattice.eval->max_residual / g->info[0]->voxel_size[0];
@@ -749,6 +751,7 @@ static int vw__warp_group(vw__group *g, const vw_file *in, const vw_scene *scene
         stats->unresolved_voxels += round_stats.unresolved_voxels;
         stats->folded_voxels += round_stats.folded_voxels;
         stats->leaves_uniform += round_stats.leaves_uniform;
+        stats->voxels_by_value += round_stats.voxels_by_value;
         if (round_stats.max_residual_voxels > stats->max_residual_voxels)
             stats->max_residual_voxels = round_stats.max_residual_voxels;
         /* Nothing active may touch the border layer of the processed blocks: if it does,

@@ -85,6 +85,9 @@ typedef struct vw_warp_stats {
     /* output leaves written as one value without sampling: their positions map into
      * input tiles of one value (vw_lattice.uniform) */
     uint64_t leaves_uniform;
+    /* output voxels of cubes filled where their values, not their positions, were proved
+     * (vw_lattice.by_value) */
+    uint64_t voxels_by_value;
 } vw_warp_stats;
 
 typedef struct vw_warp_result {

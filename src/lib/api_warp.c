@@ -100,6 +100,7 @@ void vw_api_stats(const vw_warp_stats *s, const vw_run_times *t, voxwarp_stats_t
     full.folded_voxels = s->folded_voxels;
     full.max_residual_voxels = s->max_residual_voxels;
     full.leaves_uniform = s->leaves_uniform;
+    full.voxels_by_value = s->voxels_by_value;
     memcpy(out, &full, out->struct_size < sizeof full ? out->struct_size : sizeof full);
 }
 
@@ -125,9 +126,12 @@ voxwarp_result_t voxwarp_stats_json(const voxwarp_stats_t *stats, char **json) {
                        stats->unresolved_voxels,
                        stats->folded_voxels,
                        stats->max_residual_voxels,
+                       0,
                        0};
     if (stats->struct_size >= offsetof(voxwarp_stats_t, leaves_uniform) + sizeof(uint64_t))
         s.leaves_uniform = stats->leaves_uniform;
+    if (stats->struct_size >= offsetof(voxwarp_stats_t, voxels_by_value) + sizeof(uint64_t))
+        s.voxels_by_value = stats->voxels_by_value;
     vw_run_times t = {stats->seconds_read, stats->seconds_warp, stats->seconds_write,
                       stats->seconds_total};
     *json = vw_stats_json(&s, &t);

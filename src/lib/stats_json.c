@@ -6,11 +6,13 @@
 
 char *vw_stats_json(const vw_warp_stats *s, const vw_run_times *t) {
     json_t *j = json_pack(
-        "{s:I, s:I, s:I, s:i, s:I, s:I, s:I, s:i, s:f, s:{s:f, s:f, s:f, s:f}}", "voxels_evaluated",
-        (json_int_t)s->voxels_evaluated, "voxels_active_out", (json_int_t)s->voxels_active_out,
-        "mapping_evaluations", (json_int_t)s->mapping_evaluations, "threads", s->threads, "blocks",
-        (json_int_t)s->blocks, "blocks_culled", (json_int_t)s->blocks_culled, "leaves_uniform",
-        (json_int_t)s->leaves_uniform, "region_growths", s->region_growths, "evaluations_per_voxel",
+        "{s:I, s:I, s:I, s:i, s:I, s:I, s:I, s:I, s:i, s:f, s:{s:f, s:f, s:f, s:f}}",
+        "voxels_evaluated", (json_int_t)s->voxels_evaluated, "voxels_active_out",
+        (json_int_t)s->voxels_active_out, "mapping_evaluations", (json_int_t)s->mapping_evaluations,
+        "threads", s->threads, "blocks", (json_int_t)s->blocks, "blocks_culled",
+        (json_int_t)s->blocks_culled, "leaves_uniform", (json_int_t)s->leaves_uniform,
+        "voxels_by_value", (json_int_t)s->voxels_by_value, "region_growths", s->region_growths,
+        "evaluations_per_voxel",
         s->voxels_active_out ? (double)s->mapping_evaluations / (double)s->voxels_active_out : 0.0,
         "seconds", "read", t->read, "warp", t->warp, "write", t->write, "total", t->total);
     if (j && s->has_forward)

@@ -173,6 +173,7 @@ typedef struct vw__weight_ctx {
     vw_feature_geom target;
     vw_feature_shape shape;  /* the target, prepared for distances */
     double a, b, lp, log_lp; /* lp = l^p (may overflow to inf), log_lp = p ln l */
+    double lo[3], hi[3];     /* the target's bbox */
 } vw__weight_ctx;
 
 typedef struct vw__storage {
@@ -190,6 +191,33 @@ static double vw__weight(const void *ctx, const double y[3]) {
     double d = vw_feature_shape_distance(&c->shape, y);
     double base = c->lp / (c->a + d);
     return c->b == 2.0 ? base * base : pow(base, c->b);
+}
+
+/* w over a box: w is monotone in d, the distance to a convex set (point, segment,
+ * parallelogram, solid box), which is convex in y, so its largest value over the box is at
+ * a corner; d is 1-Lipschitz, so its smallest is at least d at the centre less the half
+ * diagonal, and at least the distance between the box and the set's bbox. */
+static int vw__weight_range(const void *ctx, const double lo[3], const double hi[3], double *wmin,
+                            double *wmax) {
+    const vw__weight_ctx *c = ctx;
+    double dmax = 0.0, gap2 = 0.0;
+    for (int n = 0; n < 8; ++n) {
+        double y[3] = {(n & 1) ? hi[0] : lo[0], (n & 2) ? hi[1] : lo[1], (n & 4) ? hi[2] : lo[2]};
+        dmax = fmax(dmax, vw_feature_shape_distance(&c->shape, y));
+    }
+    double centre[3], half2 = 0.0;
+    for (int q = 0; q < 3; ++q) {
+        double gap = fmax(0.0, fmax(c->lo[q] - hi[q], lo[q] - c->hi[q]));
+        gap2 += gap * gap;
+        centre[q] = 0.5 * (lo[q] + hi[q]);
+        half2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
+    }
+    double dmin = fmax(sqrt(gap2), vw_feature_shape_distance(&c->shape, centre) - sqrt(half2));
+    double near = c->lp / (c->a + dmin), far = c->lp / (c->a + dmax);
+    near = c->b == 2.0 ? near * near : pow(near, c->b);
+    far = c->b == 2.0 ? far * far : pow(far, c->b);
+    *wmin = fmin(near, far), *wmax = fmax(near, far);
+    return isfinite(*wmax) && *wmin > 0.0;
 }
 
 /* ln w = b (p ln l − ln(a + d)): the evaluator's fallback when the weights overflow */
@@ -327,6 +355,7 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
                                      .lp = pow(ft[i].size, f->weight.p),
                                      .log_lp = f->weight.p * log(ft[i].size)};
         vw_feature_shape_init(&s->ctx[i].shape, f->kind, &f->target);
+        vw_feature_bounds(f->kind, &f->target, s->ctx[i].lo, s->ctx[i].hi);
         rot[i] = vw__feature_rotation(f, &fs[i], &ft[i]);
     }
     for (int i = 0; i < n; ++i) {
@@ -348,6 +377,7 @@ int vw_features_construct(const vw_features_params *p, const vw_construct_ctx *c
         t->strength = f->strength;
         t->weight_fn = vw__weight;
         t->log_weight_fn = vw__log_weight;
+        t->weight_range_fn = vw__weight_range;
         t->ctx = &s->ctx[i];
         t->has_focus = 1;
         vw_feature_bounds(f->kind, &f->target, t->focus_min, t->focus_max);

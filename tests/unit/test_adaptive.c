@@ -370,7 +370,7 @@ typedef struct uniform_region {
 
 static int uniform_inside(void *user, int leaf, const double lo[3], const double hi[3]) {
     uniform_region *u = user;
-    assert_true(leaf >= 0 && leaf < VW_LEAVES);
+    assert_true(leaf >= -1 && leaf < VW_LEAVES); /* -1: a cube's image (vw__fill_by_value) */
     u->calls++;
     for (int q = 0; q < 3; ++q)
         if (!(lo[q] >= u->lo[q] && hi[q] <= u->hi[q])) return 0;
@@ -558,6 +558,121 @@ static void test_uniform_leaves_filled(void **state) {
     check_uniform_leaves_filled(smooth, "smooth features");
 }
 
+/* vw_mapping_range_box holds the map of every point of the box: random boxes of 1 to 32
+ * voxels, each sampled at its corners and at 64 random points, for the smooth and sharp
+ * feature scenes (boxes and segments turn and scale). A warp defined forward gives no box. */
+static double check_range_box(const char *json, const char *what) {
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(json, &scene, &stack, &m);
+    uint64_t seed = 7;
+    double widest = 0.0;
+    for (int b = 0; b < 400; ++b) {
+        double s = (double)(1 << (b % 6)), lo[3], hi[3], rlo[3], rhi[3];
+        for (int q = 0; q < 3; ++q) {
+            lo[q] = tu_rand(&seed, -70.0, 40.0);
+            hi[q] = lo[q] + s;
+        }
+        assert_int_equal(vw_mapping_range_box(&m, lo, hi, rlo, rhi), 1);
+        for (int n = 0; n < 72; ++n) {
+            double y[3], x[3];
+            for (int q = 0; q < 3; ++q)
+                y[q] = n < 8 ? ((n >> q & 1) ? hi[q] : lo[q]) : tu_rand(&seed, lo[q], hi[q]);
+            vw_mapping_eval(&m, y, x);
+            for (int q = 0; q < 3; ++q)
+                if (!(x[q] >= rlo[q] - 1e-9 && x[q] <= rhi[q] + 1e-9))
+                    fail_msg("%s: the map of (%g, %g, %g) has %g on axis %d, outside [%g, %g]",
+                             what, y[0], y[1], y[2], x[q], q, rlo[q], rhi[q]);
+        }
+        for (int q = 0; q < 3; ++q)
+            widest = fmax(widest, rhi[q] - rlo[q] - s);
+    }
+    print_message("%s: range boxes at most %.1f voxels wider than their boxes\n", what, widest);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    return widest;
+}
+
+static void test_range_box(void **state) {
+    (void)state;
+    /* the smooth scene's terms move points by at most 0.36 world units (7 voxels) within
+     * the boxes, turning little: its boxes are not much wider */
+    assert_true(check_range_box(smooth, "smooth features") < 24.0);
+    check_range_box(sharp, "sharp features");
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(
+        "{\"voxwarp\": 1, \"warps\": [{\"type\": \"bend\", \"origin\": [0, 0, 0], "
+        "\"axis\": [0, 0, 1], \"toward\": [1, 0, 0], \"rate\": 0.2, \"range\": [-1, 1]}]}",
+        &scene, &stack, &m);
+    double lo[3] = {0, 0, 0}, hi[3] = {4, 4, 4}, rlo[3], rhi[3];
+    assert_int_equal(vw_mapping_range_box(&m, lo, hi, rlo, rhi), 0);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
+/* Cubes filled by value (vw__fill_by_value): wherever the fill says a voxel's values were
+ * proved, not its position, both its exact position and the one filled lie in the region
+ * the fixture's uniform_fn accepts, so they read the same input; every other voxel is
+ * within the tolerance; and the fill takes fewer evaluations than without uniform_fn. */
+static void test_fill_by_value(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(sharp, &scene, &stack, &m);
+    uint64_t evaluations[2] = {0, 0}, by_value = 0;
+    for (int pass = 0; pass < 2; ++pass) { /* without, then with, uniform_fn */
+        uniform_fixture f;
+        uniform_fixture_init(&f, -64, 7);
+        if (!pass) f.l.uniform_fn = NULL;
+        f.l.forward_neighbours = 0; /* as the voxel loop sets it with a uniform_fn */
+        double worst = 0.0;
+        for (int b = 0; b < 64; ++b) {
+            int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
+                                 (b >> 4 & 3) * VW_BLOCK - 64};
+            vw_lattice_fill(&f.l, &m, origin, &f.o);
+            for (int v = 0; v < VW_BLOCK * VW_BLOCK * VW_BLOCK; ++v) {
+                if (f.l.culled[v]) continue;
+                int i = v / (VW_BLOCK * VW_BLOCK), j = v / VW_BLOCK % VW_BLOCK, k = v % VW_BLOCK;
+                double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
+                vw_mapping_eval(&m, y, x);
+                const double *p = f.l.pos[vw_lattice_index(i, j, k)];
+                if (!f.l.by_value[v]) {
+                    worst = fmax(worst, sqrt((p[0] - x[0]) * (p[0] - x[0]) +
+                                             (p[1] - x[1]) * (p[1] - x[1]) +
+                                             (p[2] - x[2]) * (p[2] - x[2])));
+                    continue;
+                }
+                assert_int_equal(pass, 1);
+                by_value++;
+                for (int q = 0; q < 3; ++q)
+                    if (!(x[q] >= f.u.lo[q] && x[q] <= f.u.hi[q] && p[q] >= f.u.lo[q] &&
+                          p[q] <= f.u.hi[q]))
+                        fail_msg("voxel (%g, %g, %g) filled by value: exact %g, filled %g on axis "
+                                 "%d, the region [%g, %g]",
+                                 y[0], y[1], y[2], x[q], p[q], q, f.u.lo[q], f.u.hi[q]);
+            }
+        }
+        evaluations[pass] = f.l.evaluations;
+        print_message("pass %d: max error %.4f\n", pass, worst);
+        assert_true(worst <= 0.1);
+        assert_true(pass == 0 || by_value == f.l.by_value_voxels);
+        vw_lattice_free(&f.l);
+    }
+    print_message("by value: %llu voxels; %llu evaluations, %llu without\n",
+                  (unsigned long long)by_value, (unsigned long long)evaluations[1],
+                  (unsigned long long)evaluations[0]);
+    assert_true(by_value > 100000 && evaluations[1] < evaluations[0]);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 static void test_no_preimage_block_culled(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__nowhere};
@@ -596,6 +711,8 @@ int main(void) {
         cmocka_unit_test(test_tets_uniform_leaves),
         cmocka_unit_test(test_uniform_leaves_filled),
         cmocka_unit_test(test_no_preimage_block_culled),
+        cmocka_unit_test(test_range_box),
+        cmocka_unit_test(test_fill_by_value),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
