@@ -253,17 +253,41 @@ static int vw__term_weights(const vw_term *t, const vw_box3 *in, double *wmin, d
     return *wmin >= 0.0 && *wmin <= *wmax && *wmax < INFINITY;
 }
 
+enum { VW_RANGE_TERMS = 64 }; /* terms whose weights bound the range; more: the hull alone */
+
+/* The largest Σ ŵ_i x_i over weights with ŵ_i in [l_i, u_i] summing to 1 (a linear program
+ * over a box cut by a plane): every ŵ_i at l_i, and what is left of 1 given to the largest
+ * x_i first, each up to u_i. */
+static double vw__most_weighed(int n, const double *x, const double *l, const double *u) {
+    int order[VW_RANGE_TERMS];
+    double total = 0.0, left = 1.0;
+    for (int i = 0; i < n; ++i) { /* insertion sort, largest x first */
+        int k = i;
+        while (k > 0 && x[order[k - 1]] < x[i]) {
+            order[k] = order[k - 1];
+            --k;
+        }
+        order[k] = i;
+        total += l[i] * x[i], left -= l[i];
+    }
+    for (int k = 0; k < n && left > 0.0; ++k) {
+        double more = fmin(u[order[k]] - l[order[k]], left);
+        total += more * x[order[k]], left -= more;
+    }
+    return total;
+}
+
 /* Eq. 3 in the displacement form is y + Σ ŵ_i v_i(y), v_i = s_i (T_i(y) − y), with ŵ_i ≥ 0
  * summing to 1, or y itself where no term weighs. Over a box each v_i, an affine function,
  * lies in the box V_i of its image, so D(y) − y lies in the bbox of 0 and every V_i. With
- * each weight's range [m_i, M_i] over the box, ŵ_i <= u_i = M_i / (M_i + Σ_{j≠i} m_j); then
- * for r the term of largest lower bound m_r / (m_r + Σ_{j≠r} M_j), Σ ŵ_i v_i <=
- * hi(V_r) + Σ_{i≠r} u_i max(0, hi(V_i) − hi(V_r)) on each axis (and the same below), which
- * is tighter where one term dominates. Each bound holds; the box takes the tighter. */
+ * each weight's range [m_i, M_i] over the box, and some m_i > 0 (the identity never
+ * applies), ŵ_i = w_i / (w_i + Σ_{j≠i} w_j) lies in [m_i / (m_i + Σ_{j≠i} M_j),
+ * M_i / (M_i + Σ_{j≠i} m_j)], and on each axis Σ ŵ_i v_i is at most the largest Σ ŵ_i hi(V_i)
+ * over such weights (and at least the smallest Σ ŵ_i lo(V_i)): tighter where one term
+ * dominates. */
 int vw_fieldset_range_box(const vw_fieldset *f, const double lo[3], const double hi[3],
                           double out_lo[3], double out_hi[3]) {
     if (f->methods && f->methods->evaluate) return 0;
-    enum { VW_RANGE_TERMS = 256 }; /* terms bounded by weight; more take the hull alone */
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
     vw_box3 hull = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}}, V[VW_RANGE_TERMS];
     double m[VW_RANGE_TERMS], M[VW_RANGE_TERMS], sum_m = 0.0, sum_M = 0.0;
@@ -282,22 +306,19 @@ int vw_fieldset_range_box(const vw_fieldset *f, const double lo[3], const double
             weighed = 0;
         }
     }
-    if (weighed && sum_m > 0.0) { /* some term weighs everywhere: never the identity */
-        int r = 0;
-        for (int i = 1; i < f->count; ++i)
-            if (m[i] / (m[i] + sum_M - M[i]) > m[r] / (m[r] + sum_M - M[r])) r = i;
-        vw_box3 dominated = V[r];
+    if (weighed && sum_m > 0.0) {
+        double l[VW_RANGE_TERMS], u[VW_RANGE_TERMS], x[VW_RANGE_TERMS];
         for (int i = 0; i < f->count; ++i) {
-            if (i == r) continue;
-            double u = fmin(1.0, M[i] / (M[i] + sum_m - m[i]));
-            for (int q = 0; q < 3; ++q) {
-                dominated.hi[q] += u * fmax(0.0, V[i].hi[q] - V[r].hi[q]);
-                dominated.lo[q] -= u * fmax(0.0, V[r].lo[q] - V[i].lo[q]);
-            }
+            l[i] = m[i] / (m[i] + (sum_M - M[i]));
+            u[i] = fmin(1.0, M[i] / (M[i] + (sum_m - m[i])));
         }
         for (int q = 0; q < 3; ++q) {
-            hull.lo[q] = fmax(hull.lo[q], dominated.lo[q]);
-            hull.hi[q] = fmin(hull.hi[q], dominated.hi[q]);
+            for (int i = 0; i < f->count; ++i)
+                x[i] = V[i].hi[q];
+            hull.hi[q] = fmin(hull.hi[q], vw__most_weighed(f->count, x, l, u));
+            for (int i = 0; i < f->count; ++i)
+                x[i] = -V[i].lo[q];
+            hull.lo[q] = fmax(hull.lo[q], -vw__most_weighed(f->count, x, l, u));
         }
     }
     for (int q = 0; q < 3; ++q) {
