@@ -33,6 +33,7 @@
 
 extern "C" {
 #include "cage/tetmesh.h"
+#include "core/sampler.h"
 #include "engine/adaptive.h"
 #include "engine/mapping.h"
 #include "engine/occupancy.h"
@@ -1285,12 +1286,26 @@ struct ErrorStats {
     double meanError = 0;
     int32_t worst[3] = {0, 0, 0}; // output index of the largest error
     uint64_t voxels = 0;   // non-culled voxels compared
+    // voxels the lattice filled by value (vw_lattice.by_value): their positions are not
+    // compared; the input sampled at the filled and at the exact position is, value and state
+    uint64_t byValue = 0, byValueDiffer = 0;
     uint64_t evaluations = 0, blocks = 0, culledBlocks = 0;
     // ffd: against the bench's own Bernstein FFD (x_ref: its Newton inverse; F: its forward map)
     uint64_t refVoxels = 0;
     double exactVsRef = 0, defaultVsRef = 0, meanDefaultVsRef = 0; // |x - x_ref|, voxels
     double fwdExact = 0, fwdDefault = 0, meanFwdDefault = 0;     // |F(x) - y|, voxels
 };
+
+// The engine's uniform_fn for one float grid sampled linearly (warp.c, vw__uniform_over):
+// the box reads one value, or nothing active.
+static int benchUniform(void* user, int, const double lo[3], const double hi[3])
+{
+    vw_nano_reader* r = static_cast<vw_nano_reader*>(user);
+    float value;
+    int active;
+    return vw_sample_linear_uniform(r, lo, hi, &value, &active) ||
+           vw_sample_linear_inactive(r, lo, hi);
+}
 
 ErrorStats measureError(const Input& in, const Case& c, double tolerance, int threads)
 {
@@ -1339,6 +1354,9 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
     auto work = [&](int t) {
         vw_lattice l;
         if (vw_lattice_alloc(&l)) die("out of memory");
+        vw_nano_reader reader; // as the voxel loop sets the lattice up for such a grid
+        vw_nano_reader_init(&reader, &nano);
+        l.uniform_fn = benchUniform, l.uniform_user = &reader, l.forward_neighbours = 0;
         ErrorStats& s = part[size_t(t)];
         std::unique_ptr<FfdIndexMap> ref(ffd ? new FfdIndexMap(ffd, &refInv, &refFwd) : nullptr);
         for (;;) {
@@ -1361,6 +1379,15 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
                         const double y[3] = {double(o[0] + i), double(o[1] + j), double(o[2] + k)};
                         double x[3];
                         const double* p = l.pos[vw_lattice_index(i, j, k)];
+                        if (l.by_value[(i * VW_BLOCK + j) * VW_BLOCK + k]) {
+                            vw_mapping_eval(&m, y, x);
+                            float vp = 0, vx = 0;
+                            const int ap = vw_sample(&reader, VW_SAMPLER_LINEAR, p, &vp),
+                                      ax = vw_sample(&reader, VW_SAMPLER_LINEAR, x, &vx);
+                            ++s.byValue;
+                            s.byValueDiffer += ap != ax || (ap && vp != vx);
+                            continue;
+                        }
                         // the lattice's position seeds a forward warp's Newton (the solution
                         // is unique where F does not fold); inverse-defined warps ignore it
                         vw_mapping_eval_ex(&m, y, std::isfinite(p[0] + p[1] + p[2]) ? p : nullptr, x, nullptr);
@@ -1409,6 +1436,7 @@ ErrorStats measureError(const Input& in, const Case& c, double tolerance, int th
             std::memcpy(r.worst, s.worst, sizeof r.worst);
         }
         r.voxels += s.voxels, r.evaluations += s.evaluations;
+        r.byValue += s.byValue, r.byValueDiffer += s.byValueDiffer;
         r.blocks += s.blocks, r.culledBlocks += s.culledBlocks;
         sum += sums[size_t(t)];
         r.refVoxels += s.refVoxels;
@@ -1913,7 +1941,7 @@ int main(int argc, char** argv)
             if (cfg.error) {
                 const ErrorStats e = measureError(in, c, cfg.tolerance, maxThreads);
                 errors[key] = e;
-                if (e.maxError > cfg.tolerance) errorBoundBroken = true;
+                if (e.maxError > cfg.tolerance || e.byValueDiffer) errorBoundBroken = true;
                 std::fprintf(stderr, "[%6.0fs] %-8s %-12s error: max %.4g voxels over %" PRIu64 " voxels\n",
                              now() - tStart, in.name.c_str(), c.name.c_str(), e.maxError, e.voxels);
             }
@@ -2067,12 +2095,15 @@ int main(int argc, char** argv)
         std::printf("\n## Default mode: exact evaluations and measured approximation error\n\n");
         std::printf("Positions from the engine's adaptive lattice (vw_lattice_fill, tolerance %.2g "
                     "voxel) against vw_mapping_eval on every voxel the engine samples (every "
-                    "non-culled voxel of the output region's 32^3 blocks).\n\n",
+                    "non-culled voxel of the output region's 32^3 blocks). Voxels filled by value "
+                    "(where the input reads one value over a proved box holding their image) are "
+                    "not compared by position: the input is sampled at their filled and at their "
+                    "exact position, and any difference in value or state is counted.\n\n",
                     cfg.tolerance);
         std::printf("| input | case | blocks (culled) | voxels compared | exact evals | "
                     "active out voxels | out voxels / eval | max error (voxels) | at output index | "
-                    "mean error | bound held |\n");
-        std::printf("|---|---|--:|--:|--:|--:|--:|--:|---|--:|---|\n");
+                    "mean error | bound held | by value (values differing) |\n");
+        std::printf("|---|---|--:|--:|--:|--:|--:|--:|---|--:|---|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
                 if (!c.runsOn(in.name)) continue;
@@ -2081,10 +2112,12 @@ int main(int argc, char** argv)
                 for (const Row& r : rows)
                     if (r.input == in.name && r.kase == c.name) act = r.def.stats.voxels_active_out;
                 std::printf("| %s | %s | %" PRIu64 " (%" PRIu64 ") | %" PRIu64 " | %" PRIu64
-                            " | %" PRIu64 " | %.0f | %.4f | %d,%d,%d | %.2g | %s |\n",
+                            " | %" PRIu64 " | %.0f | %.4f | %d,%d,%d | %.2g | %s | %" PRIu64 " (%" PRIu64 ") |\n",
                             in.name.c_str(), c.name.c_str(), e.blocks, e.culledBlocks, e.voxels,
                             e.evaluations, act, e.evaluations ? double(act) / double(e.evaluations) : 0.0,
-                            e.maxError, e.worst[0], e.worst[1], e.worst[2], e.meanError, e.maxError <= cfg.tolerance ? "yes" : "NO");
+                            e.maxError, e.worst[0], e.worst[1], e.worst[2], e.meanError,
+                            e.maxError <= cfg.tolerance && e.byValueDiffer == 0 ? "yes" : "NO",
+                            e.byValue, e.byValueDiffer);
             }
     }
 
@@ -2312,13 +2345,13 @@ int main(int argc, char** argv)
                     targets.push_back({fmt("%s %s: >= 30 output voxels per exact evaluation, error <= %.2g",
                                            in.name.c_str(), c.name.c_str(), cfg.tolerance),
                                        fmt("%.0f voxels/eval, max error %.4f", vpe, e.maxError),
-                                       vpe >= 30 && e.maxError <= cfg.tolerance});
+                                       vpe >= 30 && e.maxError <= cfg.tolerance && !e.byValueDiffer});
                 const bool smoothScene = c.affine || c.smooth || c.ffd;
                 targets.push_back({fmt(smoothScene ? "%s %s: >= 50 output voxels per exact evaluation, error <= %.2g"
                                                    : "%s %s (sharp): error <= %.2g",
                                        in.name.c_str(), c.name.c_str(), cfg.tolerance),
                                    fmt("%.0f voxels/eval, max error %.4f", vpe, e.maxError),
-                                   (!smoothScene || vpe >= 50) && e.maxError <= cfg.tolerance});
+                                   (!smoothScene || vpe >= 50) && e.maxError <= cfg.tolerance && !e.byValueDiffer});
             }
     if (haveScaling)
         for (const Input& in : inputs)
