@@ -10,7 +10,10 @@
  * interpolated from its 27 exact points (see VW_CHECK_FRACTION in adaptive.c);
  * otherwise it splits into 8 and each half-size cube repeats, down to single voxels,
  * which are exact. A cube whose mapped bounds (corners' bbox, widened by the tolerance
- * and the sampler's reach) miss every input grid's active region is culled. */
+ * and the sampler's reach) miss every input grid's active region is culled. Before its
+ * check, a cube whose image the mapping can bound (vw_mapping_range_box) in a region where
+ * every grid reads one value is interpolated from its corners alone: its values are exact
+ * whatever its positions' error (vw_lattice.by_value). */
 #ifndef VW_ADAPTIVE_H
 #define VW_ADAPTIVE_H
 
