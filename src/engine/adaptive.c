@@ -23,7 +23,7 @@ int vw_lattice_alloc(vw_lattice *l) {
     l->pos = malloc(n * sizeof *l->pos);
     l->state = malloc(n);
     l->culled = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
-    l->by_value = malloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    l->by_value = calloc((size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK, 1);
     l->folded = malloc(n);
     l->eval = malloc(sizeof *l->eval);
     l->pieces = malloc(VW_PIECES_MAX * sizeof *l->pieces);
@@ -188,18 +188,25 @@ static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
  * follows from one affine formula, and each of its coordinates, rounded, is monotone in
  * each lattice index). Elsewhere points on a cube's faces may hold a neighbouring cube's
  * exact evaluations, so a leaf whose corners' box is uniform is scanned for the box of
- * all its positions, which is asked again. Not where one of the points folds (the voxel
- * loop counts folded voxels). */
-static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound) {
+ * all its positions, which is asked again. `holds` (may be NULL) is a box known to hold
+ * them all (a cube filled by value: its range box), asked alone. Not where one of the
+ * points folds (the voxel loop counts folded voxels; a cube filled by value has none). */
+static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound,
+                             const vw_box3 *holds) {
     vw_lattice *l = c->l;
     if (!l->uniform_fn) return;
-    vw_box3 box = vw_box3_empty();
-    for (int n = 0; n < 8; ++n)
-        vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
-                                                   k + ((n & 4) ? 7 : 0))]);
     int leaf = vw_lattice_leaf(i, j, k);
-    if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
-    if (!corners_bound) {
+    vw_box3 box = vw_box3_empty();
+    if (holds) { /* a box known to hold every position of the leaf */
+        box = *holds;
+        if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
+    } else {
+        for (int n = 0; n < 8; ++n)
+            vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
+                                                       k + ((n & 4) ? 7 : 0))]);
+        if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
+    }
+    if (!corners_bound && !holds) {
         int folded = 0;
         box = vw_box3_empty();
         for (int a = i; a < i + 8; ++a)
@@ -222,7 +229,8 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
  * positions are convex combinations of its corners', so its image lies in the hull of
  * theirs. Leaves whose corners' box misses the input are culled; the others may be
  * uniform (vw__mark_uniform). Returns the number culled. */
-static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corners_bound) {
+static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corners_bound,
+                           const vw_box3 *holds) {
     int culled = 0;
     for (int a = i; a < i + s; a += 8)
         for (int b = j; b < j + s; b += 8)
@@ -230,7 +238,7 @@ static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corne
                 if (vw__cull(c, a, b, d, 8))
                     vw_fill_mark_culled(c, a, b, d, 8), ++culled;
                 else
-                    vw__mark_uniform(c, a, b, d, corners_bound);
+                    vw__mark_uniform(c, a, b, d, corners_bound, holds);
             }
     return culled;
 }
@@ -262,7 +270,7 @@ static int vw__fill_exactly_affine(vw_fill_ctx *c, int i, int j, int k, int s) {
             return 1;
         }
     }
-    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0);
+    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0, NULL);
     return 1;
 }
 
@@ -341,7 +349,7 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
             memset(&l->by_value[(a * VW_BLOCK + b) * VW_BLOCK + k], 1,
                    (size_t)((k + s > VW_BLOCK ? VW_BLOCK : k + s) - k));
     l->by_value_voxels += (uint64_t)s * s * s;
-    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0);
+    if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0, &range);
     return 1;
 }
 
@@ -395,7 +403,7 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
                                 k + ((n & 4) ? h : 0), h);
             /* each leaf lies in one half-size cube, over which the fill is trilinear: its
              * positions are convex combinations of its corners', so it culls exactly */
-            if (h >= 8) vw__cull_leaves(c, i, j, k, s, 0);
+            if (h >= 8) vw__cull_leaves(c, i, j, k, s, 0, NULL);
             return;
         }
     }
@@ -447,7 +455,7 @@ static int vw__fill_affine(vw_fill_ctx *c) {
                 for (int q = 0; q < 3; ++q)
                     p[k][q] = row[q] + k * step[2][q];
         }
-    return vw__cull_leaves(c, 0, 0, 0, VW_BLOCK, 1) ==
+    return vw__cull_leaves(c, 0, 0, 0, VW_BLOCK, 1, NULL) ==
            (VW_BLOCK / 8) * (VW_BLOCK / 8) * (VW_BLOCK / 8);
 }
 
@@ -456,7 +464,10 @@ int vw_lattice_fill(vw_lattice *l, const vw_mapping *m, const int32_t origin[3],
     size_t n = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
     memset(l->state, 0, n);
     memset(l->culled, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
-    memset(l->by_value, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+    if (l->by_value_voxels != l->by_value_cleared) { /* only after a block that set some */
+        memset(l->by_value, 0, (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
+        l->by_value_cleared = l->by_value_voxels;
+    }
     memset(l->folded, 0, n);
     memset(l->no_piece, 0, n);
     memset(l->uniform, 0, sizeof l->uniform);

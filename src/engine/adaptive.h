@@ -44,7 +44,8 @@ typedef struct vw_lattice {
     int *all_pieces;           /* and 0 .. VW_PIECES_MAX - 1 for a cube without them */
     uint64_t evaluations;
     uint64_t culled_voxels;
-    uint64_t by_value_voxels; /* counter: voxels of the cubes vw__fill_by_value filled */
+    uint64_t by_value_voxels;  /* counter: voxels of the cubes vw__fill_by_value filled */
+    uint64_t by_value_cleared; /* by_value_voxels when `by_value` was last all zero */
     /* Leaves (8³ voxels, leaf (a, b, c) of the block at (a * 4 + b) * 4 + c) that the fill
      * proved to show one value: every voxel of the leaf has a preimage, in
      * uniform_box[leaf] (input index space), and uniform_fn said the input is uniform over

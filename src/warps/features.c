@@ -193,27 +193,21 @@ static double vw__weight(const void *ctx, const double y[3]) {
     return c->b == 2.0 ? base * base : pow(base, c->b);
 }
 
-/* w over a box: w is monotone in d, the distance to a convex set (point, segment,
- * parallelogram, solid box), which is convex in y, so its largest value over the box is at
- * a corner; d is 1-Lipschitz, so its smallest is at least d at the centre less the half
- * diagonal, and at least the distance between the box and the set's bbox. */
+/* w over a box: w is monotone in d, the distance to the feature's geometry, which is
+ * 1-Lipschitz: over the box d lies within d at the centre plus or minus the half diagonal
+ * (and is at least the distance between the box and the geometry's bbox). */
 static int vw__weight_range(const void *ctx, const double lo[3], const double hi[3], double *wmin,
                             double *wmax) {
     const vw__weight_ctx *c = ctx;
-    double dmax = 0.0, gap2 = 0.0;
-    for (int n = 0; n < 8; ++n) {
-        double y[3] = {(n & 1) ? hi[0] : lo[0], (n & 2) ? hi[1] : lo[1], (n & 4) ? hi[2] : lo[2]};
-        dmax = fmax(dmax, vw_feature_shape_distance(&c->shape, y));
-    }
-    double centre[3], half2 = 0.0;
+    double centre[3], half2 = 0.0, gap2 = 0.0;
     for (int q = 0; q < 3; ++q) {
         double gap = fmax(0.0, fmax(c->lo[q] - hi[q], lo[q] - c->hi[q]));
         gap2 += gap * gap;
         centre[q] = 0.5 * (lo[q] + hi[q]);
         half2 += 0.25 * (hi[q] - lo[q]) * (hi[q] - lo[q]);
     }
-    double dmin = fmax(sqrt(gap2), vw_feature_shape_distance(&c->shape, centre) - sqrt(half2));
-    double near = c->lp / (c->a + dmin), far = c->lp / (c->a + dmax);
+    double d = vw_feature_shape_distance(&c->shape, centre), half = sqrt(half2);
+    double near = c->lp / (c->a + fmax(sqrt(gap2), d - half)), far = c->lp / (c->a + d + half);
     near = c->b == 2.0 ? near * near : pow(near, c->b);
     far = c->b == 2.0 ? far * far : pow(far, c->b);
     *wmin = fmin(near, far), *wmax = fmax(near, far);
