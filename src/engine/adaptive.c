@@ -324,6 +324,16 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
 static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
     if (!l->uniform_fn || l->forward_neighbours) return 0;
+    /* first the corners' box, which R holds (their exact positions): cheaper to ask, and
+     * where it is not of one value neither is R */
+    vw_box3 corners = vw_box3_empty();
+    for (int n = 0; n < 8; ++n) {
+        int at =
+            vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0), k + ((n & 4) ? s : 0));
+        if (l->folded[at]) return 0;
+        vw_box3_grow(&corners, l->pos[at]);
+    }
+    if (!l->uniform_fn(l->uniform_user, -1, corners.lo, corners.hi)) return 0;
     double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
     double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s};
     vw_box3 range;
@@ -332,10 +342,6 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
         vw_fill_mark_culled(c, i, j, k, s);
         return 1;
     }
-    for (int n = 0; n < 8; ++n)
-        if (l->folded[vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0),
-                                       k + ((n & 4) ? s : 0))])
-            return 0;
     if (!l->uniform_fn(l->uniform_user, -1, range.lo, range.hi)) return 0;
     if (vw__cull(c, i, j, k, s)) { /* as an accepted cube: its corners' box is the fill's */
         vw_fill_mark_culled(c, i, j, k, s);
