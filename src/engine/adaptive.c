@@ -323,7 +323,7 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
  * voxel loop counts folded voxels). */
 static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
-    if (!l->uniform_fn || l->forward_neighbours) return 0;
+    if (!l->uniform_fn || l->forward_neighbours || !c->m->bounds_range) return 0;
     /* first the corners' box, which R holds (their exact positions): cheaper to ask, and
      * where it is not of one value neither is R */
     vw_box3 corners = vw_box3_empty();

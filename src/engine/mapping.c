@@ -41,6 +41,10 @@ int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index
         m->affine = 1;
         m->solves = 0;
     }
+    /* which levels can bound their maps is a matter of their kinds (solved or not, the
+     * set's methods, its terms' fields), not of the box */
+    double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {1.0, 1.0, 1.0}, rlo[3], rhi[3];
+    m->bounds_range = vw_mapping_range_box(m, lo, hi, rlo, rhi);
     return 0;
 }
 

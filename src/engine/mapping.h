@@ -19,6 +19,7 @@ typedef struct vw_mapping {
     double world_per_voxel; /* an upper bound of the output's voxel stretch (world) */
     int piecewise_affine;   /* some level's set has affine_over (vw_mapping_affine_over) */
     int has_pieces;         /* some level's set has affine_pieces (vw_mapping_affine_pieces) */
+    int bounds_range;       /* every level can bound its map over a box (vw_mapping_range_box) */
 } vw_mapping;
 
 int vw_mapping_init(vw_mapping *m, const vw_stack *stack, const vw_affine *index_to_world,
