@@ -83,7 +83,7 @@ class _Stats(_c.Structure):
         ("seconds_total", _c.c_double), ("has_inverse", _c.c_int),
         ("inverse_solves", _c.c_uint64), ("unresolved_voxels", _c.c_uint64),
         ("folded_voxels", _c.c_uint64), ("max_residual_voxels", _c.c_double),
-        ("leaves_uniform", _c.c_uint64),
+        ("leaves_uniform", _c.c_uint64), ("voxels_by_value", _c.c_uint64),
     ]
 
 

@@ -103,19 +103,25 @@ def test_stats_equal_the_commands_stats_file(work):
 
 def test_stats_of_an_older_caller_are_read(work):
     """voxwarp_stats_json reads a statistics struct as far as its struct_size reaches: one
-    built against the first header (before leaves_uniform) is accepted, a smaller one not."""
-    fields = [f for f in voxwarp._Stats._fields_ if f[0] != "leaves_uniform"]
-    Old = type("OldStats", (ctypes.Structure,), {"_fields_": fields})
-    old = Old()
-    old.struct_size = ctypes.sizeof(Old)
-    old.blocks = 7
-    text = ctypes.c_void_p()
-    as_new = ctypes.cast(ctypes.pointer(old), ctypes.POINTER(voxwarp._Stats))
-    assert voxwarp._stats_json(as_new, ctypes.byref(text)) == 0
-    got = json.loads(ctypes.string_at(text).decode())
-    voxwarp._free(text)
-    assert got["blocks"] == 7 and got["leaves_uniform"] == 0
-    old.struct_size = ctypes.sizeof(Old) - 8
+    built against the first header (before leaves_uniform) or the second (before
+    voxels_by_value) is accepted, a smaller one not."""
+    later = ("leaves_uniform", "voxels_by_value")
+    for known in (0, 1):
+        fields = [f for f in voxwarp._Stats._fields_ if f[0] not in later[known:]]
+        Old = type("OldStats", (ctypes.Structure,), {"_fields_": fields})
+        old = Old()
+        old.struct_size = ctypes.sizeof(Old)
+        old.blocks = 7
+        if known:
+            old.leaves_uniform = 5
+        text = ctypes.c_void_p()
+        as_new = ctypes.cast(ctypes.pointer(old), ctypes.POINTER(voxwarp._Stats))
+        assert voxwarp._stats_json(as_new, ctypes.byref(text)) == 0
+        got = json.loads(ctypes.string_at(text).decode())
+        voxwarp._free(text)
+        assert got["blocks"] == 7 and got["leaves_uniform"] == 5 * known
+        assert got["voxels_by_value"] == 0
+    old.struct_size = ctypes.sizeof(Old) - 16
     assert voxwarp._stats_json(as_new, ctypes.byref(text)) != 0
 
 
