@@ -181,6 +181,26 @@ static void vw__interpolate(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw__interpolate_points(c, i, j, k, s, s + 1, 1);
 }
 
+/* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
+ * bbox of its 27 exact points, padded by the bbox's own largest side (a map that strays
+ * farther than its samples' spread inside one cube is one the error check cannot follow
+ * either), the tolerance and the sampler's reach, misses every input's active region.
+ * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
+ * lattice border or a feature far from the volume otherwise forces exact evaluations all
+ * through empty space. */
+static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int s) {
+    int h = s / 2;
+    vw_box3 box = vw_box3_empty();
+    for (int a = 0; a <= 2; ++a)
+        for (int b = 0; b <= 2; ++b)
+            for (int d = 0; d <= 2; ++d)
+                vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)]);
+    double spread = 0.0;
+    for (int q = 0; q < 3; ++q)
+        spread = fmax(spread, box.hi[q] - box.lo[q]);
+    return vw_fill_misses_input(c, &box, spread);
+}
+
 /* The leaf at (i, j, k), when the owner's uniform_fn says every grid shows one value over
  * a box holding the leaf's 512 filled positions: the voxel loop writes that value and
  * samples nothing (vw_lattice.uniform), which is what sampling at each position would
@@ -197,15 +217,13 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
     if (!l->uniform_fn) return;
     int leaf = vw_lattice_leaf(i, j, k);
     vw_box3 box = vw_box3_empty();
-    if (holds) { /* a box known to hold every position of the leaf */
+    if (holds)
         box = *holds;
-        if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
-    } else {
+    else
         for (int n = 0; n < 8; ++n)
             vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
                                                        k + ((n & 4) ? 7 : 0))]);
-        if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
-    }
+    if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     if (!corners_bound && !holds) {
         int folded = 0;
         box = vw_box3_empty();
@@ -282,33 +300,6 @@ static int vw__cube_corner(int n) {
 /* The lattice position of point n of the 27 of the cube at (i, j, k) with half edge h. */
 static const double *vw__cube_pos(const vw_fill_ctx *c, int i, int j, int k, int h, int n) {
     return c->l->pos[vw_lattice_index(i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h)];
-}
-
-/* The bbox of the cube's 27 exact points, and its largest side (`spread`). */
-static vw_box3 vw__split_box(const vw_fill_ctx *c, int i, int j, int k, int s, double *spread) {
-    int h = s / 2;
-    vw_box3 box = vw_box3_empty();
-    for (int a = 0; a <= 2; ++a)
-        for (int b = 0; b <= 2; ++b)
-            for (int d = 0; d <= 2; ++d)
-                vw_box3_grow(&box, c->l->pos[vw_lattice_index(i + a * h, j + b * h, k + d * h)]);
-    *spread = 0.0;
-    for (int q = 0; q < 3; ++q)
-        *spread = fmax(*spread, box.hi[q] - box.lo[q]);
-    return box;
-}
-
-/* A cube about to be split (sharp, or its interpolant off): it is culled at once if the
- * bbox of its 27 exact points, padded by the bbox's own largest side (a map that strays
- * farther than its samples' spread inside one cube is one the error check cannot follow
- * either), the tolerance and the sampler's reach, misses every input's active region.
- * Splitting it would only find the same emptiness voxel by voxel: a forward warp's
- * lattice border or a feature far from the volume otherwise forces exact evaluations all
- * through empty space. */
-static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int s) {
-    double spread;
-    vw_box3 box = vw__split_box(c, i, j, k, s, &spread);
-    return vw_fill_misses_input(c, &box, spread);
 }
 
 /* A cube whose voxels' values do not depend on where in its image each lands: the
