@@ -329,6 +329,10 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     double hi[3] = {lo[0] + s, lo[1] + s, lo[2] + s};
     vw_box3 range;
     if (!vw_mapping_range_box(c->m, lo, hi, range.lo, range.hi)) return 0;
+    for (int q = 0; q < 3; ++q) { /* a margin for the rounding of the bound and of D */
+        range.lo[q] -= 1e-6;
+        range.hi[q] += 1e-6;
+    }
     if (vw_fill_misses_input(c, &range, 0.0)) {
         vw_fill_mark_culled(c, i, j, k, s);
         return 1;
