@@ -39,4 +39,12 @@ static inline void vw_box3_grow_affine(vw_box3 *out, const vw_box3 *in, const vw
     vw_box3_grow(out, hi);
 }
 
+/* The bbox of the 8 corners of `in` mapped by `a` (vw_box3_grow_affine from the empty box):
+ * a box moved between spaces by a grid's or a level's transform. */
+static inline vw_box3 vw_box3_affine_image(const vw_box3 *in, const vw_affine *a) {
+    vw_box3 out = vw_box3_empty();
+    vw_box3_grow_affine(&out, in, a);
+    return out;
+}
+
 #endif

@@ -228,8 +228,7 @@ static int vw__term_moves(const vw_fieldset *f, const vw_term *t, const vw_box3 
         for (int c = 0; c < 4; ++c)
             E.m[r][c] *= strength;
     }
-    *moves = vw_box3_empty();
-    vw_box3_grow_affine(moves, in, &E);
+    *moves = vw_box3_affine_image(in, &E);
     return 1;
 }
 

@@ -128,17 +128,9 @@ int vw_stack_level_range_box(const vw_stack *s, int level, const double lo[3], c
     const vw_stack_level *l = &s->levels[level];
     if (vw_stack_level_solves(l)) return 0;
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, range;
-    if (l->local) {
-        vw_box3 box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &in, &l->to_local);
-        in = box;
-    }
+    if (l->local) in = vw_box3_affine_image(&in, &l->to_local);
     if (!vw_fieldset_range_box(&l->fields, in.lo, in.hi, range.lo, range.hi)) return 0;
-    if (l->local) {
-        vw_box3 box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &range, &l->to_world);
-        range = box;
-    }
+    if (l->local) range = vw_box3_affine_image(&range, &l->to_world);
     memcpy(out_lo, range.lo, sizeof range.lo);
     memcpy(out_hi, range.hi, sizeof range.hi);
     return 1;
@@ -148,11 +140,7 @@ int vw_stack_level_affine_over(const vw_stack *s, int level, const double lo[3],
                                vw_affine *A) {
     const vw_stack_level *l = &s->levels[level];
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
-    if (l->local) {
-        vw_box3 box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &in, &l->to_local);
-        in = box;
-    }
+    if (l->local) in = vw_box3_affine_image(&in, &l->to_local);
     vw_affine a, t;
     if (vw_fieldset_as_affine(&l->fields, &a)) {
         if (vw_stack_level_solves(l)) {
@@ -177,11 +165,7 @@ int vw_stack_level_affine_pieces(const vw_stack *s, int level, const double lo[3
     memset(outside, 0, sizeof *outside);
     if (vw_stack_level_solves(l)) return -1;
     vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
-    if (l->local) {
-        vw_box3 box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &in, &l->to_local);
-        in = box;
-    }
+    if (l->local) in = vw_box3_affine_image(&in, &l->to_local);
     int n = vw_fieldset_affine_pieces(&l->fields, in.lo, in.hi, max, pieces, outside);
     if (l->local) {
         for (int i = 0; i < n; ++i)
@@ -235,12 +219,8 @@ void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], cons
                           double out_lo[3], double out_hi[3]) {
     const vw_stack_level *l = &s->levels[level];
     const vw_fieldset *f = &l->fields;
-    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box;
-    if (l->local) {
-        box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &in, &l->to_local);
-        in = box;
-    }
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    if (l->local) in = vw_box3_affine_image(&in, &l->to_local);
     /* the forward map is the fields' own map when inverse-mapping solves it */
     int forward_is_map = vw_stack_level_solves(l);
     vw_box3 out = in; /* zero total weight is the identity */
@@ -264,11 +244,7 @@ void vw_stack_level_image(const vw_stack *s, int level, const double lo[3], cons
     } else {
         vw__sampled_image(s, f, !forward_is_map, scale, &in, &out);
     }
-    if (l->local) {
-        box = vw_box3_empty();
-        vw_box3_grow_affine(&box, &out, &l->to_world);
-        out = box;
-    }
+    if (l->local) out = vw_box3_affine_image(&out, &l->to_world);
     memcpy(out_lo, out.lo, sizeof out.lo);
     memcpy(out_hi, out.hi, sizeof out.hi);
 }

@@ -85,17 +85,13 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
                            vw_affine *A) {
     if (!m->piecewise_affine) return 0;
     const vw_stack *s = m->stack;
-    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
-    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    vw_box3 box = vw_box3_affine_image(&in, &m->out_index_to_world);
     vw_affine total = m->out_index_to_world, a;
     for (int i = s->count - 1; i >= 0; --i) {
         if (!vw_stack_level_affine_over(s, i, box.lo, box.hi, &a)) return 0;
         total = vw_affine_compose(&a, &total);
-        if (i > 0) { /* the next level sees the image of the box */
-            vw_box3 next = vw_box3_empty();
-            vw_box3_grow_affine(&next, &box, &a);
-            box = next;
-        }
+        if (i > 0) box = vw_box3_affine_image(&box, &a); /* what the next level sees */
     }
     *A = vw_affine_compose(&m->world_to_in_index, &total);
     return 1;
@@ -104,15 +100,14 @@ int vw_mapping_affine_over(const vw_mapping *m, const double lo[3], const double
 int vw_mapping_range_box(const vw_mapping *m, const double lo[3], const double hi[3],
                          double out_lo[3], double out_hi[3]) {
     const vw_stack *s = m->stack;
-    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
-    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    vw_box3 box = vw_box3_affine_image(&in, &m->out_index_to_world);
     for (int i = s->count - 1; i >= 0; --i) {
         vw_box3 next;
         if (!vw_stack_level_range_box(s, i, box.lo, box.hi, next.lo, next.hi)) return 0;
         box = next;
     }
-    vw_box3 out = vw_box3_empty();
-    vw_box3_grow_affine(&out, &box, &m->world_to_in_index);
+    vw_box3 out = vw_box3_affine_image(&box, &m->world_to_in_index);
     memcpy(out_lo, out.lo, sizeof out.lo);
     memcpy(out_hi, out.hi, sizeof out.hi);
     return 1;
@@ -123,8 +118,8 @@ int vw_mapping_affine_pieces(const vw_mapping *m, const double lo[3], const doub
     memset(outside, 0, sizeof *outside);
     if (!m->has_pieces) return -1;
     const vw_stack *s = m->stack;
-    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, box = vw_box3_empty();
-    vw_box3_grow_affine(&box, &in, &m->out_index_to_world);
+    vw_box3 in = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    vw_box3 box = vw_box3_affine_image(&in, &m->out_index_to_world);
     vw_affine pre = m->out_index_to_world, post = vw_affine_identity(), a;
     int n = -1;
     for (int i = s->count - 1; i >= 0; --i) {

@@ -557,8 +557,8 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     if (n < 0) return 0;
     int cull_outside = 0; /* the outside shows background all over the cube */
     if (outside.described) {
-        vw_box3 cube = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}, image = vw_box3_empty();
-        vw_box3_grow_affine(&image, &cube, &outside.map);
+        vw_box3 cube = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+        vw_box3 image = vw_box3_affine_image(&cube, &outside.map);
         cull_outside = vw_fill_misses_input(c, &image, 0.0);
     }
     if (n == 0) { /* the cube lies in the outside */

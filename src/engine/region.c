@@ -18,8 +18,7 @@ int vw_output_region(const vw_mapping *m, const vw_ibox64 *in, int margin, vw_ib
         vw_affine to_world, to_index;
         vw_affine_invert(&m->world_to_in_index, &to_world);
         vw_affine_invert(&m->out_index_to_world, &to_index);
-        vw_box3 w = vw_box3_empty();
-        vw_box3_grow_affine(&w, &box, &to_world);
+        vw_box3 w = vw_box3_affine_image(&box, &to_world);
         for (int i = 0; i < m->stack->count; ++i) {
             vw_box3 next;
             vw_stack_level_image(m->stack, i, w.lo, w.hi, next.lo, next.hi);
