@@ -131,17 +131,22 @@ static int vw__cull(const vw_fill_ctx *c, int i, int j, int k, int s) {
     return vw_fill_misses_input(c, &box, 0.0);
 }
 
-void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s) {
+/* Sets the per-voxel flags (VW_BLOCK^3) of the cube's voxels in the block. */
+static void vw__flag_cube(uint8_t *flags, int i, int j, int k, int s) {
     const uint64_t ones = 0x0101010101010101u; /* a leaf's row of 8 flags, one store */
     int n = (k + s > VW_BLOCK ? VW_BLOCK : k + s) - k;
     for (int a = i; a < i + s && a < VW_BLOCK; ++a)
         for (int b = j; b < j + s && b < VW_BLOCK; ++b) {
-            uint8_t *row = &c->l->culled[(a * VW_BLOCK + b) * VW_BLOCK + k];
+            uint8_t *row = &flags[(a * VW_BLOCK + b) * VW_BLOCK + k];
             if (n == 8)
                 memcpy(row, &ones, sizeof ones);
             else
                 memset(row, 1, (size_t)n);
         }
+}
+
+void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s) {
+    vw__flag_cube(c->l->culled, i, j, k, s);
     c->l->culled_voxels += (uint64_t)s * s * s;
 }
 
@@ -345,10 +350,7 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     /* the cube's own voxels, over what a neighbour may have interpolated there (its far
      * face, forward neighbours it does not read); the far faces stay the neighbours' */
     vw__interpolate_points(c, i, j, k, s, s, 2);
-    for (int a = i; a < i + s && a < VW_BLOCK; ++a)
-        for (int b = j; b < j + s && b < VW_BLOCK; ++b)
-            memset(&l->by_value[(a * VW_BLOCK + b) * VW_BLOCK + k], 1,
-                   (size_t)((k + s > VW_BLOCK ? VW_BLOCK : k + s) - k));
+    vw__flag_cube(l->by_value, i, j, k, s);
     l->by_value_voxels += (uint64_t)s * s * s;
     if (s >= 8) vw__cull_leaves(c, i, j, k, s, 0, &range);
     return 1;
