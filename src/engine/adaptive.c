@@ -251,14 +251,18 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
 /* The cube's leaves (8³ sub-cubes), filled affine or trilinear over each: a leaf's
  * positions are convex combinations of its corners', so its image lies in the hull of
  * theirs. Leaves whose corners' box misses the input are culled; the others may be
- * uniform (vw__mark_uniform). Returns the number culled. */
+ * uniform (vw__mark_uniform). A cube filled by value (`holds`, its range box) sets its own
+ * points alone, not its far faces, so there the corners are the leaf's own last voxels
+ * (7 on, not 8: the same hull, its trilinear fill restricted to the leaf); its exact
+ * points lie in `holds`, which reads one value, so they cull as the others. Returns the
+ * number culled. */
 static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corners_bound,
                            const vw_box3 *holds) {
-    int culled = 0;
+    int culled = 0, reach = holds ? 7 : 8;
     for (int a = i; a < i + s; a += 8)
         for (int b = j; b < j + s; b += 8)
             for (int d = k; d < k + s; d += 8) {
-                if (vw__cull(c, a, b, d, 8))
+                if (vw__cull(c, a, b, d, reach))
                     vw_fill_mark_culled(c, a, b, d, 8), ++culled;
                 else
                     vw__mark_uniform(c, a, b, d, corners_bound, holds);

@@ -673,6 +673,51 @@ static void test_fill_by_value(void **state) {
     vw_scene_free(&scene);
 }
 
+/* A block's fill depends on that block alone, not on what the lattice held before: the
+ * same blocks filled by one lattice in turn and by one whose positions are overwritten
+ * with NaN (which a box grown by it ignores) before each fill give the same culled,
+ * by-value and uniform flags and the same positions wherever the voxel loop reads them (the
+ * threads take blocks in any order). A cube filled by value sets its own points, not its
+ * far faces: its leaves' culling must not read those. */
+static void test_fill_independent_of_history(void **state) {
+    (void)state;
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(sharp, &scene, &stack, &m);
+    uniform_fixture reused, poisoned;
+    uniform_fixture_init(&reused, -16, 5); /* one occupied cell of 32³: leaves beside it cull */
+    uniform_fixture_init(&poisoned, -16, 5);
+    reused.l.forward_neighbours = poisoned.l.forward_neighbours = 0;
+    const size_t points = (size_t)VW_LATTICE * VW_LATTICE * VW_LATTICE;
+    const size_t voxels = (size_t)VW_BLOCK * VW_BLOCK * VW_BLOCK;
+    for (int b = 0; b < 64; ++b) {
+        int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
+                             (b >> 4 & 3) * VW_BLOCK - 64};
+        for (size_t n = 0; n < points; ++n)
+            for (int q = 0; q < 3; ++q)
+                poisoned.l.pos[n][q] = NAN;
+        vw_lattice_fill(&reused.l, &m, origin, &reused.o);
+        vw_lattice_fill(&poisoned.l, &m, origin, &poisoned.o);
+        assert_memory_equal(reused.l.culled, poisoned.l.culled, voxels);
+        assert_memory_equal(reused.l.by_value, poisoned.l.by_value, voxels);
+        assert_memory_equal(reused.l.uniform, poisoned.l.uniform, sizeof reused.l.uniform);
+        for (size_t v = 0; v < voxels; ++v) {
+            int i = (int)(v / (VW_BLOCK * VW_BLOCK)), j = (int)(v / VW_BLOCK % VW_BLOCK),
+                k = (int)(v % VW_BLOCK);
+            if (reused.l.culled[v] || reused.l.uniform[vw_lattice_leaf(i, j, k)]) continue;
+            assert_memory_equal(reused.l.pos[vw_lattice_index(i, j, k)],
+                                poisoned.l.pos[vw_lattice_index(i, j, k)], 3 * sizeof(double));
+        }
+    }
+    assert_true(reused.l.by_value_voxels > 0);
+    vw_lattice_free(&reused.l);
+    vw_lattice_free(&poisoned.l);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+}
+
 static void test_no_preimage_block_culled(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__nowhere};
@@ -713,6 +758,7 @@ int main(void) {
         cmocka_unit_test(test_no_preimage_block_culled),
         cmocka_unit_test(test_range_box),
         cmocka_unit_test(test_fill_by_value),
+        cmocka_unit_test(test_fill_independent_of_history),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
