@@ -465,6 +465,14 @@ int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const doubl
     return vw__box_of(lo, hi, VW_QUERY_MAX, &b) && !vw__box_any_active(r, &b);
 }
 
+int vw_sample_linear_one_value(vw_nano_reader *r, const double lo[3], const double hi[3],
+                               float *value, int *active) {
+    if (vw_sample_linear_uniform(r, lo, hi, value, active)) return 1;
+    if (!vw_sample_linear_inactive(r, lo, hi)) return 0;
+    *value = r->grid->background[0], *active = 0;
+    return 1;
+}
+
 void vw_sample_linear_leaf(vw_nano_reader *r, const double (*p)[3], int sx, int sy,
                            const uint64_t want[8], float out[512], uint64_t on[8]) {
     vw__box b;

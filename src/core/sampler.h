@@ -59,6 +59,12 @@ int vw_sample_linear_uniform(vw_nano_reader *r, const double lo[3], const double
  * for a leaf whose positions lie in the box. 0 if one may, or if the box is not a finite
  * one of at most 128^3 voxels. */
 int vw_sample_linear_inactive(vw_nano_reader *r, const double lo[3], const double hi[3]);
+/* 1 if every position in the box comes out of the linear sampler as one value and state,
+ * as vw_sample_linear_leaf gives a leaf whose positions lie there: the tiles' one value
+ * (vw_sample_linear_uniform), or the background, inactive, where no stencil weighs an
+ * active voxel (vw_sample_linear_inactive). */
+int vw_sample_linear_one_value(vw_nano_reader *r, const double lo[3], const double hi[3],
+                               float *value, int *active);
 /* A staggered (MAC) vec3 grid, as OpenVDB's StaggeredBoxSampler reads one: component c of
  * voxel i sits on the face at i - 1/2 e_c, so the vector at index point x takes component
  * c from a sample at x + 1/2 e_c. */

@@ -228,15 +228,10 @@ static int vw__uniform_over(void *user, int leaf, const double lo[3], const doub
     if (leaf < 0) leaf = VW_LEAVES;
     for (int q = 0; q < w->s->g->count; ++q) {
         int active;
-        float *value = &w->uniform_value[leaf][q];
-        if (vw_sample_linear_uniform(&w->readers[q], lo, hi, value, &active)) {
-            w->uniform_active[leaf][q] = (uint8_t)active;
-        } else if (vw_sample_linear_inactive(&w->readers[q], lo, hi)) {
-            *value = w->s->g->info[q]->background[0];
-            w->uniform_active[leaf][q] = 0;
-        } else {
+        if (!vw_sample_linear_one_value(&w->readers[q], lo, hi, &w->uniform_value[leaf][q],
+                                        &active))
             return 0;
-        }
+        w->uniform_active[leaf][q] = (uint8_t)active;
     }
     return 1;
 }

@@ -1296,15 +1296,12 @@ struct ErrorStats {
     double fwdExact = 0, fwdDefault = 0, meanFwdDefault = 0;     // |F(x) - y|, voxels
 };
 
-// The engine's uniform_fn for one float grid sampled linearly (warp.c, vw__uniform_over):
-// the box reads one value, or nothing active.
+// The engine's uniform_fn for one float grid sampled linearly (warp.c, vw__uniform_over).
 static int benchUniform(void* user, int, const double lo[3], const double hi[3])
 {
-    vw_nano_reader* r = static_cast<vw_nano_reader*>(user);
     float value;
     int active;
-    return vw_sample_linear_uniform(r, lo, hi, &value, &active) ||
-           vw_sample_linear_inactive(r, lo, hi);
+    return vw_sample_linear_one_value(static_cast<vw_nano_reader*>(user), lo, hi, &value, &active);
 }
 
 ErrorStats measureError(const Input& in, const Case& c, double tolerance, int threads)
