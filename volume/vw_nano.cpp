@@ -19,11 +19,17 @@ NanoHandle to_nanovdb(const openvdb::GridBase::Ptr &grid) {
     if (copy->getGridClass() == openvdb::GRID_LEVEL_SET && !copy->isType<openvdb::FloatGrid>()) {
         copy->setGridClass(openvdb::GRID_UNKNOWN);
     }
+    /* The copy is only read, by masks, values and node origins (the engine's sampler and
+     * occupancy, NanoToOpenVDB): no node statistics (bounding boxes, extrema, averages) and
+     * no checksum. Those were three quarters of the conversion's work (fog of 5.6 M voxels:
+     * 62 M instructions, now 16 M). */
+    const auto stats = nanovdb::StatsMode::Disable;
+    const auto checksum = nanovdb::ChecksumMode::Disable;
     if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(copy)) {
-        return nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::FloatTree>(*f);
+        return nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::FloatTree>(*f, stats, checksum);
     }
     if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(copy)) {
-        return nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::Vec3STree>(*v);
+        return nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::Vec3STree>(*v, stats, checksum);
     }
     OPENVDB_THROW(openvdb::TypeError, "only float and vec3s grids are converted to NanoVDB");
 }
