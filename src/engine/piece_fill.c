@@ -301,26 +301,44 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
     return count;
 }
 
+/* The leaves a row (a, b) of the cube lies on, along one axis: those from first to last
+ * (two where the row lies on the face between them and `closed` asks for both sides);
+ * 0 if it lies on the cube's far face that an open row leaves to its neighbour. */
+static int vw__row_leaves(int at, int log2e, int nl, int closed, int *first, int *last) {
+    int e = 1 << log2e;
+    if (!closed && at >> log2e >= nl) return 0; /* the cube's far face */
+    *last = (at >> log2e) < nl ? at >> log2e : nl - 1;
+    *first = closed && (at & (e - 1)) == 0 && at > 0 ? (at >> log2e) - 1 : *last;
+    return 1;
+}
+
+/* The last answer of vw__row_needed and the leaves it was for: rows next to each other
+ * lie on the same leaves, so most rows reuse it. */
+typedef struct vw__needed_memo {
+    int key[4]; /* first and last leaf along a, along b; key[0] = -1: none yet */
+    uint64_t need;
+} vw__needed_memo;
+
 /* The points d of row (a, b) that a leaf that is not skipped reads, as bits: its own
  * points, and where `closed` its forward neighbours too (a Jacobian's differences), i.e.
  * the leaf's closed box. */
 static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, int closed, int a,
-                               int b) {
-    int first[2], last[2], at[2] = {a, b}, e = 1 << log2e;
-    for (int q = 0; q < 2; ++q) {
-        if (!closed && at[q] >> log2e >= nl) return 0; /* the cube's far face */
-        last[q] = (at[q] >> log2e) < nl ? at[q] >> log2e : nl - 1;
-        first[q] = closed && (at[q] & (e - 1)) == 0 && at[q] > 0 ? (at[q] >> log2e) - 1 : last[q];
-    }
+                               int b, vw__needed_memo *memo) {
+    int key[4], e = 1 << log2e;
+    if (!vw__row_leaves(a, log2e, nl, closed, &key[0], &key[1]) ||
+        !vw__row_leaves(b, log2e, nl, closed, &key[2], &key[3]))
+        return 0;
+    if (!memcmp(key, memo->key, sizeof key)) return memo->need;
     uint64_t open = 0; /* bit ld: leaf ld along the row is kept by some (la, lb) */
-    for (int la = first[0]; la <= last[0]; ++la)
-        for (int lb = first[1]; lb <= last[1]; ++lb)
+    for (int la = key[0]; la <= key[1]; ++la)
+        for (int lb = key[2]; lb <= key[3]; ++lb)
             for (int ld = 0; ld < nl; ++ld)
                 if (!skip[(la * nl + lb) * nl + ld]) open |= (uint64_t)1 << ld;
     uint64_t need = 0, span = closed ? ((uint64_t)2 << e) - 1 : ((uint64_t)1 << e) - 1;
     for (int ld = 0; ld < nl; ++ld) /* leaf ld's points: e ld .. e (ld + 1), or .. - 1 */
         if (open >> ld & 1) need |= span << (ld * e);
-    return need & ((((uint64_t)1 << s) << 1) - 1);
+    memcpy(memo->key, key, sizeof key);
+    return memo->need = need & ((((uint64_t)1 << s) << 1) - 1);
 }
 
 /* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]):
@@ -465,6 +483,7 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
     int owner[VW_LATTICE], before[VW_LATTICE], first_before[VW_LATTICE]; /* the same, per point */
     for (int d = 0; d <= s; ++d)
         before[d] = first_before[d] = -1;
+    vw__needed_memo memo = {{-1, -1, -1, -1}, 0};
     for (int a = 0; a <= s; ++a)
         for (int b = 0; b <= s; ++b) {
             if (b == 0) {
@@ -472,7 +491,7 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                 memcpy(before, first_before, (size_t)(s + 1) * sizeof *before);
             }
             uint64_t open =
-                skip ? vw__row_needed(skip, log2e, nl, s, l->forward_neighbours, a, b) : all;
+                skip ? vw__row_needed(skip, log2e, nl, s, l->forward_neighbours, a, b, &memo) : all;
             if (!open) continue;
             int at = vw_lattice_index(ijk[0] + a, ijk[1] + b, ijk[2]);
             /* not the points known already: the 27 exact ones, a neighbour's shared face */
