@@ -136,9 +136,12 @@ static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
         centre[q] = 0.25 * (vert[0][q] + vert[1][q] + vert[2][q] + vert[3][q]);
     vw__planes_at(p, centre, v);
     if (!(v[0] > 0.0 && v[1] > 0.0 && v[2] > 0.0 && v[3] > 0.0)) return 0;
-    for (int q = 0; q < 3; ++q) {
-        lo[q] = fmin(fmin(vert[0][q], vert[1][q]), fmin(vert[2][q], vert[3][q]));
-        hi[q] = fmax(fmax(vert[0][q], vert[1][q]), fmax(vert[2][q], vert[3][q]));
+    for (int q = 0; q < 3; ++q) { /* (finite: comparisons, not libm's fmin and fmax calls) */
+        lo[q] = hi[q] = vert[0][q];
+        for (int r = 1; r < 4; ++r) {
+            lo[q] = vert[r][q] < lo[q] ? vert[r][q] : lo[q];
+            hi[q] = vert[r][q] > hi[q] ? vert[r][q] : hi[q];
+        }
     }
     return 1;
 }
@@ -341,47 +344,52 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
     return memo->need = need & ((((uint64_t)1 << s) << 1) - 1);
 }
 
-/* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]):
- * inv_g[r] = 1 / g_r (0 where g_r = 0); enter_bias[r] = 0 where the plane rises (g_r > 0),
- * else -inf, and leave_bias[r] = 0 where it falls, else +inf, so that a plane's crossing
- * t_r plus its biases moves only the end of the interval it bounds; parallel: bit r where
- * g_r = 0. */
+/* Four doubles side by side: one per plane of a piece (GCC's and Clang's vector
+ * extension; two SSE2 or one AVX operation each). */
+typedef double vw__4d __attribute__((vector_size(32)));
+typedef long long vw__4i __attribute__((vector_size(32)));
+
+/* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]): the
+ * planes by coefficient (coef[c][r] = plane[r][c]); inv_g[r] = 1 / g_r (0 where g_r = 0);
+ * enter_bias[r] = 0 where the plane rises (g_r > 0), else -inf, and leave_bias[r] = 0
+ * where it falls, else +inf, so that a plane's crossing t_r plus its biases moves only the
+ * end of the interval it bounds; parallel[r] = -1 where g_r = 0, else 0. */
 typedef struct vw__row_planes {
-    double inv_g[4], enter_bias[4], leave_bias[4];
-    unsigned parallel;
+    vw__4d coef[4], inv_g, enter_bias, leave_bias;
+    vw__4i parallel;
 } vw__row_planes;
 
 static void vw__row_planes_of(const vw_affine_piece *p, vw__row_planes *rp) {
-    rp->parallel = 0;
     for (int r = 0; r < 4; ++r) {
         double g = p->plane[r][2];
+        for (int c = 0; c < 4; ++c)
+            rp->coef[c][r] = p->plane[r][c];
         rp->inv_g[r] = g != 0.0 ? 1.0 / g : 0.0;
         rp->enter_bias[r] = g > 0.0 ? 0.0 : -INFINITY;
         rp->leave_bias[r] = g < 0.0 ? 0.0 : INFINITY;
-        rp->parallel |= (unsigned)(g == 0.0) << r;
+        rp->parallel[r] = g == 0.0 ? -1 : 0;
     }
 }
 
-/* The points of a row, d = 0 .. s from y along +z, in piece p (its planes' values all
- * >= 0), as bits. Each plane's value is linear in d, v_r + g_r d, so they are one interval
- * of d, cut from [0, s] at t_r = -v_r / g_r by the planes that rise (g_r > 0: enter) and
- * those that fall (leave). Without branches (the signs of g_r follow no pattern a branch
- * predictor learns): a crossing biased by +-inf leaves the other end as it is (a NaN from
- * inf - inf compares false and does too). A parallel plane (g_r = 0) that y lies off
- * leaves no point. (Rounding may leave out a point on a plane: the row's search finds it.) */
-static uint64_t vw__row_span(const vw_affine_piece *p, const vw__row_planes *rp, const double y[3],
-                             int s) {
-    double enter = 0.0, leave = s, v[4];
-    unsigned off = 0;
-    vw__planes_at(p, y, v);
+/* The points of a row, d = 0 .. s from y along +z, in the piece of rp (its planes' values
+ * all >= 0), as bits. Each plane's value is linear in d, v_r + g_r d, so they are one
+ * interval of d, cut from [0, s] at t_r = -v_r / g_r by the planes that rise (g_r > 0:
+ * enter) and those that fall (leave). Without branches (the signs of g_r follow no pattern
+ * a branch predictor learns), the four planes at once: a crossing biased by +-inf leaves
+ * the other end as it is (a NaN from inf - inf compares false and does too). A parallel
+ * plane (g_r = 0) that y lies off leaves no point. (Rounding may leave out a point on a
+ * plane: the row's search finds it.) */
+static uint64_t vw__row_span(const vw__row_planes *rp, const double y[3], int s) {
+    vw__4d v = rp->coef[0] * y[0] + rp->coef[1] * y[1] + rp->coef[2] * y[2] + rp->coef[3];
+    vw__4d t = -v * rp->inv_g, te = t + rp->enter_bias, tl = t + rp->leave_bias;
+    vw__4i off = (v < 0.0) & rp->parallel; /* parallel to the row, and off this side */
+    double enter = 0.0, leave = s;
     for (int r = 0; r < 4; ++r) {
-        double t = -v[r] * rp->inv_g[r], te = t + rp->enter_bias[r], tl = t + rp->leave_bias[r];
-        enter = te > enter ? te : enter;
-        leave = tl < leave ? tl : leave;
-        off |= (unsigned)(v[r] < 0.0) << r;
+        enter = te[r] > enter ? te[r] : enter;
+        leave = tl[r] < leave ? tl[r] : leave;
     }
-    if (off & rp->parallel) return 0; /* parallel to the row, and off this side of the plane */
-    if (!(enter <= leave)) return 0;  /* then 0 <= enter <= leave <= s */
+    if (off[0] | off[1] | off[2] | off[3]) return 0;
+    if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
     int d0 = (int)enter, d1 = (int)leave;
     d0 += d0 < enter;
     return d0 <= d1 ? (((uint64_t)2 << (d1 - d0)) - 1) << d0 : 0;
@@ -394,7 +402,7 @@ static uint64_t vw__row_span(const vw_affine_piece *p, const vw__row_planes *rp,
 static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const vw__row_planes *rp,
                          const double y[3], int s, int at, uint64_t also, uint64_t *open,
                          int owner[]) {
-    uint64_t take = (vw__row_span(&pc[p], rp, y, s) | also) & *open;
+    uint64_t take = (vw__row_span(rp, y, s) | also) & *open;
     if (!take) return 0;
     *open &= ~take;
     const vw_affine *map = &pc[p].map;
