@@ -28,6 +28,8 @@ foreach(src ${VOLUME_TESTS})
 endforeach()
 # reads a small level set from the fuzz seeds
 target_compile_definitions(test_warp_release PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# warps the scenes/ folder's scenes from two threads at once
+target_compile_definitions(test_concurrent_warps PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # makes its grid from the empty and vec3 fuzz seeds' grids
 target_compile_definitions(test_sampler PRIVATE VW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -203,7 +203,9 @@ typedef struct vw_warp_class {
     /* Reads the warp's JSON object into private params. `path` names it in errors
      * (e.g. "warps[0]"). */
     int (*parse)(const struct json_t *json, const char *path, void **params, vw_error *err);
-    /* Builds the fields; `out` stays valid until destroy_fields. */
+    /* Builds the fields; `out` stays valid until destroy_fields. Reads params only: every
+     * warp of the scene shares them, and two warps may run at once from two threads
+     * (what the fields need of their own goes in out->storage). */
     int (*construct)(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                      vw_error *err);
     void (*destroy_fields)(vw_fieldset *fields);

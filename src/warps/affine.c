@@ -11,7 +11,6 @@
 typedef struct vw__affine_params {
     vw_affine forward;
     vw_affine inverse;
-    vw_term term;
 } vw__affine_params;
 
 static int vw__affine_parse(const json_t *json, const char *path, void **params, vw_error *err) {
@@ -58,11 +57,11 @@ static int vw__affine_parse(const json_t *json, const char *path, void **params,
 
 static int vw__affine_construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                                 vw_error *err) {
-    (void)ctx, (void)err;
-    vw__affine_params *p = (vw__affine_params *)params;
-    p->term = (vw_term){.transform = p->inverse, .strength = 1.0};
-    *out = (vw_fieldset){.terms = &p->term, .count = 1, .method = VW_SCALE_DISPLACEMENT};
-    return 0;
+    (void)ctx;
+    const vw__affine_params *p = params;
+    *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT};
+    vw_term term = {.transform = p->inverse, .strength = 1.0};
+    return vw_fieldset_one_term(&term, out) ? vw_fail(err, 1, "out of memory") : 0;
 }
 
 static int vw__affine_is_identity(const void *params) {
@@ -121,7 +120,7 @@ const vw_warp_class vw_warp_affine = {
     .version = VW_WARP_CLASS_VERSION,
     .parse = vw__affine_parse,
     .construct = vw__affine_construct,
-    .destroy_fields = NULL,
+    .destroy_fields = vw_fieldset_free_storage,
     .destroy_params = free,
     .is_identity = vw__affine_is_identity,
     .interpolate = vw__affine_interpolate,

@@ -1,6 +1,7 @@
 #include "warps/barr.h"
 
 #include "warps/json_read.h"
+#include "warps/warps.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -48,15 +49,14 @@ int vw_barr_field_parse(const json_t *json, const char *path, void **params, vw_
     return 0;
 }
 
-void vw_barr_field_fieldset(vw_barr_field *f, vw_transform_field_fn T,
-                            const vw_fieldset_methods *methods, vw_fieldset *out) {
-    f->term = (vw_term){.strength = 1.0, .transform_fn = T, .ctx = &f->p};
-    *out = (vw_fieldset){.terms = &f->term,
-                         .count = 1,
-                         .method = VW_SCALE_DISPLACEMENT,
+int vw_barr_field_fieldset(const vw_barr_field *f, vw_transform_field_fn T,
+                           const vw_fieldset_methods *methods, vw_fieldset *out) {
+    *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
                          .direction = VW_DEFINES_FORWARD,
                          .methods = methods,
                          .self = &f->p};
+    vw_term term = {.strength = 1.0, .transform_fn = T, .ctx = &f->p};
+    return vw_fieldset_one_term(&term, out);
 }
 
 int vw_barr_is_identity(const void *params) {

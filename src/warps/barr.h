@@ -24,13 +24,13 @@ double vw_barr_height(const vw_barr_params *p, const double x[3]);
  * live together, the term built by construct. */
 typedef struct vw_barr_field {
     vw_barr_params p;
-    vw_term term;
 } vw_barr_field;
 /* Parses a vw_barr_field (origin, axis, rate). */
 int vw_barr_field_parse(const json_t *json, const char *path, void **params, vw_error *err);
-/* The one-term forward fieldset whose transformation at x is T(x). */
-void vw_barr_field_fieldset(vw_barr_field *f, vw_transform_field_fn T,
-                            const vw_fieldset_methods *methods, vw_fieldset *out);
+/* The one-term forward fieldset whose transformation at x is T(x) (its term its own:
+ * vw_fieldset_one_term). Returns 1 if out of memory. */
+int vw_barr_field_fieldset(const vw_barr_field *f, vw_transform_field_fn T,
+                           const vw_fieldset_methods *methods, vw_fieldset *out);
 
 /* Reads origin, axis and rate (and the keys in `extra`, which the caller reads itself). */
 int vw_barr_parse(const json_t *json, const char *path, const char *const *extra, vw_barr_params *p,

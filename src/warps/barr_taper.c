@@ -5,6 +5,7 @@
  * framework: one term whose transformation (Eq. 4) is the scaling across the axis line by
  * 1 + R h(x). Defined forward; the engine inverts it. */
 #include "warps/barr.h"
+#include "warps/warps.h"
 
 #include <math.h>
 #include <string.h>
@@ -54,7 +55,7 @@ static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian,
 
 static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                          vw_error *err) {
-    vw_barr_field *t = (vw_barr_field *)params;
+    const vw_barr_field *t = params;
     double h[8];
     if (vw_barr_volume_heights(&t->p, ctx, t->p.axis, h)) {
         int any = 0; /* 1 + R h is linear in x: its largest value is at a corner */
@@ -66,7 +67,8 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
                            "everywhere in it: nothing would map)",
                            t->p.where);
     }
-    vw_barr_field_fieldset(t, vw__transform, &vw__methods, out);
+    if (vw_barr_field_fieldset(t, vw__transform, &vw__methods, out))
+        return vw_fail(err, 1, "out of memory");
     return 0;
 }
 
@@ -79,6 +81,7 @@ const vw_warp_class vw_warp_taper = {
     .name = "taper",
     .parse = vw_barr_field_parse,
     .construct = vw__construct,
+    .destroy_fields = vw_fieldset_free_storage,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,
     .interpolate = vw__interpolate,

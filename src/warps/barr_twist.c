@@ -3,6 +3,7 @@
  * transformation varies with the point (Eq. 4): T(x) the rotation by R·h(x) about the
  * axis line, weight 1, so D = T(x)(x). Defined forward; the engine inverts it. */
 #include "warps/barr.h"
+#include "warps/warps.h"
 
 #include "core/rotation.h"
 
@@ -53,9 +54,9 @@ static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian};
 
 static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                          vw_error *err) {
-    (void)ctx, (void)err;
-    vw_barr_field *t = (vw_barr_field *)params;
-    vw_barr_field_fieldset(t, vw__transform, &vw__methods, out);
+    (void)ctx;
+    if (vw_barr_field_fieldset(params, vw__transform, &vw__methods, out))
+        return vw_fail(err, 1, "out of memory");
     return 0;
 }
 
@@ -68,6 +69,7 @@ const vw_warp_class vw_warp_twist = {
     .name = "twist",
     .parse = vw_barr_field_parse,
     .construct = vw__construct,
+    .destroy_fields = vw_fieldset_free_storage,
     .destroy_params = vw_barr_destroy_params,
     .is_identity = vw_barr_is_identity,
     .interpolate = vw__interpolate,

@@ -16,6 +16,14 @@ extern const vw_warp_class vw_warp_mesh;     /* warps/mesh_warp.c: the paper's �
 extern const vw_warp_class vw_warp_wires;    /* warps/wires.c: Singh–Fiume wires (§4.5, §5.3) */
 extern const vw_warp_class vw_warp_field;    /* warps/field.c: a map from `voxwarp map` */
 
+/* Gives `out` one term, a copy of `term` that the fieldset owns (out->storage, freed by
+ * vw_fieldset_free_storage, a class's destroy_fields). A construction function builds
+ * its fields from parameters that every warp of the scene shares, from any thread (two
+ * warps may run at once: docs/library.md, "Threads"), so it only reads them. Returns 1 if
+ * out of memory. */
+int vw_fieldset_one_term(const vw_term *term, vw_fieldset *out);
+void vw_fieldset_free_storage(vw_fieldset *f);
+
 /* The class named `name`, or NULL. */
 const vw_warp_class *vw_warp_class_find(const char *name);
 /* Comma-separated list of registered names, for error messages. */
