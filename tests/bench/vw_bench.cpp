@@ -1207,6 +1207,40 @@ VwRun runVoxwarp(const Input& in, const Case& c, int threads, bool exact,
     return r;
 }
 
+// The machine's ceiling for 2 threads over 1 on a case: a 1-thread warp alone, then two
+// 1-thread warps at once, each on its own thread; 2 x the first's wall clock / the pair's.
+// Independent jobs neither wait nor share a serial part, so no program gains more from a
+// second thread here: it tells a 2-over-1 shortfall that is the program's (waiting,
+// serial parts) from one that is the machine's (two cores that do not run two jobs at
+// full speed: a shared physical core, memory, a busy host). Each alone-and-pair is timed
+// back to back, and the median of the reps taken, so that the machine's speed changing
+// between runs moves both.
+double machineCeiling(const Input& in, const Case& c, int reps)
+{
+    auto one = [&] {
+        vw_warp_opts o = vw_warp_opts_default();
+        o.threads = 1;
+        vw_warp_result res;
+        vw_error err;
+        if (vw_warp_file(in.file, &c.scene, &o, &res, &err))
+            die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
+        vw_warp_result_free(&res);
+    };
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+    std::vector<double> ceilings;
+    for (int k = 0; k < std::max(reps, 1); ++k) {
+        const double t0 = now();
+        one();
+        const double t1 = now();
+        std::thread other(one);
+        one();
+        other.join();
+        ceilings.push_back(2.0 * (t1 - t0) / (now() - t1));
+    }
+    std::sort(ceilings.begin(), ceilings.end());
+    return ceilings[ceilings.size() / 2];
+}
+
 // Best (shortest) of up to maxReps runs; a run is repeated only while the runs so far
 // took less than minRepSeconds in total.
 template <typename R, typename F> R bestOf(const Config& cfg, F&& f)
@@ -1575,6 +1609,7 @@ struct Row {
     OvdbRun ovdb, ovdbVoxelized; // the latter: affine, on the voxelized copy (tile caveat)
     OvdbRun ovdbEngineEval;      // features, 1 thread: GridResampler with vw_mapping_eval
     WholeRun vwWhole, ovdbWhole; // read + warp + finish + write
+    double ceiling = 0;          // 1 thread only: the machine's 2-over-1 (machineCeiling)
 };
 
 double mvps(uint64_t voxels, double seconds) { return seconds > 0 ? double(voxels) / seconds / 1e6 : 0; }
@@ -1871,6 +1906,8 @@ int main(int argc, char** argv)
                     r.ovdb = bestOf<OvdbRun>(cfg, [&] { return runOpenVdb(in, c, t); });
                 r.vwWhole = bestOf<WholeRun>(
                     cfg, [&] { return wholeVoxwarp(in, c, t, dir + "/whole_vw.vdb"); });
+                if (t == 1 && std::count(cfg.threads.begin(), cfg.threads.end(), 2))
+                    r.ceiling = machineCeiling(in, c, cfg.maxReps);
                 if (cfg.openvdb && !c.cage && extras)
                     r.ovdbWhole = bestOf<WholeRun>(
                         cfg, [&] { return wholeOpenVdb(in, c, t, dir + "/whole_ovdb.vdb"); });
@@ -2161,9 +2198,13 @@ int main(int argc, char** argv)
         std::find(cfg.threads.begin(), cfg.threads.end(), 2) != cfg.threads.end();
     if (haveScaling) {
         std::printf("\n## Speed-up, 2 threads over 1 (time(1) / time(2))\n\n");
+        std::printf("'two 1-thread warps': the machine's ceiling, the median over the reps of 2 x "
+                    "the wall clock of a 1-thread warp / that of two run at once right after it "
+                    "(independent jobs: no waiting, no serial part); 'of it': voxwarp w+f's "
+                    "speed-up over that.\n\n");
         std::printf("| input | case | voxwarp w+f | voxwarp warp | voxwarp finish | exact w+f | OpenVDB "
-                    "| voxwarp whole run | OpenVDB whole run |\n");
-        std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|\n");
+                    "| voxwarp whole run | OpenVDB whole run | two 1-thread warps | of it |\n");
+        std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
         for (const Input& in : inputs)
             for (const Case& c : cases) {
                 if (!c.runsOn(in.name)) continue;
@@ -2173,14 +2214,19 @@ int main(int argc, char** argv)
                 auto ratio = [](double t1, double t2) { // "-": a side not run (no exact, no OpenVDB)
                     return t2 > 0 ? fmt("%.2fx", t1 / t2) : std::string("-");
                 };
-                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %s | %s | %s | %s |\n",
+                const double ceiling = a->ceiling;
+                std::printf("| %s | %s | %.2fx | %.2fx | %.2fx | %s | %s | %s | %s | %s | %s |\n",
                             in.name.c_str(), c.name.c_str(), a->def.seconds / b->def.seconds,
                             a->def.warp() / b->def.warp(),
                             b->def.finish > 0 ? a->def.finish / b->def.finish : 0.0,
                             ratio(a->exact.seconds, b->exact.seconds).c_str(),
                             ratio(a->ovdb.seconds, b->ovdb.seconds).c_str(),
                             ratio(a->vwWhole.seconds, b->vwWhole.seconds).c_str(),
-                            ratio(a->ovdbWhole.seconds, b->ovdbWhole.seconds).c_str());
+                            ratio(a->ovdbWhole.seconds, b->ovdbWhole.seconds).c_str(),
+                            ceiling > 0 ? fmt("%.2fx", ceiling).c_str() : "-",
+                            ceiling > 0
+                                ? fmt("%.0f %%", 100.0 * a->def.seconds / b->def.seconds / ceiling).c_str()
+                                : "-");
             }
     }
 
@@ -2368,7 +2414,12 @@ int main(int argc, char** argv)
                     targets.push_back({fmt("%s %s: 2 threads over 1 >= 1.9x for the warp, >= 1.7x "
                                            "for the whole run",
                                            in.name.c_str(), c.name.c_str()),
-                                       fmt("warp %.2fx, whole run %.2fx", warp, whole),
+                                       fmt("warp %.2fx, whole run %.2fx%s", warp, whole,
+                                           a->ceiling > 0
+                                               ? fmt(" (the machine's ceiling: two 1-thread warps at "
+                                                     "once %.2fx)",
+                                                     a->ceiling).c_str()
+                                               : ""),
                                        warp >= 1.9 && whole >= 1.7});
                 }
             }
