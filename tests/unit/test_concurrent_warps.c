@@ -99,40 +99,17 @@ static void expect_concurrent_same(const char *scene_file) {
     unlink(in_path);
 }
 
-#define SCENE(name) VW_SOURCE_DIR "/scenes/" name
-static void test_affine(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("rotate-affine.json"));
-}
-static void test_twist(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("barr-twist.json"));
-}
-static void test_taper(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("barr-taper.json"));
-}
-static void test_bend(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("barr-bend.json"));
-}
-static void test_features(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("pull-points.json"));
-}
-static void test_ffd(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("ffd-dome.json"));
-}
-static void test_ffd_bspline(void **state) {
-    (void)state;
-    expect_concurrent_same(SCENE("ffd-bspline-wobble.json"));
+/* state: the scene's file, under scenes/ */
+static void test_scene(void **state) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/scenes/%s", VW_SOURCE_DIR, (const char *)*state);
+    print_message("scene %s\n", (const char *)*state); /* cmocka names the test only */
+    expect_concurrent_same(path);
 }
 
 static int setup(void **state) {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/vw_concurrent_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tu_make_tmpdir(tmpdir, sizeof tmpdir, "vw_concurrent");
 }
 
 static int teardown(void **state) {
@@ -142,10 +119,13 @@ static int teardown(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_affine),      cmocka_unit_test(test_twist),
-        cmocka_unit_test(test_taper),       cmocka_unit_test(test_bend),
-        cmocka_unit_test(test_features),    cmocka_unit_test(test_ffd),
-        cmocka_unit_test(test_ffd_bspline),
+        cmocka_unit_test_prestate(test_scene, "rotate-affine.json"),
+        cmocka_unit_test_prestate(test_scene, "barr-twist.json"),
+        cmocka_unit_test_prestate(test_scene, "barr-taper.json"),
+        cmocka_unit_test_prestate(test_scene, "barr-bend.json"),
+        cmocka_unit_test_prestate(test_scene, "pull-points.json"),
+        cmocka_unit_test_prestate(test_scene, "ffd-dome.json"),
+        cmocka_unit_test_prestate(test_scene, "ffd-bspline-wobble.json"),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -741,8 +741,7 @@ static void test_plan_errors(void **state) {
 
 static int setup(void **state) {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/vw_test_sequence_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tu_make_tmpdir(tmpdir, sizeof tmpdir, "vw_test_sequence");
 }
 
 static int teardown(void **state) {

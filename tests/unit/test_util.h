@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "core/affine.h"
@@ -24,6 +25,13 @@
         if (!(fabs(a_ - b_) <= (tol)))                                                             \
             fail_msg("%s = %.12g, expected %.12g (tolerance %g)", #a, a_, b_, (double)(tol));      \
     } while (0)
+
+/* Makes a fresh directory /tmp/NAME_XXXXXX into dir (n bytes) for a test group's files;
+ * 0 on success (a cmocka group setup's answer). */
+static inline int tu_make_tmpdir(char *dir, size_t n, const char *name) {
+    snprintf(dir, n, "/tmp/%s_XXXXXX", name);
+    return mkdtemp(dir) ? 0 : -1;
+}
 
 /* Parses a scene from text and builds its stack; fails the test on error. */
 static inline void tu_build(const char *json, double voxel, vw_scene *scene, vw_stack *stack) {

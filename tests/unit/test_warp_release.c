@@ -189,8 +189,7 @@ static void test_release_out_of_range(void **state) {
 
 static int setup(void **state) {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/vw_test_warp_release_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tu_make_tmpdir(tmpdir, sizeof tmpdir, "vw_test_warp_release");
 }
 
 static int teardown(void **state) {
