@@ -1,12 +1,13 @@
 /* Two warps at once from one scene and one input (docs/library.md, "Threads": handles may
  * be shared between threads). A construction function builds a warp's fields from its
  * parsed parameters, which every warp of the scene shares: it must not write to them.
- * Checked for the scenes/ folder's affine, Barr, feature, FFD and cage (tets, mesh) warps (wires, a
- * forward warp inverted by Newton, takes seconds a warp on this input; it only reads its
- * parameters): two threads, each warping the same input by the same parsed scene several times (1
- * worker each), get voxel for voxel the output of one warp alone. The affine and the Barr twist and
- * taper once wrote their term into the shared parameters: a warp could read it half written (a zero
- * matrix: an estimate of 2.5e13 MiB refused the warp) and ThreadSanitizer reported the race. */
+ * Checked for the scenes/ folder's affine, Barr, feature, FFD and cage (tets, mesh) warps
+ * (wires, a forward warp inverted by Newton, takes seconds a warp on this input; it only
+ * reads its parameters): two threads, each warping the same input by the same parsed scene
+ * twice (1 worker each), get voxel for voxel the output of one warp alone. The affine and
+ * the Barr twist and taper once wrote their term into the shared parameters: a warp once
+ * refused with an estimate of 2.5e13 MiB (most likely from a matrix read half written), and
+ * ThreadSanitizer reports the race, which is how CI runs this test. */
 #include "same_grid.h"
 #include "test_util.h"
 
