@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <new>
 #include <vector>
 
@@ -35,8 +36,15 @@ static const char *vw_tetgen_reason(int code) {
     }
 }
 
+/* TetGen 1.5 keeps state in globals: exactinit() sets its predicates' static filter bounds
+ * from each input's extent, and every tetgenmesh rewrites the class's static tables. Two
+ * cages built at once (two threads reading scenes: docs/library.md, "Threads") would use
+ * each other's filter bounds, so one TetGen run at a time. */
+static std::mutex vw_tetgen_lock;
+
 extern "C" int vw_tetgen_run(const vw_surface *s, const char *switches, const char *path,
                              vw_tetmesh *out, char *msg, size_t n) {
+    std::lock_guard<std::mutex> one_at_a_time(vw_tetgen_lock);
     std::memset(out, 0, sizeof *out);
     try {
         tetgenio in, res;
