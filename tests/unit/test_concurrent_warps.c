@@ -11,6 +11,7 @@
 #include "same_grid.h"
 #include "test_util.h"
 
+#include "cage/tetgen_bridge.h"
 #include "engine/warp.h"
 #include "vw_volume.h"
 
@@ -100,8 +101,9 @@ static void expect_concurrent_same(const char *scene_file) {
     unlink(in_path);
 }
 
-/* state: the scene's file, under scenes/ */
+/* state: the scene's file, under scenes/ (the cage scenes mesh a surface: TetGen) */
 static void test_scene(void **state) {
+    if (strstr((const char *)*state, "cage") && !vw_tetgen_available()) skip();
     char path[512];
     snprintf(path, sizeof path, "%s/scenes/%s", VW_SOURCE_DIR, (const char *)*state);
     print_message("scene %s\n", (const char *)*state); /* cmocka names the test only */
