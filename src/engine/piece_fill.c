@@ -129,20 +129,16 @@ static int vw__piece_vertices(const vw_affine_piece *p, double vert[4][3]) {
 /* The box of a piece that is a tetrahedron, from its vertices; 0 if its planes do not
  * bound one (the vertices' centroid is not inside all four: an unbounded piece, which may
  * meet every row). */
-static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
+static int vw__piece_box(const vw_affine_piece *p, vw_box3 *box) {
     double vert[4][3], centre[3], v[4];
     if (!vw__piece_vertices(p, vert)) return 0;
     for (int q = 0; q < 3; ++q)
         centre[q] = 0.25 * (vert[0][q] + vert[1][q] + vert[2][q] + vert[3][q]);
     vw__planes_at(p, centre, v);
     if (!(v[0] > 0.0 && v[1] > 0.0 && v[2] > 0.0 && v[3] > 0.0)) return 0;
-    for (int q = 0; q < 3; ++q) { /* (finite: comparisons, not libm's fmin and fmax calls) */
-        lo[q] = hi[q] = vert[0][q];
-        for (int r = 1; r < 4; ++r) {
-            lo[q] = vert[r][q] < lo[q] ? vert[r][q] : lo[q];
-            hi[q] = vert[r][q] > hi[q] ? vert[r][q] : hi[q];
-        }
-    }
+    *box = vw_box3_empty();
+    for (int r = 0; r < 4; ++r)
+        vw_box3_grow(box, vert[r]);
     return 1;
 }
 
@@ -150,7 +146,7 @@ static int vw__piece_box(const vw_affine_piece *p, double lo[3], double hi[3]) {
  * 0 if some piece is not a tetrahedron. */
 static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
     for (int p = 0; p < n; ++p) {
-        if (!vw__piece_box(&pc[p], box[p].lo, box[p].hi)) return 0;
+        if (!vw__piece_box(&pc[p], &box[p])) return 0;
         for (int q = 0; q < 3; ++q) {
             double pad = 1e-6 * (1.0 + box[p].hi[q] - box[p].lo[q]);
             box[p].lo[q] -= pad, box[p].hi[q] += pad;
