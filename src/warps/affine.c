@@ -61,7 +61,7 @@ static int vw__affine_construct(const void *params, const vw_construct_ctx *ctx,
     const vw__affine_params *p = params;
     *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT};
     vw_term term = {.transform = p->inverse, .strength = 1.0};
-    return vw_fieldset_one_term(&term, out) ? vw_fail(err, 1, "out of memory") : 0;
+    return vw_fieldset_one_term(&term, out, err);
 }
 
 static int vw__affine_is_identity(const void *params) {

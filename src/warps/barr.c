@@ -50,13 +50,13 @@ int vw_barr_field_parse(const json_t *json, const char *path, void **params, vw_
 }
 
 int vw_barr_field_fieldset(const vw_barr_field *f, vw_transform_field_fn T,
-                           const vw_fieldset_methods *methods, vw_fieldset *out) {
+                           const vw_fieldset_methods *methods, vw_fieldset *out, vw_error *err) {
     *out = (vw_fieldset){.method = VW_SCALE_DISPLACEMENT,
                          .direction = VW_DEFINES_FORWARD,
                          .methods = methods,
                          .self = &f->p};
     vw_term term = {.strength = 1.0, .transform_fn = T, .ctx = &f->p};
-    return vw_fieldset_one_term(&term, out);
+    return vw_fieldset_one_term(&term, out, err);
 }
 
 int vw_barr_is_identity(const void *params) {

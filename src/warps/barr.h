@@ -20,17 +20,17 @@ typedef struct vw_barr_params {
 /* h = (x − C)·Â, the height along the axis. */
 double vw_barr_height(const vw_barr_params *p, const double x[3]);
 
-/* Twist and taper are one transformation-field term (Eq. 4) each: the params and the term
- * live together, the term built by construct. */
+/* Twist and taper are one transformation-field term (Eq. 4) each, built by construct from
+ * these params (vw_barr_field_fieldset). */
 typedef struct vw_barr_field {
     vw_barr_params p;
 } vw_barr_field;
 /* Parses a vw_barr_field (origin, axis, rate). */
 int vw_barr_field_parse(const json_t *json, const char *path, void **params, vw_error *err);
 /* The one-term forward fieldset whose transformation at x is T(x) (its term its own:
- * vw_fieldset_one_term). Returns 1 if out of memory. */
+ * vw_fieldset_one_term). Returns 0, or 1 (err set) if out of memory. */
 int vw_barr_field_fieldset(const vw_barr_field *f, vw_transform_field_fn T,
-                           const vw_fieldset_methods *methods, vw_fieldset *out);
+                           const vw_fieldset_methods *methods, vw_fieldset *out, vw_error *err);
 
 /* Reads origin, axis and rate (and the keys in `extra`, which the caller reads itself). */
 int vw_barr_parse(const json_t *json, const char *path, const char *const *extra, vw_barr_params *p,

@@ -67,9 +67,7 @@ static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fie
                            "everywhere in it: nothing would map)",
                            t->p.where);
     }
-    if (vw_barr_field_fieldset(t, vw__transform, &vw__methods, out))
-        return vw_fail(err, 1, "out of memory");
-    return 0;
+    return vw_barr_field_fieldset(t, vw__transform, &vw__methods, out, err);
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {

@@ -55,9 +55,7 @@ static const vw_fieldset_methods vw__methods = {.jacobian = vw__jacobian};
 static int vw__construct(const void *params, const vw_construct_ctx *ctx, vw_fieldset *out,
                          vw_error *err) {
     (void)ctx;
-    if (vw_barr_field_fieldset(params, vw__transform, &vw__methods, out))
-        return vw_fail(err, 1, "out of memory");
-    return 0;
+    return vw_barr_field_fieldset(params, vw__transform, &vw__methods, out, err);
 }
 
 static int vw__interpolate(const void *a, const void *b, double t, void **out, vw_error *err) {

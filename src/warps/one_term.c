@@ -3,9 +3,9 @@
 
 #include <stdlib.h>
 
-int vw_fieldset_one_term(const vw_term *term, vw_fieldset *out) {
+int vw_fieldset_one_term(const vw_term *term, vw_fieldset *out, vw_error *err) {
     vw_term *own = malloc(sizeof *own);
-    if (!own) return 1;
+    if (!own) return vw_fail(err, 1, "out of memory");
     *own = *term;
     out->terms = own, out->count = 1, out->storage = own;
     return 0;

@@ -19,9 +19,9 @@ extern const vw_warp_class vw_warp_field;    /* warps/field.c: a map from `voxwa
 /* Gives `out` one term, a copy of `term` that the fieldset owns (out->storage, freed by
  * vw_fieldset_free_storage, a class's destroy_fields). A construction function builds
  * its fields from parameters that every warp of the scene shares, from any thread (two
- * warps may run at once: docs/library.md, "Threads"), so it only reads them. Returns 1 if
- * out of memory. */
-int vw_fieldset_one_term(const vw_term *term, vw_fieldset *out);
+ * warps may run at once: docs/library.md, "Threads"), so it only reads them. Returns 0, or
+ * 1 (err set) if out of memory. */
+int vw_fieldset_one_term(const vw_term *term, vw_fieldset *out, vw_error *err);
 void vw_fieldset_free_storage(vw_fieldset *f);
 
 /* The class named `name`, or NULL. */
