@@ -245,12 +245,13 @@ std::string jvec(const Vec3d& v)
 
 // ------------------------------------------------------------------ the finishing step
 
-double g_finishSeconds = 0.0;
+// per thread: machineCeiling runs two warps at once, each timing its own finish
+thread_local double g_finishSeconds = 0.0;
 
 } // namespace
 
 // vw_warp_file calls vw_out_grid_finish (pruning, level-set rebuild) once per output grid,
-// from its own thread; the linker routes those calls here (-Wl,--wrap, see CMakeLists.txt).
+// from the thread that called it; the linker routes those calls here (-Wl,--wrap, see CMakeLists.txt).
 extern "C" int __real_vw_out_grid_finish(vw_out_grid* g, const vw_finish_opts* opts, char* err,
                                          size_t errlen);
 extern "C" int __wrap_vw_out_grid_finish(vw_out_grid* g, const vw_finish_opts* opts, char* err,
@@ -1181,6 +1182,14 @@ struct VwRun {
     double warp() const { return seconds - finish; }
 };
 
+// vw_warp_file of the case, or the benchmark stops with voxwarp's message.
+void warpOrDie(const Input& in, const Case& c, const vw_warp_opts& o, vw_warp_result& res)
+{
+    vw_error err;
+    if (vw_warp_file(in.file, &c.scene, &o, &res, &err))
+        die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
+}
+
 VwRun runVoxwarp(const Input& in, const Case& c, int threads, bool exact,
                  const std::string& keepPath)
 {
@@ -1189,13 +1198,10 @@ VwRun runVoxwarp(const Input& in, const Case& c, int threads, bool exact,
     o.threads = threads;
     o.exact = exact;
     vw_warp_result res;
-    vw_error err;
     VwRun r;
     g_finishSeconds = 0;
-    int rc = 0;
-    timedInto(r, [&] { rc = vw_warp_file(in.file, &c.scene, &o, &res, &err); });
+    timedInto(r, [&] { warpOrDie(in, c, o, res); });
     r.finish = g_finishSeconds;
-    if (rc) die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
     r.stats = res.stats;
     for (int i = 0; i < res.count; ++i) r.outMemory += vw_out_grid_memory_bytes(res.outs[i]);
     if (!keepPath.empty()) {
@@ -1217,13 +1223,11 @@ VwRun runVoxwarp(const Input& in, const Case& c, int threads, bool exact,
 // between runs moves both.
 double machineCeiling(const Input& in, const Case& c, int reps)
 {
+    vw_warp_opts o = vw_warp_opts_default();
+    o.threads = 1;
     auto one = [&] {
-        vw_warp_opts o = vw_warp_opts_default();
-        o.threads = 1;
         vw_warp_result res;
-        vw_error err;
-        if (vw_warp_file(in.file, &c.scene, &o, &res, &err))
-            die("%s, %s: voxwarp failed: %s", in.name.c_str(), c.name.c_str(), err.message);
+        warpOrDie(in, c, o, res);
         vw_warp_result_free(&res);
     };
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
