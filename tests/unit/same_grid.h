@@ -1,4 +1,5 @@
-/* same_grid.h - a unit-test check shared by the tests that compare two warps' outputs. */
+/* same_grid.h - what the unit tests that read volumes share: opening a file, and comparing
+ * two warps' outputs. */
 #ifndef VW_TEST_SAME_GRID_H
 #define VW_TEST_SAME_GRID_H
 
@@ -6,6 +7,14 @@
 
 #include "core/nano_reader.h"
 #include "vw_volume.h"
+
+/* The volume at path; fails the test with vw_file_open's message (which names the file). */
+static inline vw_file *tu_open_file(const char *path) {
+    vw_file *f = NULL;
+    char err[512];
+    if (vw_file_open(path, &f, err, sizeof err)) fail_msg("%s", err);
+    return f;
+}
 
 /* Every active voxel of grid 0 of a and b, both ways: same set, same values. */
 static inline void expect_same_grid(const vw_file *a, const vw_file *b) {

@@ -55,13 +55,6 @@ static void *warp_rounds(void *arg) {
     return NULL;
 }
 
-static vw_file *open_file(const char *path) {
-    vw_file *f = NULL;
-    char err[512];
-    if (vw_file_open(path, &f, err, sizeof err)) fail_msg("%s: %s", path, err);
-    return f;
-}
-
 static void expect_concurrent_same(const char *scene_file) {
     char in_path[256], alone[256], err[512];
     snprintf(in_path, sizeof in_path, "%s/fog.vdb", tmpdir);
@@ -70,7 +63,7 @@ static void expect_concurrent_same(const char *scene_file) {
     vw_scene scene;
     vw_error e = {0};
     if (vw_scene_read(scene_file, 0.0, &scene, &e)) fail_msg("%s", e.message);
-    vw_file *in = open_file(in_path);
+    vw_file *in = tu_open_file(in_path);
     snprintf(alone, sizeof alone, "%s/alone.vdb", tmpdir);
     if (warp_to(in, &scene, alone, err, sizeof err)) fail_msg("%s: %s", scene_file, err);
     warper w[2];
@@ -82,13 +75,13 @@ static void expect_concurrent_same(const char *scene_file) {
     }
     for (int t = 0; t < 2; ++t)
         pthread_join(th[t], NULL);
-    vw_file *a = open_file(alone);
+    vw_file *a = tu_open_file(alone);
     for (int t = 0; t < 2; ++t) {
         if (w[t].failure[0]) fail_msg("%s, thread %d: %s", scene_file, t, w[t].failure);
         for (int k = 0; k < VW_ROUNDS; ++k) {
             char path[300];
             snprintf(path, sizeof path, "%s-%d.vdb", w[t].out, k);
-            vw_file *b = open_file(path);
+            vw_file *b = tu_open_file(path);
             expect_same_grid(a, b);
             vw_file_close(b);
             unlink(path);

@@ -3,6 +3,7 @@
  * schedules, and whole morph frames: end frames equal the inputs, an identity morph of A
  * with itself is A at every t, in-between features carry the density to the in-between
  * place, and the opacity schedule's measured transmittance is closer to a straight line. */
+#include "same_grid.h"
 #include "test_util.h"
 
 #include "core/rotation.h"
@@ -490,13 +491,6 @@ static void make_sphere(const char *name, double x, double y, double z, double r
     if (vw_make_demo_volume(path, c, radius, VOXEL, err, sizeof err)) fail_msg("%s: %s", path, err);
 }
 
-static vw_file *open_file(const char *path) {
-    vw_file *f = NULL;
-    char err[512];
-    if (vw_file_open(path, &f, err, sizeof err)) fail_msg("%s", err);
-    return f;
-}
-
 /* Density sums of grid 0: mass, centroid (world), active count. */
 typedef struct moments {
     double mass, c[3];
@@ -587,7 +581,7 @@ static void test_morph_moves_density_to_the_inbetween(void **state) {
     char pa[128], pb[128], out[128];
     make_sphere("pa.vdb", P[0], P[1], P[2], 0.6, pa, sizeof pa);
     make_sphere("pb.vdb", Q[0], Q[1], Q[2], 0.6, pb, sizeof pb);
-    vw_file *a = open_file(pa), *b = open_file(pb);
+    vw_file *a = tu_open_file(pa), *b = tu_open_file(pb);
     vw_feature f = {VW_FEATURE_POINT,
                     {{P[0], P[1], P[2]}, {0}, {0}, {0}},
                     {{Q[0], Q[1], Q[2]}, {0}, {0}, {0}},
@@ -602,7 +596,7 @@ static void test_morph_moves_density_to_the_inbetween(void **state) {
     const double ts[] = {0.0, 0.25, 0.5, 1.0};
     for (int i = 0; i < 4; ++i) {
         run_frame(&fp, &plan, a, b, ts[i], out, &o);
-        vw_file *m = open_file(out);
+        vw_file *m = tu_open_file(out);
         moments mm = measure(m);
         for (int k = 0; k < 3; ++k)
             assert_near(mm.c[k], P[k] + ts[i] * (Q[k] - P[k]), VOXEL);
@@ -632,7 +626,7 @@ static void test_identity_morph_is_a(void **state) {
     (void)state;
     char pa[128], out[128];
     make_sphere("ida.vdb", 0.1, 0.0, 0.0, 0.7, pa, sizeof pa);
-    vw_file *a = open_file(pa);
+    vw_file *a = tu_open_file(pa);
     /* identity features (every source equals its target) */
     vw_feature f[2] = {
         {VW_FEATURE_POINT, {{0, 0, 0}, {0}, {0}, {0}}, {{0, 0, 0}, {0}, {0}, {0}}, {0, 2, 0}, 1.0},
@@ -653,7 +647,7 @@ static void test_identity_morph_is_a(void **state) {
             path_in(out, sizeof out, "id_out.vdb");
             for (int i = 0; i <= 4; ++i) {
                 run_frame(&fp, &plan, a, a, i / 4.0, out, &o);
-                vw_file *m = open_file(out);
+                vw_file *m = tu_open_file(out);
                 expect_same(m, a, 0.0);
                 vw_file_close(m);
             }
@@ -672,7 +666,7 @@ static void test_measured_transmittance(void **state) {
     char pa[128], pb[128], out[128];
     make_sphere("ta.vdb", -0.8, 0.0, 0.0, 0.6, pa, sizeof pa);
     make_sphere("tb.vdb", 0.8, 0.0, 0.0, 0.6, pb, sizeof pb);
-    vw_file *a = open_file(pa), *b = open_file(pb);
+    vw_file *a = tu_open_file(pa), *b = tu_open_file(pb);
     vw_feature f = {
         VW_FEATURE_POINT, {{0, 0, 0}, {0}, {0}, {0}}, {{0, 0, 0}, {0}, {0}, {0}}, {0, 2, 0}, 1.0};
     vw_features_params fp = {VW_AXES_PERPENDICULAR, &f, 1};
@@ -687,7 +681,7 @@ static void test_measured_transmittance(void **state) {
         double T[11];
         for (int i = 0; i <= 10; ++i) {
             run_frame(&fp, &plan, a, b, i / 10.0, out, &o);
-            vw_file *m = open_file(out);
+            vw_file *m = tu_open_file(out);
             vw_preview_opts po = vw_preview_opts_default();
             po.axis = 2;
             vw_image img;
@@ -720,7 +714,7 @@ static void test_plan_errors(void **state) {
     char pa[128], pb[128];
     make_sphere("ea.vdb", 0, 0, 0, 0.6, pa, sizeof pa);
     make_sphere("eb.vdb", 0, 0, 0, 0.6, pb, sizeof pb);
-    vw_file *a = open_file(pa), *b = open_file(pb);
+    vw_file *a = tu_open_file(pa), *b = tu_open_file(pb);
     vw_morph_plan plan;
     vw_error err = {0};
     const char *nope[] = {"nope"};

@@ -23,16 +23,9 @@ static void path_in(char *out, size_t n, const char *name) {
     snprintf(out, n, "%s/%s", tmpdir, name);
 }
 
-static vw_file *open_file(const char *path) {
-    vw_file *f = NULL;
-    char err[512];
-    if (vw_file_open(path, &f, err, sizeof err)) fail_msg("%s", err);
-    return f;
-}
-
 static vw_file *warp_and_write(const char *in_path, const vw_scene *scene, int releasing,
                                const char *out_path) {
-    vw_file *in = open_file(in_path);
+    vw_file *in = tu_open_file(in_path);
     vw_warp_opts o = vw_warp_opts_default();
     o.threads = 2;
     vw_warp_result r;
@@ -60,7 +53,7 @@ static vw_file *warp_and_write(const char *in_path, const vw_scene *scene, int r
     }
     vw_warp_result_free(&r);
     vw_file_close(in);
-    return open_file(out_path);
+    return tu_open_file(out_path);
 }
 
 static void expect_release_changes_nothing(const char *in_path, const char *scene_json) {
@@ -109,7 +102,7 @@ static void write_fog_and_velocity(const char *path) {
     path_in(fog_path, sizeof fog_path, "fog-for-two.vdb");
     const double c[3] = {0.1, -0.2, 0.05};
     if (vw_make_demo_volume(fog_path, c, 0.6, 0.05, err, sizeof err)) fail_msg("%s", err);
-    vw_file *fog = open_file(fog_path);
+    vw_file *fog = tu_open_file(fog_path);
     vw_out_grid *outs[2] = {
         vw_out_grid_create(fog, 0),
         vw_out_grid_create_vec3(fog, 0, "velocity", VW_VEC_CONTRAVARIANT_RELATIVE, NULL, NULL, 0)};
@@ -129,7 +122,7 @@ static void test_grids_converted_on_first_use(void **state) {
     char two[256];
     path_in(two, sizeof two, "fog-and-velocity.vdb");
     write_fog_and_velocity(two);
-    vw_file *in = open_file(two);
+    vw_file *in = tu_open_file(two);
     unlink(two);
     int warpable = -1, others = 0;
     for (int i = 0; i < vw_file_grid_count(in); ++i) {
@@ -159,7 +152,7 @@ static void test_grids_converted_on_first_use(void **state) {
     char out_path[256], msg[512];
     path_in(out_path, sizeof out_path, "one-grid-warped.vdb");
     if (vw_file_write(out_path, in, r.outs, r.count, msg, sizeof msg)) fail_msg("write: %s", msg);
-    vw_file *out = open_file(out_path);
+    vw_file *out = tu_open_file(out_path);
     assert_int_equal(vw_file_grid_count(out), vw_file_grid_count(in));
     for (int i = 0; i < vw_file_grid_count(in); ++i) {
         const vw_grid_info *a = vw_file_grid(in, i), *b = vw_file_grid(out, i);
