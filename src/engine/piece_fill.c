@@ -14,6 +14,11 @@
  * the pieces' outside: the set's own location test has a slack of its own (tets: 1e-10). */
 #define VW_PIECE_SLACK 1e-9
 
+/* Four doubles side by side: one per plane of a piece, or x, y, z and a spare (GCC's and
+ * Clang's vector extension; two SSE2 or one AVX operation each). */
+typedef double vw__4d __attribute__((vector_size(32)));
+typedef long long vw__4i __attribute__((vector_size(32)));
+
 /* vw_lattice.no_piece per lattice point */
 enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
 
@@ -30,6 +35,18 @@ static void vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
                 *culled = 1;
                 l->culled_voxels++;
             }
+}
+
+/* 1 if the outside's image of the box [lo, hi] misses the input: its points that lie in no
+ * piece show background whichever of the outside's two readings holds, and may be culled.
+ * Asked of the whole cube first, then of a leaf, a row's run or a point where the cube's
+ * answer is no (a cage's outside near the content, its far side not). */
+static int vw__outside_misses(const vw_fill_ctx *c, const vw_pieces_outside *outside,
+                              const double lo[3], const double hi[3]) {
+    if (!outside->described) return 0;
+    vw_box3 box = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
+    vw_box3 image = vw_box3_affine_image(&box, &outside->map);
+    return vw_fill_misses_input(c, &image, 0.0);
 }
 
 /* The values of piece p's planes at y. */
@@ -142,11 +159,21 @@ static int vw__piece_box(const vw_affine_piece *p, vw_box3 *box) {
     return 1;
 }
 
+/* 1 if every entry of the piece's map is finite. */
+static int vw__map_finite(const vw_affine_piece *p) {
+    double sum = 0.0; /* inf or NaN anywhere makes the sum NaN or inf */
+    for (int q = 0; q < 3; ++q)
+        for (int r = 0; r < 4; ++r)
+            sum += p->map.m[q][r] * 0.0;
+    return sum == 0.0;
+}
+
 /* Every piece's box, widened by far more than the slack of vw__piece_of moves a face;
- * 0 if some piece is not a tetrahedron. */
+ * 0 if some piece is not a tetrahedron or its map is not finite (the leaves' images are
+ * bounded by comparisons that assume it: vw__grow_image). */
 static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
     for (int p = 0; p < n; ++p) {
-        if (!vw__piece_box(&pc[p], &box[p])) return 0;
+        if (!vw__piece_box(&pc[p], &box[p]) || !vw__map_finite(&pc[p])) return 0;
         for (int q = 0; q < 3; ++q) {
             double pad = 1e-6 * (1.0 + box[p].hi[q] - box[p].lo[q]);
             box[p].lo[q] -= pad, box[p].hi[q] += pad;
@@ -234,6 +261,22 @@ static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, in
     return 1;
 }
 
+/* Grows `out` by piece map a's image of box `in`, as vw_box3_grow_affine does, but by plain
+ * comparisons: the maps are finite (vw__piece_boxes checks), so none of vw_box3_grow's NaN
+ * cases arise, and the compiler makes each a min or max instruction, not a branch. */
+static void vw__grow_image(vw_box3 *out, const vw_box3 *in, const vw_affine *a) {
+    for (int q = 0; q < 3; ++q) {
+        double least = a->m[q][3], most = least;
+        for (int r = 0; r < 3; ++r) {
+            double u = a->m[q][r] * in->lo[r], v = a->m[q][r] * in->hi[r];
+            least += u < v ? u : v;
+            most += u < v ? v : u;
+        }
+        out->lo[q] = least < out->lo[q] ? least : out->lo[q];
+        out->hi[q] = most > out->hi[q] ? most : out->hi[q];
+    }
+}
+
 /* The cube's leaves (e³ sub-cubes, e = min(s, 8)) that need no filling, found before
  * filling them: those whose points cannot show anything of the input (culled) and those
  * that show one value (vw__uniform_leaf). The box of a leaf's images holds, for each piece
@@ -273,7 +316,7 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                     }
                     if (!meets) continue;
                     if (first[f] < 0) first[f] = p;
-                    vw_box3_grow_affine(&image[f], &part, &pc[p].map);
+                    vw__grow_image(&image[f], &part, &pc[p].map);
                     boundary[f] = boundary[f] || vw__boundary_meets(&pc[p], &L);
                 }
     }
@@ -287,7 +330,8 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                     at[q] = ijk[q] + leaf[q] * e;
                 }
                 vw_box3 in_pieces = image[f];
-                if (!cull_outside) vw_box3_grow_affine(&image[f], &L, &outside->map);
+                if (!cull_outside && !vw__outside_misses(c, outside, L.lo, L.hi))
+                    vw_box3_grow_affine(&image[f], &L, &outside->map);
                 uint8_t *done = &skip[f];
                 if (vw_fill_misses_input(c, &image[f], 0.0)) {
                     vw_fill_mark_culled(c, at[0], at[1], at[2], e);
@@ -339,11 +383,6 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
     memcpy(memo->key, key, sizeof key);
     return memo->need = need & ((((uint64_t)1 << s) << 1) - 1);
 }
-
-/* Four doubles side by side: one per plane of a piece (GCC's and Clang's vector
- * extension; two SSE2 or one AVX operation each). */
-typedef double vw__4d __attribute__((vector_size(32)));
-typedef long long vw__4i __attribute__((vector_size(32)));
 
 /* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]): the
  * planes by coefficient (coef[c][r] = plane[r][c]); inv_g[r] = 1 / g_r (0 where g_r = 0);
@@ -524,14 +563,22 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                     from = p;
                     continue;
                 }
-                if (!cull_outside || near) { /* point d is in no piece */
+                if (!outside->described || near) { /* point d is in no piece */
                     open &= open - 1;
                     vw_fill_exact(c, ijk[0] + a, ijk[1] + b, ijk[2] + d);
                     continue;
                 }
-                int run = vw__outside_run(pc, list, m, yd, s - d); /* the outside, culled */
+                /* the points from d on that stay in the outside: culled where their image
+                 * misses the input, else evaluated (no search finds them a piece) */
+                int run = vw__outside_run(pc, list, m, yd, s - d);
                 uint64_t out = open & ((((uint64_t)1 << run) - 1) << d);
                 open &= ~out;
+                double last_out[3] = {yd[0], yd[1], lo[2] + d + run - 1};
+                if (!cull_outside && !vw__outside_misses(c, outside, yd, last_out)) {
+                    for (; out; out &= out - 1)
+                        vw_fill_exact(c, ijk[0] + a, ijk[1] + b, ijk[2] + __builtin_ctzll(out));
+                    continue;
+                }
                 *any_outside = 1;
                 for (; out; out &= out - 1) {
                     int o = __builtin_ctzll(out);
@@ -578,12 +625,8 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_pieces_outside outside;
     int n = vw_mapping_affine_pieces(c->m, lo, hi, VW_PIECES_MAX, pc, &outside);
     if (n < 0) return 0;
-    int cull_outside = 0; /* the outside shows background all over the cube */
-    if (outside.described) {
-        vw_box3 cube = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
-        vw_box3 image = vw_box3_affine_image(&cube, &outside.map);
-        cull_outside = vw_fill_misses_input(c, &image, 0.0);
-    }
+    /* the outside shows background all over the cube (else it may over parts of it) */
+    int cull_outside = vw__outside_misses(c, &outside, lo, hi);
     if (n == 0) { /* the cube lies in the outside */
         if (!cull_outside) return 0;
         vw_fill_mark_culled(c, i, j, k, s);
@@ -604,7 +647,8 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
                 uint8_t *flag = &l->no_piece[vw_lattice_index(i + a, j + b, k + d)];
                 if (q >= 0) {
                     p = q;
-                } else if (cull_outside && !near) { /* evaluated, but culled as outside */
+                } else if (!near && (cull_outside || vw__outside_misses(c, &outside, y, y))) {
+                    /* evaluated, but culled as outside */
                     *flag = VW_PIECES_OUTSIDE, any_outside = 1;
                 } else {
                     *flag = VW_NO_PIECE_FOUND;
