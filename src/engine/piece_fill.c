@@ -385,13 +385,12 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
 }
 
 /* What vw__row_span needs of a piece's planes along a row (+z, g_r = plane[r][2]): the
- * planes by coefficient (coef[c][r] = plane[r][c]); inv_g[r] = 1 / g_r (0 where g_r = 0);
- * enter_bias[r] = 0 where the plane rises (g_r > 0), else -inf, and leave_bias[r] = 0
- * where it falls, else +inf, so that a plane's crossing t_r plus its biases moves only the
- * end of the interval it bounds; parallel[r] = -1 where g_r = 0, else 0. */
+ * planes by coefficient (coef[c][r] = plane[r][c]); inv_g[r] = 1 / g_r (+inf where g_r = 0);
+ * enter_bias[r] = 0 where the plane rises (g_r > 0) or is parallel to the row, else -inf,
+ * and leave_bias[r] = 0 where it falls, else +inf, so that a plane's crossing t_r plus its
+ * biases moves only the end of the interval it bounds. */
 typedef struct vw__row_planes {
     vw__4d coef[4], inv_g, enter_bias, leave_bias;
-    vw__4i parallel;
 } vw__row_planes;
 
 static void vw__row_planes_of(const vw_affine_piece *p, vw__row_planes *rp) {
@@ -399,10 +398,9 @@ static void vw__row_planes_of(const vw_affine_piece *p, vw__row_planes *rp) {
         double g = p->plane[r][2];
         for (int c = 0; c < 4; ++c)
             rp->coef[c][r] = p->plane[r][c];
-        rp->inv_g[r] = g != 0.0 ? 1.0 / g : 0.0;
-        rp->enter_bias[r] = g > 0.0 ? 0.0 : -INFINITY;
+        rp->inv_g[r] = g != 0.0 ? 1.0 / g : INFINITY;
+        rp->enter_bias[r] = g >= 0.0 ? 0.0 : -INFINITY;
         rp->leave_bias[r] = g < 0.0 ? 0.0 : INFINITY;
-        rp->parallel[r] = g == 0.0 ? -1 : 0;
     }
 }
 
@@ -411,19 +409,19 @@ static void vw__row_planes_of(const vw_affine_piece *p, vw__row_planes *rp) {
  * interval of d, cut from [0, s] at t_r = -v_r / g_r by the planes that rise (g_r > 0:
  * enter) and those that fall (leave). Without branches (the signs of g_r follow no pattern
  * a branch predictor learns), the four planes at once: a crossing biased by +-inf leaves
- * the other end as it is (a NaN from inf - inf compares false and does too). A parallel
- * plane (g_r = 0) that y lies off leaves no point. (Rounding may leave out a point on a
- * plane: the row's search finds it.) */
+ * the other end as it is (a NaN from inf - inf compares false and does too). A plane
+ * parallel to the row (g_r = 0, inv_g = inf) enters at t_r = -v_r inf: +inf where y lies
+ * off it (v_r < 0: no point), else -inf or NaN (v_r = 0), which leave the interval as it
+ * is; by arithmetic, not a branch on the sign of v_r. (Rounding may leave out a point on
+ * a plane: the row's search finds it.) */
 static uint64_t vw__row_span(const vw__row_planes *rp, const double y[3], int s) {
     vw__4d v = rp->coef[0] * y[0] + rp->coef[1] * y[1] + rp->coef[2] * y[2] + rp->coef[3];
     vw__4d t = -v * rp->inv_g, te = t + rp->enter_bias, tl = t + rp->leave_bias;
-    vw__4i off = (v < 0.0) & rp->parallel; /* parallel to the row, and off this side */
     double enter = 0.0, leave = s;
     for (int r = 0; r < 4; ++r) {
         enter = te[r] > enter ? te[r] : enter;
         leave = tl[r] < leave ? tl[r] : leave;
     }
-    if (off[0] | off[1] | off[2] | off[3]) return 0;
     if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
     int d0 = (int)enter, d1 = (int)leave;
     d0 += d0 < enter;
@@ -446,9 +444,9 @@ static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const 
     while (take) { /* run by run of consecutive points (mostly one) */
         int d = __builtin_ctzll(take), end = d + __builtin_ctzll(~(take >> d));
         take &= end < 64 ? ~(uint64_t)0 << end : 0;
-        for (; d < end; ++d) {
+        for (double t = d; d < end; ++d, t += 1.0) { /* t = d: no int conversion per point */
             double *x = l->pos[at + d];
-            x[0] = x0[0] + d * step[0], x[1] = x0[1] + d * step[1], x[2] = x0[2] + d * step[2];
+            x[0] = x0[0] + t * step[0], x[1] = x0[1] + t * step[1], x[2] = x0[2] + t * step[2];
             l->state[at + d] = 1;
             owner[d] = p;
         }
