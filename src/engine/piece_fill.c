@@ -169,8 +169,8 @@ static int vw__map_finite(const vw_affine_piece *p) {
 }
 
 /* Every piece's box, widened by far more than the slack of vw__piece_of moves a face;
- * 0 if some piece is not a tetrahedron or its map is not finite (the leaves' images are
- * bounded by comparisons that assume it: vw__grow_image). */
+ * 0 if some piece is not a tetrahedron or its map is not finite (vw__precull_leaves bounds
+ * the leaves' images by comparisons that assume it). */
 static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
     for (int p = 0; p < n; ++p) {
         if (!vw__piece_box(&pc[p], &box[p]) || !vw__map_finite(&pc[p])) return 0;
@@ -261,22 +261,6 @@ static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, in
     return 1;
 }
 
-/* Grows `out` by piece map a's image of box `in`, as vw_box3_grow_affine does, but by plain
- * comparisons: the maps are finite (vw__piece_boxes checks), so none of vw_box3_grow's NaN
- * cases arise, and the compiler makes each a min or max instruction, not a branch. */
-static void vw__grow_image(vw_box3 *out, const vw_box3 *in, const vw_affine *a) {
-    for (int q = 0; q < 3; ++q) {
-        double least = a->m[q][3], most = least;
-        for (int r = 0; r < 3; ++r) {
-            double u = a->m[q][r] * in->lo[r], v = a->m[q][r] * in->hi[r];
-            least += u < v ? u : v;
-            most += u < v ? v : u;
-        }
-        out->lo[q] = least < out->lo[q] ? least : out->lo[q];
-        out->hi[q] = most > out->hi[q] ? most : out->hi[q];
-    }
-}
-
 /* The cube's leaves (e³ sub-cubes, e = min(s, 8)) that need no filling, found before
  * filling them: those whose points cannot show anything of the input (culled) and those
  * that show one value (vw__uniform_leaf). The box of a leaf's images holds, for each piece
@@ -296,28 +280,56 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
      * along each axis (closed), so the box [b0, b1] reaches l from ceil((b0 - lo) / e) - 1 to
      * floor((b1 - lo) / e); the overlap test below is exact either way */
     for (int p = 0; p < n; ++p) {
-        int from[3], to[3];
-        for (int q = 0; q < 3; ++q) {
-            from[q] = (int)ceil((box[p].lo[q] - lo[q]) / e) - 1;
-            to[q] = (int)floor((box[p].hi[q] - lo[q]) / e);
-            from[q] = from[q] < 0 ? 0 : from[q];
-            to[q] = to[q] > nl - 1 ? nl - 1 : to[q];
+        const vw_affine *map = &pc[p].map;
+        int from[3], to[3], on_boundary = 0;
+        /* The leaf's image holds the piece's map of the overlap of its box with the leaf's,
+         * bounded as vw_box3_grow_affine does: coordinate q from m_q3 + Σ_r min(m_qr lo_r,
+         * m_qr hi_r) to the same with max. The overlap's extent along axis r depends on the
+         * leaf's index along r alone, and so does term r: the terms are found per axis and
+         * index (least[r][l][q], most[r][l][q]) and each leaf sums three. The maps are
+         * finite (vw__piece_boxes), so plain comparisons take the min and max. */
+        double least[3][VW_BLOCK / 8][3], most[3][VW_BLOCK / 8][3];
+        int meets[3][VW_BLOCK / 8];
+        for (int r = 0; r < 3; ++r) {
+            from[r] = (int)ceil((box[p].lo[r] - lo[r]) / e) - 1;
+            to[r] = (int)floor((box[p].hi[r] - lo[r]) / e);
+            from[r] = from[r] < 0 ? 0 : from[r];
+            to[r] = to[r] > nl - 1 ? nl - 1 : to[r];
+            for (int l = from[r]; l <= to[r]; ++l) { /* (no NaN: comparisons, not libm) */
+                double leaf_lo = lo[r] + l * e, leaf_hi = leaf_lo + e;
+                double part_lo = leaf_lo > box[p].lo[r] ? leaf_lo : box[p].lo[r];
+                double part_hi = leaf_hi < box[p].hi[r] ? leaf_hi : box[p].hi[r];
+                meets[r][l] = part_lo <= part_hi;
+                for (int q = 0; q < 3; ++q) {
+                    double u = map->m[q][r] * part_lo, v = map->m[q][r] * part_hi;
+                    least[r][l][q] = u < v ? u : v;
+                    most[r][l][q] = u < v ? v : u;
+                }
+            }
         }
+        for (int r = 0; r < 4; ++r)
+            on_boundary |= pc[p].next[r] == VW_PIECE_BOUNDARY;
         for (int la = from[0]; la <= to[0]; ++la)
             for (int lb = from[1]; lb <= to[1]; ++lb)
                 for (int ld = from[2]; ld <= to[2]; ++ld) {
-                    int leaf[3] = {la, lb, ld}, f = (la * nl + lb) * nl + ld, meets = 1;
-                    vw_box3 L, part;
-                    for (int q = 0; q < 3; ++q) { /* (no NaN: comparisons, not libm) */
-                        L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
-                        part.lo[q] = L.lo[q] > box[p].lo[q] ? L.lo[q] : box[p].lo[q];
-                        part.hi[q] = L.hi[q] < box[p].hi[q] ? L.hi[q] : box[p].hi[q];
-                        meets &= part.lo[q] <= part.hi[q];
-                    }
-                    if (!meets) continue;
+                    if (!(meets[0][la] & meets[1][lb] & meets[2][ld])) continue;
+                    int f = (la * nl + lb) * nl + ld;
                     if (first[f] < 0) first[f] = p;
-                    vw__grow_image(&image[f], &part, &pc[p].map);
-                    boundary[f] = boundary[f] || vw__boundary_meets(&pc[p], &L);
+                    vw_box3 *im = &image[f];
+                    for (int q = 0; q < 3; ++q) {
+                        double a =
+                            map->m[q][3] + least[0][la][q] + least[1][lb][q] + least[2][ld][q];
+                        double b = map->m[q][3] + most[0][la][q] + most[1][lb][q] + most[2][ld][q];
+                        im->lo[q] = a < im->lo[q] ? a : im->lo[q];
+                        im->hi[q] = b > im->hi[q] ? b : im->hi[q];
+                    }
+                    if (on_boundary && !boundary[f]) {
+                        int leaf[3] = {la, lb, ld};
+                        vw_box3 L;
+                        for (int q = 0; q < 3; ++q)
+                            L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+                        boundary[f] = (uint8_t)vw__boundary_meets(&pc[p], &L);
+                    }
                 }
     }
     for (int la = 0; la < nl; ++la)
@@ -371,7 +383,9 @@ static uint64_t vw__row_needed(const uint8_t *skip, int log2e, int nl, int s, in
     if (!vw__row_leaves(a, log2e, nl, closed, &key[0], &key[1]) ||
         !vw__row_leaves(b, log2e, nl, closed, &key[2], &key[3]))
         return 0;
-    if (!memcmp(key, memo->key, sizeof key)) return memo->need;
+    if (((key[0] ^ memo->key[0]) | (key[1] ^ memo->key[1]) | (key[2] ^ memo->key[2]) |
+         (key[3] ^ memo->key[3])) == 0) /* (not memcmp: a call per row) */
+        return memo->need;
     uint64_t open = 0; /* bit ld: leaf ld along the row is kept by some (la, lb) */
     for (int la = key[0]; la <= key[1]; ++la)
         for (int lb = key[2]; lb <= key[3]; ++lb)
