@@ -453,15 +453,20 @@ static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const 
     if (!take) return 0;
     *open &= ~take;
     const vw_affine *map = &pc[p].map;
-    double x0[3], step[3] = {map->m[0][2], map->m[1][2], map->m[2][2]};
+    double x0[3];
     vw_affine_apply(map, y, x0);
+    /* in locals: the byte stores to state may alias anything, which would make the
+     * compiler reload l's pointers and the map from memory at every point */
+    const double b0 = x0[0], b1 = x0[1], b2 = x0[2];
+    const double s0 = map->m[0][2], s1 = map->m[1][2], s2 = map->m[2][2];
+    double(*pos)[3] = l->pos + at;
+    uint8_t *state = l->state + at;
     while (take) { /* run by run of consecutive points (mostly one) */
         int d = __builtin_ctzll(take), end = d + __builtin_ctzll(~(take >> d));
         take &= end < 64 ? ~(uint64_t)0 << end : 0;
         for (double t = d; d < end; ++d, t += 1.0) { /* t = d: no int conversion per point */
-            double *x = l->pos[at + d];
-            x[0] = x0[0] + t * step[0], x[1] = x0[1] + t * step[1], x[2] = x0[2] + t * step[2];
-            l->state[at + d] = 1;
+            pos[d][0] = b0 + t * s0, pos[d][1] = b1 + t * s1, pos[d][2] = b2 + t * s2;
+            state[d] = 1;
             owner[d] = p;
         }
     }
