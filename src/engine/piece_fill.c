@@ -586,20 +586,21 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                     continue;
                 }
                 /* the points from d on that stay in the outside: culled where their image
-                 * misses the input, else evaluated (no search finds them a piece) */
+                 * misses the input (the whole run's, else each point's), else evaluated (no
+                 * search finds them a piece) */
                 int run = vw__outside_run(pc, list, m, yd, s - d);
                 uint64_t out = open & ((((uint64_t)1 << run) - 1) << d);
                 open &= ~out;
                 double last_out[3] = {yd[0], yd[1], lo[2] + d + run - 1};
-                if (!cull_outside && !vw__outside_misses(c, outside, yd, last_out)) {
-                    for (; out; out &= out - 1)
-                        vw_fill_exact(c, ijk[0] + a, ijk[1] + b, ijk[2] + __builtin_ctzll(out));
-                    continue;
-                }
-                *any_outside = 1;
+                int whole = cull_outside || vw__outside_misses(c, outside, yd, last_out);
                 for (; out; out &= out - 1) {
                     int o = __builtin_ctzll(out);
                     yd[2] = lo[2] + o;
+                    if (!whole && !vw__outside_misses(c, outside, yd, yd)) {
+                        vw_fill_exact(c, ijk[0] + a, ijk[1] + b, ijk[2] + o);
+                        continue;
+                    }
+                    *any_outside = 1;
                     vw_affine_apply(&outside->map, yd, l->pos[at + o]);
                     l->state[at + o] = 1;
                     l->no_piece[at + o] = VW_PIECES_OUTSIDE;

@@ -346,7 +346,9 @@ static void test_tets_outside_culled(void **state) {
     assert_int_equal(r.wrongly_culled, 0);
     assert_true(r.max_error <= 1e-9);
     assert_true(r.kept > 0 && r.culled > r.kept);
-    assert_true(r.evaluations * 100 <= r.kept + r.culled); /* 42 043 without the outside */
+    /* 42 043 evaluations without the outside; 520 with it asked of whole cubes alone (the
+     * cubes whose image meets the cell refined to 4-cubes); 64 asked point by point too */
+    assert_true(r.evaluations * 1000 <= r.kept + r.culled);
     /* a 32^3 cell across the +x face (x from 16 to 48): outside points that the identity
      * takes into it must be kept (a rule that culled every outside point fails here) */
     const int32_t across[3] = {16, -16, -16};
