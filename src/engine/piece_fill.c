@@ -14,8 +14,8 @@
  * the pieces' outside: the set's own location test has a slack of its own (tets: 1e-10). */
 #define VW_PIECE_SLACK 1e-9
 
-/* Four doubles side by side: one per plane of a piece, or x, y, z and a spare (GCC's and
- * Clang's vector extension; two SSE2 or one AVX operation each). */
+/* Four doubles side by side: one per plane of a piece (GCC's and Clang's vector
+ * extension; two SSE2 or one AVX operation each). */
 typedef double vw__4d __attribute__((vector_size(32)));
 typedef long long vw__4i __attribute__((vector_size(32)));
 
@@ -161,7 +161,7 @@ static int vw__piece_box(const vw_affine_piece *p, vw_box3 *box) {
 
 /* 1 if every entry of the piece's map is finite. */
 static int vw__map_finite(const vw_affine_piece *p) {
-    double sum = 0.0; /* inf or NaN anywhere makes the sum NaN or inf */
+    double sum = 0.0; /* an inf or a NaN times 0 is NaN, and so is the sum */
     for (int q = 0; q < 3; ++q)
         for (int r = 0; r < 4; ++r)
             sum += p->map.m[q][r] * 0.0;
@@ -620,9 +620,10 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
  * which is D there exactly: no checks, no tolerance spent. It is asked only for a cube the
  * refinement would split (its 27 exact points are known and it was not culled). Points in
  * no piece are the pieces' outside: where the mapping describes it (a cage's outside maps
- * by the identity or has no preimage) and the cube's image under it misses the input, they
- * show background either way and are culled unevaluated; otherwise they are evaluated, and
- * a cube whose 27 points leave the pieces is refined as before. Rows are filled by the
+ * by the identity or has no preimage) and its image of the cube, or else of the point's
+ * leaf, row run or the point itself, misses the input, they show background either way and
+ * are culled unevaluated (vw__outside_misses); otherwise they are evaluated, and a cube
+ * with a check point neither in a piece nor culled is refined as before. Rows are filled by the
  * intervals they share with each piece (vw__fill_rows). Leaves are culled, or found of one
  * value, before they are filled (vw__precull_leaves); not after (docs/math.md, "Culling").
  * Returns 0 if the mapping cannot tell. */
