@@ -261,6 +261,14 @@ static int vw__uniform_leaf(vw_fill_ctx *c, const vw_affine_piece *pc, int n, in
     return 1;
 }
 
+/* Leaf (la, lb, ld) of a cube whose first point is lo: e voxels a side from lo + leaf e. */
+static vw_box3 vw__leaf_box(const double lo[3], const int leaf[3], int e) {
+    vw_box3 L;
+    for (int q = 0; q < 3; ++q)
+        L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+    return L;
+}
+
 /* The cube's leaves (e³ sub-cubes, e = min(s, 8)) that need no filling, found before
  * filling them: those whose points cannot show anything of the input (culled) and those
  * that show one value (vw__uniform_leaf). The box of a leaf's images holds, for each piece
@@ -324,10 +332,7 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
                         im->hi[q] = b > im->hi[q] ? b : im->hi[q];
                     }
                     if (on_boundary && !boundary[f]) {
-                        int leaf[3] = {la, lb, ld};
-                        vw_box3 L;
-                        for (int q = 0; q < 3; ++q)
-                            L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+                        vw_box3 L = vw__leaf_box(lo, (int[3]){la, lb, ld}, e);
                         boundary[f] = (uint8_t)vw__boundary_meets(&pc[p], &L);
                     }
                 }
@@ -336,11 +341,9 @@ static int vw__precull_leaves(vw_fill_ctx *c, const vw_affine_piece *pc, const v
         for (int lb = 0; lb < nl; ++lb)
             for (int ld = 0; ld < nl; ++ld) {
                 int leaf[3] = {la, lb, ld}, at[3], f = (la * nl + lb) * nl + ld;
-                vw_box3 L;
-                for (int q = 0; q < 3; ++q) {
-                    L.lo[q] = lo[q] + leaf[q] * e, L.hi[q] = L.lo[q] + e;
+                vw_box3 L = vw__leaf_box(lo, leaf, e);
+                for (int q = 0; q < 3; ++q)
                     at[q] = ijk[q] + leaf[q] * e;
-                }
                 vw_box3 in_pieces = image[f];
                 if (!cull_outside && !vw__outside_misses(c, outside, L.lo, L.hi))
                     vw_box3_grow_affine(&image[f], &L, &outside->map);
