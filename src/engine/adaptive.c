@@ -216,8 +216,8 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
  * all its positions, which is asked again. `holds` (may be NULL) is a box known to hold
  * them all (a cube filled by value: its range box), asked alone. Not where one of the
  * points folds (the voxel loop counts folded voxels; a cube filled by value has none). */
-static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound,
-                             const vw_box3 *holds) {
+void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound,
+                          const vw_box3 *holds) {
     vw_lattice *l = c->l;
     if (!l->uniform_fn) return;
     int leaf = vw_lattice_leaf(i, j, k);
@@ -251,7 +251,7 @@ static void vw__mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bo
 /* The cube's leaves (8³ sub-cubes), filled affine or trilinear over each: a leaf's
  * positions are convex combinations of its corners', so its image lies in the hull of
  * theirs. Leaves whose corners' box misses the input are culled; the others may be
- * uniform (vw__mark_uniform). A cube filled by value (`holds`, its range box) sets its own
+ * uniform (vw_fill_mark_uniform). A cube filled by value (`holds`, its range box) sets its own
  * points alone, not its far faces, so there the corners are the leaf's own last voxels
  * (7 on, not 8: the same hull, its trilinear fill restricted to the leaf); its exact
  * points lie in `holds`, which reads one value, so they cull as the others. Returns the
@@ -265,7 +265,7 @@ static int vw__cull_leaves(vw_fill_ctx *c, int i, int j, int k, int s, int corne
                 if (vw__cull(c, a, b, d, reach))
                     vw_fill_mark_culled(c, a, b, d, 8), ++culled;
                 else
-                    vw__mark_uniform(c, a, b, d, corners_bound, holds);
+                    vw_fill_mark_uniform(c, a, b, d, corners_bound, holds);
             }
     return culled;
 }

@@ -26,6 +26,11 @@ void vw_fill_exact(vw_fill_ctx *c, int i, int j, int k);
 int vw_fill_misses_input(const vw_fill_ctx *c, const vw_box3 *box, double extra);
 /* Marks the cube's voxels culled (background). */
 void vw_fill_mark_culled(vw_fill_ctx *c, int i, int j, int k, int s);
+/* Marks the leaf at (i, j, k) uniform (vw_lattice.uniform) if the owner's uniform_fn says
+ * the input shows one value over the box of its 512 filled positions; see adaptive.c for
+ * corners_bound and holds (0 and NULL: the box of its corners first, then of all). */
+void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound,
+                          const vw_box3 *holds);
 /* The piecewise-affine fill of a cube the refinement would split (piece_fill.c): 1 if it
  * filled (or culled) the cube, 0 if the mapping cannot describe it so. */
 int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s);

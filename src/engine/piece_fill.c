@@ -23,9 +23,11 @@ typedef long long vw__4i __attribute__((vector_size(32)));
 enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
 
 /* Culls the cube's voxels that lie in the pieces' outside (vw__fill_pieces checked that
- * they show background whichever the outside's two readings holds). */
-static void vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
+ * they show background whichever the outside's two readings holds); returns the number
+ * culled. */
+static int vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
+    int count = 0;
     for (int a = i; a < i + s && a < VW_BLOCK; ++a)
         for (int b = j; b < j + s && b < VW_BLOCK; ++b)
             for (int d = k; d < k + s && d < VW_BLOCK; ++d) {
@@ -34,7 +36,9 @@ static void vw__cull_outside(vw_fill_ctx *c, int i, int j, int k, int s) {
                     continue;
                 *culled = 1;
                 l->culled_voxels++;
+                count++;
             }
+    return count;
 }
 
 /* 1 if the outside's image of the box [lo, hi] misses the input: its points that lie in no
@@ -691,7 +695,11 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
             for (int ld = 0; ld < nl; ++ld) {
                 int a = i + la * e, b = j + lb * e, d = k + ld * e;
                 if (skip[(la * nl + lb) * nl + ld]) continue;
-                if (any_outside) vw__cull_outside(c, a, b, d, e);
+                if (any_outside && vw__cull_outside(c, a, b, d, e)) continue;
+                /* a leaf the pre-cull's bound of its image left (the union of boxes of the
+                 * pieces' parts) may still map into one value: asked again of its filled
+                 * positions (their corners' box first), which saves sampling it */
+                if (e == 8) vw_fill_mark_uniform(c, a, b, d, 0, NULL);
             }
     return 1;
 }
