@@ -66,12 +66,13 @@ static int vw__inside_planes(const double v[4]) {
 }
 
 /* The piece holding y and its plane values there, or -1: a walk from `first` across the
- * plane of the most negative value (next[]: a step or two between neighbouring points),
- * then the listed pieces. On -1, *near says whether y lies within VW_PIECE_SLACK of a
- * piece. */
+ * plane of the most negative value (next[]: a step or two between neighbouring points;
+ * up to VW_WALK_STEPS, which a walk from a far row's piece may need), then the listed
+ * pieces. On -1, *near says whether y lies within VW_PIECE_SLACK of a piece. */
+enum { VW_WALK_STEPS = 12 };
 static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int first,
                         const double y[3], double v[4], int *near) {
-    for (int p = first, step = 0; p >= 0 && step < 4; ++step) {
+    for (int p = first, step = 0; p >= 0 && step < VW_WALK_STEPS; ++step) {
         vw__planes_at(&pc[p], y, v);
         if (vw__inside_planes(v)) return p;
         int worst = 0;
