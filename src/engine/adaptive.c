@@ -215,20 +215,25 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
  * exact evaluations, so a leaf whose corners' box is uniform is scanned for the box of
  * all its positions, which is asked again. `holds` (may be NULL) is a box known to hold
  * them all (a cube filled by value: its range box), asked alone. Not where one of the
- * points folds (the voxel loop counts folded voxels; a cube filled by value has none). */
+ * points folds (the voxel loop counts folded voxels; a cube filled by value has none), nor
+ * where one has no preimage (NaN: that voxel is background, whatever the others read). */
 void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound,
                           const vw_box3 *holds) {
     vw_lattice *l = c->l;
     if (!l->uniform_fn) return;
     int leaf = vw_lattice_leaf(i, j, k);
     vw_box3 box = vw_box3_empty();
+    int unplaced = 0; /* a position that is not a number (vw_box3_grow would skip it) */
     if (holds)
         box = *holds;
     else
-        for (int n = 0; n < 8; ++n)
-            vw_box3_grow(&box, l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
-                                                       k + ((n & 4) ? 7 : 0))]);
-    if (!l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
+        for (int n = 0; n < 8; ++n) {
+            const double *p = l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
+                                                      k + ((n & 4) ? 7 : 0))];
+            vw_box3_grow(&box, p);
+            unplaced |= (p[0] != p[0]) | (p[1] != p[1]) | (p[2] != p[2]);
+        }
+    if (unplaced || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     if (!corners_bound && !holds) {
         int folded = 0;
         box = vw_box3_empty();
@@ -236,11 +241,13 @@ void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound
             for (int b = j; b < j + 8; ++b) {
                 int at = vw_lattice_index(a, b, k);
                 for (int d = 0; d < 8; ++d) {
-                    vw_box3_grow(&box, l->pos[at + d]);
+                    const double *p = l->pos[at + d];
+                    vw_box3_grow(&box, p);
                     folded |= l->folded[at + d];
+                    unplaced |= (p[0] != p[0]) | (p[1] != p[1]) | (p[2] != p[2]);
                 }
             }
-        if (folded || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
+        if (folded || unplaced || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     }
     l->uniform[leaf] = 1;
     memcpy(l->uniform_box[leaf][0], box.lo, sizeof box.lo);

@@ -5,6 +5,7 @@
 #include "test_util.h"
 
 #include "engine/adaptive.h"
+#include "engine/lattice_fill.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -180,7 +181,10 @@ static void test_affine_exact(void **state) {
  * cross its faces are filled from the tetrahedra's own maps (vw_mapping_affine_pieces), so
  * the default mode is exact there, and needs few exact evaluations. The deformed mesh is
  * moved by `shift` world units along x. */
-static void write_shifted_twisted_mesh(const char *dir, char *json, size_t size, double shift) {
+/* The deformed mesh: the rest one twisted about z, scaled by `scale` about the origin and
+ * moved by `shift` along x (world units; 0.05 a voxel). */
+static void write_deformed_twisted_mesh(const char *dir, char *json, size_t size, double shift,
+                                        double scale) {
     enum { n = 4 };
     /* off the voxel lattice: no voxel on a boundary face, where D jumps (to the identity) */
     const double h = 2.8 / n, o[3] = {-1.3877, -1.3929, -1.3963};
@@ -200,7 +204,8 @@ static void write_shifted_twisted_mesh(const char *dir, char *json, size_t size,
                 double x = o[0] + h * i, y = o[1] + h * j, z = o[2] + h * k, a = 0.35 * z;
                 fprintf(f[0], "%d %.17g %.17g %.17g\n", id, x, y, z);
                 fprintf(f[2], "%d %.17g %.17g %.17g\n", id,
-                        x * cos(a) - y * sin(a) + 0.08 * z * z + shift, x * sin(a) + y * cos(a), z);
+                        scale * (x * cos(a) - y * sin(a) + 0.08 * z * z) + shift,
+                        scale * (x * sin(a) + y * cos(a)), scale * z);
             }
     static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
                                    {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
@@ -224,6 +229,10 @@ static void write_shifted_twisted_mesh(const char *dir, char *json, size_t size,
              "{\"voxwarp\":1,\"warps\":[{\"type\":\"tets\",\"mesh\":{\"node\":\"%s\","
              "\"ele\":\"%s\"},\"deformed\":\"%s\"}]}",
              path[0], path[1], path[2]);
+}
+
+static void write_shifted_twisted_mesh(const char *dir, char *json, size_t size, double shift) {
+    write_deformed_twisted_mesh(dir, json, size, shift, 1.0);
 }
 
 static void write_twisted_mesh(const char *dir, char *json, size_t size) {
@@ -484,6 +493,95 @@ static void test_tets_uniform_leaves(void **state) {
                   (unsigned long long)uniform, f.u.calls, (unsigned long long)filled, max_error);
     assert_true(uniform >= 3 && (int)uniform < f.u.calls && uniform == f.l.uniform_leaves);
     assert_true(filled > 0 && max_error <= 1e-9);
+    vw_lattice_free(&f.l);
+    vw_mapping_free(&m);
+    vw_stack_free(&stack);
+    vw_scene_free(&scene);
+    remove_mesh(dir);
+}
+
+/* A leaf whose filled positions lie in the region uniform_fn accepts is marked uniform by
+ * the box of its positions (vw_fill_mark_uniform, which the piecewise fill asks again of
+ * a kept leaf after filling it); not if one of them has no preimage (NaN, as in a cage's
+ * rest mesh that the deformed one left): that voxel is background, not the region's value.
+ * A box that ignored the NaN (vw_box3_grow does) would mark it. */
+static void test_mark_uniform_refuses_no_preimage(void **state) {
+    (void)state;
+    uniform_fixture f; /* accepts boxes in [-40, 40]² × [-40, 8] */
+    uniform_fixture_init(&f, -32, 6);
+    const int32_t origin[3] = {0, 0, 0};
+    vw_fill_ctx c = {&f.l, NULL, origin, &f.o};
+    const int nan_at[3][3] = {{-1, -1, -1}, {3, 4, 5}, {7, 7, 7}}; /* none, inside, a corner */
+    for (int t = 0; t < 3; ++t) {
+        for (int i = 0; i <= 8; ++i)
+            for (int j = 0; j <= 8; ++j)
+                for (int k = 0; k <= 8; ++k) {
+                    double *p = f.l.pos[vw_lattice_index(i, j, k)];
+                    p[0] = 0.5 * i - 2.0, p[1] = 0.5 * j + 1.0, p[2] = 0.5 * k - 3.0;
+                    if (i == nan_at[t][0] && j == nan_at[t][1] && k == nan_at[t][2])
+                        p[0] = p[1] = p[2] = NAN;
+                    f.l.state[vw_lattice_index(i, j, k)] = 1;
+                    f.l.folded[vw_lattice_index(i, j, k)] = 0;
+                }
+        f.l.uniform[0] = 0;
+        vw_fill_mark_uniform(&c, 0, 0, 0, 0, NULL);
+        if (t == 0)
+            assert_int_equal(f.l.uniform[0], 1);
+        else if (f.l.uniform[0])
+            fail_msg("a leaf with no preimage at (%d, %d, %d) was marked uniform", nan_at[t][0],
+                     nan_at[t][1], nan_at[t][2]);
+    }
+    vw_lattice_free(&f.l);
+}
+
+/* A leaf across the boundary of a shrunken cage: its points inside map into the input's
+ * uniform region, those in the shell between the deformed and the rest mesh have no
+ * preimage (NaN: background). No leaf with such a voxel may be marked uniform: every voxel
+ * of every uniform leaf has a preimage, inside the leaf's box. (Such leaves are mostly
+ * filled in small cubes, whose check points find the shell; test_mark_uniform_refuses_no_preimage
+ * asks the marking itself.) */
+static void test_tets_no_preimage_not_uniform(void **state) {
+    (void)state;
+    char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
+    assert_non_null(mkdtemp(dir));
+    write_deformed_twisted_mesh(dir, json, sizeof json, 0.0, 0.8); /* faces near ±22 voxels */
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+    build_mapping(json, &scene, &stack, &m);
+    uniform_fixture f; /* the input over [-32, 32)³ */
+    uniform_fixture_init(&f, -32, 6);
+    uint64_t uniform = 0, mixed = 0; /* mixed: kept leaves with voxels with and without one */
+    for (int b = 0; b < 8; ++b) {
+        int32_t origin[3] = {(b & 1) ? 0 : -VW_BLOCK, (b & 2) ? 0 : -VW_BLOCK,
+                             (b & 4) ? 0 : -VW_BLOCK};
+        vw_lattice_fill(&f.l, &m, origin, &f.o);
+        for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
+            int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
+                         (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
+                         leaf % VW_LEAVES_PER_AXIS * 8};
+            const double(*box)[3] = f.l.uniform_box[leaf];
+            int none = 0, some = 0;
+            for (int n = 0; n < 512; ++n) {
+                int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
+                double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
+                vw_mapping_eval(&m, y, x);
+                int has = x[0] == x[0];
+                none |= !has, some |= has;
+                if (!f.l.uniform[leaf]) continue;
+                for (int q = 0; q < 3; ++q)
+                    if (!(x[q] >= box[0][q] - 1e-9 && x[q] <= box[1][q] + 1e-9))
+                        fail_msg("voxel (%g, %g, %g) of a uniform leaf maps to %.17g, outside "
+                                 "[%.17g, %.17g]",
+                                 y[0], y[1], y[2], x[q], box[0][q], box[1][q]);
+            }
+            uniform += f.l.uniform[leaf];
+            mixed += none && some && !f.l.culled[(at[0] * VW_BLOCK + at[1]) * VW_BLOCK + at[2]];
+        }
+    }
+    print_message("uniform leaves %llu, kept leaves across the shell's inner face %llu\n",
+                  (unsigned long long)uniform, (unsigned long long)mixed);
+    assert_true(uniform >= 8 && mixed >= 8 && uniform == f.l.uniform_leaves);
     vw_lattice_free(&f.l);
     vw_mapping_free(&m);
     vw_stack_free(&stack);
@@ -756,6 +854,8 @@ int main(void) {
         cmocka_unit_test(test_tets_pieces_exact),
         cmocka_unit_test(test_tets_outside_culled),
         cmocka_unit_test(test_tets_uniform_leaves),
+        cmocka_unit_test(test_tets_no_preimage_not_uniform),
+        cmocka_unit_test(test_mark_uniform_refuses_no_preimage),
         cmocka_unit_test(test_uniform_leaves_filled),
         cmocka_unit_test(test_no_preimage_block_culled),
         cmocka_unit_test(test_range_box),
