@@ -327,7 +327,7 @@ static const double *vw__cube_pos(const vw_fill_ctx *c, int i, int j, int k, int
  * values, is zero whatever the positions'; the voxels are marked `by_value`. A box that
  * misses every input's active region culls the cube instead. Only where a voxel reads its
  * own point alone (no forward neighbours: no Jacobian), and not where a corner folds (the
- * voxel loop counts folded voxels). */
+ * voxel loop counts folded voxels) or has no preimage (NaN). */
 static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
     if (!l->uniform_fn || l->forward_neighbours || !c->m->bounds_range) return 0;
@@ -337,8 +337,9 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
     for (int n = 0; n < 8; ++n) {
         int at =
             vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0), k + ((n & 4) ? s : 0));
-        if (l->folded[at]) return 0;
-        vw_box3_grow(&corners, l->pos[at]);
+        const double *p = l->pos[at];
+        if (l->folded[at] || p[0] != p[0] || p[1] != p[1] || p[2] != p[2]) return 0;
+        vw_box3_grow(&corners, p);
     }
     if (!l->uniform_fn(l->uniform_user, -1, corners.lo, corners.hi)) return 0;
     double lo[3] = {(double)c->origin[0] + i, (double)c->origin[1] + j, (double)c->origin[2] + k};
@@ -397,7 +398,11 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
         vw__exact_hinted(c, i + n / 9 * h, j + n / 3 % 3 * h, k + n % 3 * h,
                          c->m->solves ? ip[n] : NULL);
     if (!sharp) {
+        /* a point with no preimage (NaN, exact or interpolated) fails the check: an
+         * interpolant across it would give its neighbours NaN, or it a position (a cube
+         * wholly without preimages is culled before the split instead) */
         double err = 0.0;
+        int unplaced = 0;
         for (int n = 0; n < 27; ++n) {
             if (vw__cube_corner(n)) continue;
             const double *ex = vw__cube_pos(c, i, j, k, h, n);
@@ -405,9 +410,10 @@ static void vw__refine(vw_fill_ctx *c, int i, int j, int k, int s) {
             for (int q = 0; q < 3; ++q)
                 e2 += (ip[n][q] - ex[q]) * (ip[n][q] - ex[q]);
             err = fmax(err, e2);
+            unplaced |= e2 != e2;
         }
         double tol = VW_CHECK_FRACTION * c->o->tolerance;
-        if (sqrt(err) <= tol) {
+        if (!unplaced && sqrt(err) <= tol) {
             if (vw__cull(c, i, j, k, s)) {
                 vw_fill_mark_culled(c, i, j, k, s);
                 return;

@@ -845,6 +845,68 @@ static void test_no_preimage_block_culled(void **state) {
     vw_mapping_free(&m);
 }
 
+/* The identity, but no preimage (NaN) within 2.5 voxels of the block's centre (16, 16,
+ * 16): a hole that only the 27-point check's centre point sees. */
+static void vw__holed(const vw_fieldset *f, const double p[3], double out[3]) {
+    (void)f;
+    double d2 = 0.0;
+    for (int q = 0; q < 3; ++q)
+        d2 += (p[q] - 16.0) * (p[q] - 16.0);
+    for (int q = 0; q < 3; ++q)
+        out[q] = d2 < 2.5 * 2.5 ? NAN : p[q];
+}
+
+/* An exact point with no preimage fails the interpolant's check (its error is not a number,
+ * not 0): a cube interpolated over the hole would give its voxels positions, hence values,
+ * where they have none (background). Every voxel of the block that is not culled has the
+ * exact map's answer there: a position within the tolerance, or NaN. */
+static void test_no_preimage_point_not_interpolated(void **state) {
+    (void)state;
+    static const vw_fieldset_methods methods = {.evaluate = vw__holed};
+    vw_stack_level level;
+    memset(&level, 0, sizeof level);
+    level.fields.methods = &methods;
+    level.fields.method = VW_SCALE_DISPLACEMENT;
+    vw_stack stack;
+    memset(&stack, 0, sizeof stack);
+    stack.levels = &level, stack.count = 1;
+    vw_affine id = vw_affine_identity();
+    vw_mapping m;
+    assert_int_equal(vw_mapping_init(&m, &stack, &id, &id), 0);
+    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over the block */
+    vw_occupancy occ = {{0, 0, 0}, {1, 1, 1}, 6, sat, 0};
+    const vw_occupancy *grids[1] = {&occ};
+    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
+    vw_lattice l;
+    assert_int_equal(vw_lattice_alloc(&l), 0);
+    int32_t origin[3] = {0, 0, 0};
+    vw_lattice_fill(&l, &m, origin, &o);
+    uint64_t holes = 0;
+    for (int i = 0; i < VW_BLOCK; ++i)
+        for (int j = 0; j < VW_BLOCK; ++j)
+            for (int k = 0; k < VW_BLOCK; ++k) {
+                if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
+                double y[3] = {i, j, k}, x[3];
+                vw_mapping_eval(&m, y, x);
+                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                if (x[0] != x[0]) {
+                    holes++;
+                    if (p[0] == p[0])
+                        fail_msg("voxel (%d, %d, %d) has no preimage but was given (%g, %g, %g)", i,
+                                 j, k, p[0], p[1], p[2]);
+                    continue;
+                }
+                for (int q = 0; q < 3; ++q)
+                    if (!(fabs(p[q] - x[q]) <= 0.1))
+                        fail_msg("voxel (%d, %d, %d) maps to (%g, %g, %g) but was given (%g, %g, "
+                                 "%g)",
+                                 i, j, k, x[0], x[1], x[2], p[0], p[1], p[2]);
+            }
+    assert_true(holes > 0);
+    vw_lattice_free(&l);
+    vw_mapping_free(&m);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_error_bound_smooth),
@@ -858,6 +920,7 @@ int main(void) {
         cmocka_unit_test(test_mark_uniform_refuses_no_preimage),
         cmocka_unit_test(test_uniform_leaves_filled),
         cmocka_unit_test(test_no_preimage_block_culled),
+        cmocka_unit_test(test_no_preimage_point_not_interpolated),
         cmocka_unit_test(test_range_box),
         cmocka_unit_test(test_fill_by_value),
         cmocka_unit_test(test_fill_independent_of_history),
