@@ -633,8 +633,9 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
  * are culled unevaluated (vw__outside_misses); otherwise they are evaluated, and a cube
  * with a check point neither in a piece nor culled is refined as before. Rows are filled by the
  * intervals they share with each piece (vw__fill_rows). Leaves are culled, or found of one
- * value, before they are filled (vw__precull_leaves); not after (docs/math.md, "Culling").
- * Returns 0 if the mapping cannot tell. */
+ * value, before they are filled (vw__precull_leaves); after, a kept leaf may still be found
+ * of one value from its filled positions, not culled (docs/math.md, "Culling", "Leaves of
+ * one value"). Returns 0 if the mapping cannot tell. */
 int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     vw_lattice *l = c->l;
     if (!c->m->has_pieces || s <= 2) return 0; /* a 2-cube's points are its 27 */
