@@ -818,19 +818,26 @@ static void test_fill_independent_of_history(void **state) {
     vw_scene_free(&scene);
 }
 
+/* The mapping of one level whose fields are `methods` alone, in index space (level and
+ * stack must outlive it). */
+static void one_field_mapping(const vw_fieldset_methods *methods, vw_stack_level *level,
+                              vw_stack *stack, vw_mapping *m) {
+    memset(level, 0, sizeof *level);
+    level->fields.methods = methods;
+    level->fields.method = VW_SCALE_DISPLACEMENT;
+    memset(stack, 0, sizeof *stack);
+    stack->levels = level, stack->count = 1;
+    vw_affine id = vw_affine_identity();
+    assert_int_equal(vw_mapping_init(m, stack, &id, &id), 0);
+}
+
 static void test_no_preimage_block_culled(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__nowhere};
     vw_stack_level level;
-    memset(&level, 0, sizeof level);
-    level.fields.methods = &methods;
-    level.fields.method = VW_SCALE_DISPLACEMENT;
     vw_stack stack;
-    memset(&stack, 0, sizeof stack);
-    stack.levels = &level, stack.count = 1;
-    vw_affine id = vw_affine_identity();
     vw_mapping m;
-    assert_int_equal(vw_mapping_init(&m, &stack, &id, &id), 0);
+    one_field_mapping(&methods, &level, &stack, &m);
     vw_occupancy occ;
     memset(&occ, 0, sizeof occ);
     occ.empty = 1;
@@ -864,15 +871,9 @@ static void test_no_preimage_point_not_interpolated(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__holed};
     vw_stack_level level;
-    memset(&level, 0, sizeof level);
-    level.fields.methods = &methods;
-    level.fields.method = VW_SCALE_DISPLACEMENT;
     vw_stack stack;
-    memset(&stack, 0, sizeof stack);
-    stack.levels = &level, stack.count = 1;
-    vw_affine id = vw_affine_identity();
     vw_mapping m;
-    assert_int_equal(vw_mapping_init(&m, &stack, &id, &id), 0);
+    one_field_mapping(&methods, &level, &stack, &m);
     uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over the block */
     vw_occupancy occ = {{0, 0, 0}, {1, 1, 1}, 6, sat, 0};
     const vw_occupancy *grids[1] = {&occ};
