@@ -187,6 +187,27 @@ static int vw__piece_boxes(const vw_affine_piece *pc, int n, vw_box3 *box) {
     return 1;
 }
 
+/* 1 if the pieces' images of the cube [lo, hi] miss the input: the box of each piece's map
+ * of its box's overlap with the cube (vw_box3_grow_affine) holds every position the fill
+ * would give a point of the cube in that piece. With the outside culled over the whole
+ * cube too, no point of it shows anything: it is culled before any search or leaf. */
+static int vw__pieces_miss_input(const vw_fill_ctx *c, const vw_affine_piece *pc,
+                                 const vw_box3 *box, int n, const double lo[3],
+                                 const double hi[3]) {
+    vw_box3 image = vw_box3_empty();
+    for (int p = 0; p < n; ++p) {
+        vw_box3 part;
+        int meets = 1;
+        for (int q = 0; q < 3; ++q) {
+            part.lo[q] = box[p].lo[q] > lo[q] ? box[p].lo[q] : lo[q];
+            part.hi[q] = box[p].hi[q] < hi[q] ? box[p].hi[q] : hi[q];
+            meets &= part.lo[q] <= part.hi[q];
+        }
+        if (meets) vw_box3_grow_affine(&image, &part, &pc[p].map);
+    }
+    return vw_fill_misses_input(c, &image, 0.0);
+}
+
 /* Lists each piece under the row tiles its box reaches, counting first, then filling (a
  * CSR layout). box: the pieces' boxes (vw__piece_boxes), or NULL. */
 static void vw__rows_build(vw_lattice *l, const vw_box3 *box, int n, const double lo[3], int s,
@@ -662,6 +683,10 @@ int vw_fill_pieces(vw_fill_ctx *c, int i, int j, int k, int s) {
     }
     vw_box3 box[VW_PIECES_MAX];
     int bounded = vw__piece_boxes(pc, n, box);
+    if (bounded && cull_outside && vw__pieces_miss_input(c, pc, box, n, lo, hi)) {
+        vw_fill_mark_culled(c, i, j, k, s); /* every point shows background */
+        return 1;
+    }
     vw__rows rows;
     vw__rows_build(l, bounded ? box : NULL, n, lo, s, &rows);
     int p = 0, h = s / 2, near, any_outside = 0;
