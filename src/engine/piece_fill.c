@@ -465,20 +465,24 @@ static uint64_t vw__row_span(const vw__row_planes *rp, const double y[3], int s)
         enter = te[r] > enter ? te[r] : enter;
         leave = tl[r] < leave ? tl[r] : leave;
     }
-    if (!(enter <= leave)) return 0; /* then 0 <= enter <= leave <= s */
-    int d0 = (int)enter, d1 = (int)leave;
-    d0 += d0 < enter;
-    return d0 <= d1 ? (((uint64_t)2 << (d1 - d0)) - 1) << d0 : 0;
+    /* d from ceil(enter) to floor(leave), none if enter > leave (then ceil(enter) >
+     * floor(leave)); without a branch, as the callers compute several spans at once:
+     * enter (0 .. +inf) and leave (-inf .. s) clamped so that both fit an int */
+    double e = enter < s + 1.0 ? enter : s + 1.0, f = leave > -1.0 ? leave : -1.0;
+    int d0 = (int)e, d1 = (int)f;
+    d0 += d0<e, d1 -= d1> f;
+    int width = d1 - d0 + 1;
+    width = width > 0 ? width : 0;
+    return ((((uint64_t)1 << width) - 1) << d0);
 }
 
-/* Fills the points of `*open` at `at` (the row's first, y) that lie in piece p, from its
- * map stepped by its z column, takes them out of *open and notes p as their owner; `also`
- * (a bit or 0) is filled too if open (a point the search placed in p that rounding left
- * off the interval). Returns 1 if it filled any. */
-static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, const vw__row_planes *rp,
-                         const double y[3], int s, int at, uint64_t also, uint64_t *open,
-                         int owner[]) {
-    uint64_t take = (vw__row_span(rp, y, s) | also) & *open;
+/* Fills the points of `*open` in `span` (piece p's points of the row at `at`, whose first
+ * is y: vw__row_span) from p's map stepped by its z column, takes them out of *open and
+ * notes p as their owner; `also` (a bit or 0) is filled too if open (a point the search
+ * placed in p that rounding left off the interval). Returns 1 if it filled any. */
+static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, uint64_t span,
+                         const double y[3], int at, uint64_t also, uint64_t *open, int owner[]) {
+    uint64_t take = (span | also) & *open;
     if (!take) return 0;
     *open &= ~take;
     const vw_affine *map = &pc[p].map;
@@ -588,9 +592,13 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
             memset(owner, 0xff, (size_t)(s + 1) * sizeof *owner); /* -1: none */
             double y[3] = {lo[0] + a, lo[1] + b, lo[2]};
             vw__takers now = {{0}, 0};
+            /* the spans first, then the points: the spans' arithmetic overlaps, with no
+             * branch between them */
+            uint64_t span[VW_ROW_TAKERS];
+            for (int e = 0; e < last.n; ++e)
+                span[e] = vw__row_span(&rp[last.piece[e]], y, s);
             for (int e = 0; e < last.n && open; ++e)
-                if (vw__fill_span(l, pc, last.piece[e], &rp[last.piece[e]], y, s, at, 0, &open,
-                                  owner))
+                if (vw__fill_span(l, pc, last.piece[e], span[e], y, at, 0, &open, owner))
                     now.piece[now.n++] = last.piece[e];
             const int *list;
             int m = open ? vw__row_pieces(rows, a, b, &list) : 0;
@@ -604,7 +612,8 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                                                        : from;
                 int p = vw__piece_of(pc, list, m, start, yd, v, &near);
                 if (p >= 0) {
-                    vw__fill_span(l, pc, p, &rp[p], y, s, at, (uint64_t)1 << d, &open, owner);
+                    vw__fill_span(l, pc, p, vw__row_span(&rp[p], y, s), y, at, (uint64_t)1 << d,
+                                  &open, owner);
                     if (now.n < VW_ROW_TAKERS) now.piece[now.n++] = p;
                     from = p;
                     continue;
