@@ -65,6 +65,13 @@ static int vw__inside_planes(const double v[4]) {
     return (v[0] >= 0.0) & (v[1] >= 0.0) & (v[2] >= 0.0) & (v[3] >= 0.0);
 }
 
+/* The first r of the least v[r], by selects rather than branches (which way a walk turns
+ * follows no pattern): the least of each pair, then of the two. */
+static int vw__most_negative(const double v[4]) {
+    int a = v[1] < v[0], b = 2 + (v[3] < v[2]);
+    return v[b] < v[a] ? b : a;
+}
+
 /* The piece holding y and its plane values there, or -1: a walk from `first` across the
  * plane of the most negative value (next[]: a step or two between neighbouring points;
  * up to VW_WALK_STEPS, which a walk from a far row's piece may need), then the listed
@@ -75,10 +82,7 @@ static int vw__piece_of(const vw_affine_piece *pc, const int *list, int n, int f
     for (int p = first, step = 0; p >= 0 && step < VW_WALK_STEPS; ++step) {
         vw__planes_at(&pc[p], y, v);
         if (vw__inside_planes(v)) return p;
-        int worst = 0;
-        for (int r = 1; r < 4; ++r)
-            if (v[r] < v[worst]) worst = r;
-        p = pc[p].next[worst];
+        p = pc[p].next[vw__most_negative(v)];
     }
     *near = 0;
     for (int e = 0; e < n; ++e) {
@@ -476,15 +480,10 @@ static uint64_t vw__row_span(const vw__row_planes *rp, const double y[3], int s)
     return ((((uint64_t)1 << width) - 1) << d0);
 }
 
-/* Fills the points of `*open` in `span` (piece p's points of the row at `at`, whose first
- * is y: vw__row_span) from p's map stepped by its z column, takes them out of *open and
- * notes p as their owner; `also` (a bit or 0) is filled too if open (a point the search
- * placed in p that rounding left off the interval). Returns 1 if it filled any. */
-static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, uint64_t span,
-                         const double y[3], int at, uint64_t also, uint64_t *open, int owner[]) {
-    uint64_t take = (span | also) & *open;
-    if (!take) return 0;
-    *open &= ~take;
+/* Fills the points `take` of the row at `at` (whose first is y) from piece p's map, stepped
+ * by its z column, and notes p as their owner. */
+static void vw__fill_points(vw_lattice *l, const vw_affine_piece *pc, int p, const double y[3],
+                            int at, uint64_t take, int owner[]) {
     const vw_affine *map = &pc[p].map;
     double x0[3];
     vw_affine_apply(map, y, x0);
@@ -503,7 +502,6 @@ static int vw__fill_span(vw_lattice *l, const vw_affine_piece *pc, int p, uint64
             owner[d] = p;
         }
     }
-    return 1;
 }
 
 /* How far along the row (+z) from y, a point in no piece and not near one, the row stays
@@ -592,14 +590,18 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
             memset(owner, 0xff, (size_t)(s + 1) * sizeof *owner); /* -1: none */
             double y[3] = {lo[0] + a, lo[1] + b, lo[2]};
             vw__takers now = {{0}, 0};
-            /* the spans first, then the points: the spans' arithmetic overlaps, with no
-             * branch between them */
-            uint64_t span[VW_ROW_TAKERS];
+            /* the spans, then what each takes, then the points: no branch (an interval
+             * that misses the row, a run's end: both follow no pattern) waits between
+             * the spans' arithmetic */
+            uint64_t take[VW_ROW_TAKERS];
             for (int e = 0; e < last.n; ++e)
-                span[e] = vw__row_span(&rp[last.piece[e]], y, s);
-            for (int e = 0; e < last.n && open; ++e)
-                if (vw__fill_span(l, pc, last.piece[e], span[e], y, at, 0, &open, owner))
-                    now.piece[now.n++] = last.piece[e];
+                take[e] = vw__row_span(&rp[last.piece[e]], y, s);
+            for (int e = 0; e < last.n; ++e) { /* in order: a shared face's point to the first */
+                take[e] &= open, open &= ~take[e];
+                now.piece[now.n] = last.piece[e], now.n += take[e] != 0;
+            }
+            for (int e = 0; e < last.n; ++e)
+                if (take[e]) vw__fill_points(l, pc, last.piece[e], y, at, take[e], owner);
             const int *list;
             int m = open ? vw__row_pieces(rows, a, b, &list) : 0;
             int from = now.n ? now.piece[now.n - 1] : last.n ? last.piece[0] : 0;
@@ -612,8 +614,10 @@ static void vw__fill_rows(vw_fill_ctx *c, const vw_affine_piece *pc, int n, cons
                                                        : from;
                 int p = vw__piece_of(pc, list, m, start, yd, v, &near);
                 if (p >= 0) {
-                    vw__fill_span(l, pc, p, vw__row_span(&rp[p], y, s), y, at, (uint64_t)1 << d,
-                                  &open, owner);
+                    /* (d too: rounding may leave it off the interval) */
+                    uint64_t got = (vw__row_span(&rp[p], y, s) | (uint64_t)1 << d) & open;
+                    open &= ~got;
+                    vw__fill_points(l, pc, p, y, at, got, owner);
                     if (now.n < VW_ROW_TAKERS) now.piece[now.n++] = p;
                     from = p;
                     continue;
