@@ -874,22 +874,20 @@ static void test_no_preimage_point_not_interpolated(void **state) {
     vw_stack stack;
     vw_mapping m;
     one_field_mapping(&methods, &level, &stack, &m);
-    uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* one occupied cell over the block */
-    vw_occupancy occ = {{0, 0, 0}, {1, 1, 1}, 6, sat, 0};
-    const vw_occupancy *grids[1] = {&occ};
-    vw_adaptive_opts o = {0.1, 0, 1, grids, 1};
-    vw_lattice l;
-    assert_int_equal(vw_lattice_alloc(&l), 0);
+    uniform_fixture f; /* one occupied cell over the block */
+    uniform_fixture_init(&f, 0, 6);
+    f.l.uniform_fn = NULL; /* positions alone: no leaf left unfilled as of one value */
+    const vw_lattice *l = &f.l;
     int32_t origin[3] = {0, 0, 0};
-    vw_lattice_fill(&l, &m, origin, &o);
+    vw_lattice_fill(&f.l, &m, origin, &f.o);
     uint64_t holes = 0;
     for (int i = 0; i < VW_BLOCK; ++i)
         for (int j = 0; j < VW_BLOCK; ++j)
             for (int k = 0; k < VW_BLOCK; ++k) {
-                if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
+                if (l->culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
                 double y[3] = {i, j, k}, x[3];
                 vw_mapping_eval(&m, y, x);
-                const double *p = l.pos[vw_lattice_index(i, j, k)];
+                const double *p = l->pos[vw_lattice_index(i, j, k)];
                 if (x[0] != x[0]) {
                     holes++;
                     if (p[0] == p[0])
@@ -904,7 +902,7 @@ static void test_no_preimage_point_not_interpolated(void **state) {
                                  i, j, k, x[0], x[1], x[2], p[0], p[1], p[2]);
             }
     assert_true(holes > 0);
-    vw_lattice_free(&l);
+    vw_lattice_free(&f.l);
     vw_mapping_free(&m);
 }
 
