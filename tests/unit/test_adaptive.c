@@ -818,26 +818,28 @@ static void test_fill_independent_of_history(void **state) {
     vw_scene_free(&scene);
 }
 
-/* The mapping of one level whose fields are `methods` alone, in index space (level and
- * stack must outlive it). */
-static void one_field_mapping(const vw_fieldset_methods *methods, vw_stack_level *level,
-                              vw_stack *stack, vw_mapping *m) {
-    memset(level, 0, sizeof *level);
-    level->fields.methods = methods;
-    level->fields.method = VW_SCALE_DISPLACEMENT;
-    memset(stack, 0, sizeof *stack);
-    stack->levels = level, stack->count = 1;
+/* The mapping of one level whose fields are `methods` alone, in index space, with the
+ * level and stack it points to. */
+typedef struct one_field {
+    vw_stack_level level;
+    vw_stack stack;
+    vw_mapping m;
+} one_field;
+
+static void one_field_init(one_field *f, const vw_fieldset_methods *methods) {
+    memset(f, 0, sizeof *f);
+    f->level.fields.methods = methods;
+    f->level.fields.method = VW_SCALE_DISPLACEMENT;
+    f->stack.levels = &f->level, f->stack.count = 1;
     vw_affine id = vw_affine_identity();
-    assert_int_equal(vw_mapping_init(m, stack, &id, &id), 0);
+    assert_int_equal(vw_mapping_init(&f->m, &f->stack, &id, &id), 0);
 }
 
 static void test_no_preimage_block_culled(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__nowhere};
-    vw_stack_level level;
-    vw_stack stack;
-    vw_mapping m;
-    one_field_mapping(&methods, &level, &stack, &m);
+    one_field field;
+    one_field_init(&field, &methods);
     vw_occupancy occ;
     memset(&occ, 0, sizeof occ);
     occ.empty = 1;
@@ -846,10 +848,10 @@ static void test_no_preimage_block_culled(void **state) {
     vw_lattice l;
     assert_int_equal(vw_lattice_alloc(&l), 0);
     int32_t origin[3] = {0, 0, 0};
-    assert_int_equal(vw_lattice_fill(&l, &m, origin, &o), 1);
+    assert_int_equal(vw_lattice_fill(&l, &field.m, origin, &o), 1);
     assert_int_equal(l.culled_voxels, (uint64_t)VW_BLOCK * VW_BLOCK * VW_BLOCK);
     vw_lattice_free(&l);
-    vw_mapping_free(&m);
+    vw_mapping_free(&field.m);
 }
 
 /* The identity, but no preimage (NaN) within 2.5 voxels of the block's centre (16, 16,
@@ -870,23 +872,21 @@ static void vw__holed(const vw_fieldset *f, const double p[3], double out[3]) {
 static void test_no_preimage_point_not_interpolated(void **state) {
     (void)state;
     static const vw_fieldset_methods methods = {.evaluate = vw__holed};
-    vw_stack_level level;
-    vw_stack stack;
-    vw_mapping m;
-    one_field_mapping(&methods, &level, &stack, &m);
+    one_field field;
+    one_field_init(&field, &methods);
     uniform_fixture f; /* one occupied cell over the block */
     uniform_fixture_init(&f, 0, 6);
     f.l.uniform_fn = NULL; /* positions alone: no leaf left unfilled as of one value */
     const vw_lattice *l = &f.l;
     int32_t origin[3] = {0, 0, 0};
-    vw_lattice_fill(&f.l, &m, origin, &f.o);
+    vw_lattice_fill(&f.l, &field.m, origin, &f.o);
     uint64_t holes = 0;
     for (int i = 0; i < VW_BLOCK; ++i)
         for (int j = 0; j < VW_BLOCK; ++j)
             for (int k = 0; k < VW_BLOCK; ++k) {
                 if (l->culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) continue;
                 double y[3] = {i, j, k}, x[3];
-                vw_mapping_eval(&m, y, x);
+                vw_mapping_eval(&field.m, y, x);
                 const double *p = l->pos[vw_lattice_index(i, j, k)];
                 if (x[0] != x[0]) {
                     holes++;
@@ -903,7 +903,7 @@ static void test_no_preimage_point_not_interpolated(void **state) {
             }
     assert_true(holes > 0);
     vw_lattice_free(&f.l);
-    vw_mapping_free(&m);
+    vw_mapping_free(&field.m);
 }
 
 int main(void) {
