@@ -206,6 +206,11 @@ static int vw__cull_before_split(const vw_fill_ctx *c, int i, int j, int k, int 
     return vw_fill_misses_input(c, &box, spread);
 }
 
+/* 1 if position p is not a number: the point has no preimage (background). */
+static int vw__unplaced(const double p[3]) {
+    return (p[0] != p[0]) | (p[1] != p[1]) | (p[2] != p[2]);
+}
+
 /* The leaf at (i, j, k), when the owner's uniform_fn says every grid shows one value over
  * a box holding the leaf's 512 filled positions: the voxel loop writes that value and
  * samples nothing (vw_lattice.uniform), which is what sampling at each position would
@@ -223,7 +228,7 @@ void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound
     if (!l->uniform_fn) return;
     int leaf = vw_lattice_leaf(i, j, k);
     vw_box3 box = vw_box3_empty();
-    int unplaced = 0; /* a position that is not a number (vw_box3_grow would skip it) */
+    int unplaced = 0; /* a position without a preimage (vw_box3_grow would skip it) */
     if (holds)
         box = *holds;
     else
@@ -231,7 +236,7 @@ void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound
             const double *p = l->pos[vw_lattice_index(i + ((n & 1) ? 7 : 0), j + ((n & 2) ? 7 : 0),
                                                       k + ((n & 4) ? 7 : 0))];
             vw_box3_grow(&box, p);
-            unplaced |= (p[0] != p[0]) | (p[1] != p[1]) | (p[2] != p[2]);
+            unplaced |= vw__unplaced(p);
         }
     if (unplaced || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
     if (!corners_bound && !holds) {
@@ -244,7 +249,7 @@ void vw_fill_mark_uniform(vw_fill_ctx *c, int i, int j, int k, int corners_bound
                     const double *p = l->pos[at + d];
                     vw_box3_grow(&box, p);
                     folded |= l->folded[at + d];
-                    unplaced |= (p[0] != p[0]) | (p[1] != p[1]) | (p[2] != p[2]);
+                    unplaced |= vw__unplaced(p);
                 }
             }
         if (folded || unplaced || !l->uniform_fn(l->uniform_user, leaf, box.lo, box.hi)) return;
@@ -338,7 +343,7 @@ static int vw__fill_by_value(vw_fill_ctx *c, int i, int j, int k, int s) {
         int at =
             vw_lattice_index(i + ((n & 1) ? s : 0), j + ((n & 2) ? s : 0), k + ((n & 4) ? s : 0));
         const double *p = l->pos[at];
-        if (l->folded[at] || p[0] != p[0] || p[1] != p[1] || p[2] != p[2]) return 0;
+        if (l->folded[at] || vw__unplaced(p)) return 0;
         vw_box3_grow(&corners, p);
     }
     if (!l->uniform_fn(l->uniform_user, -1, corners.lo, corners.hi)) return 0;

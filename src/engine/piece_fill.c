@@ -474,7 +474,8 @@ static uint64_t vw__row_span(const vw__row_planes *rp, const double y[3], int s)
      * enter (0 .. +inf) and leave (-inf .. s) clamped so that both fit an int */
     double e = enter < s + 1.0 ? enter : s + 1.0, f = leave > -1.0 ? leave : -1.0;
     int d0 = (int)e, d1 = (int)f;
-    d0 += d0<e, d1 -= d1> f;
+    d0 += d0 < e; /* ceil (e >= 0) */
+    d1 -= d1 > f; /* floor (f >= -1) */
     int width = d1 - d0 + 1;
     width = width > 0 ? width : 0;
     return ((((uint64_t)1 << width) - 1) << d0);
