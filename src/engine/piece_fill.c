@@ -17,7 +17,6 @@
 /* Four doubles side by side: one per plane of a piece (GCC's and Clang's vector
  * extension; two SSE2 or one AVX operation each). */
 typedef double vw__4d __attribute__((vector_size(32)));
-typedef long long vw__4i __attribute__((vector_size(32)));
 
 /* vw_lattice.no_piece per lattice point */
 enum { VW_NO_PIECE_FOUND = 1, VW_PIECES_OUTSIDE = 2 };
