@@ -10,7 +10,9 @@
 # threads used is the difference. OpenVDB's logging library starts a few threads that
 # only wait; they use nothing.
 source "$(dirname "$0")/lib.sh"
-"$VW_REF" make levelset-sphere sphere.vdb --radius 1 --voxel 0.02
+# (a band of about 550 000 voxels: at 0.02, 200 000, the renormalizing warp gave the second
+# thread 40-50 ms, too close to the line below to tell from noise)
+"$VW_REF" make levelset-sphere sphere.vdb --radius 1 --voxel 0.012
 affine_scene stretch.json "[[1.3,0,0,0.01],[0,0.8,0,0],[0,0,1,0]]"
 
 # cpu_split THREADS FINISH: prints "MAIN OTHERS", the milliseconds of CPU the main thread
@@ -22,11 +24,16 @@ cpu_split() {
   local pid=$! tick all=0 main=0 a m
   tick=$(getconf CLK_TCK)
   while kill -0 $pid 2>/dev/null; do
-    # fields after the command name: utime is the 12th, stime the 13th
-    a=$(sed 's/^.*) //' /proc/$pid/stat 2>/dev/null | awk '{print $12 + $13}') || true
-    m=$(sed 's/^.*) //' /proc/$pid/task/$pid/stat 2>/dev/null | awk '{print $12 + $13}') || true
-    [ -n "${a:-}" ] && [ "$a" -gt "$all" ] && all=$a
-    [ -n "${m:-}" ] && [ "$m" -gt "$main" ] && main=$m
+    # Both files in one read, microseconds apart, and a pair kept only when both were read:
+    # reading them in two commands let the process exit between the two, so the last
+    # total was paired with a main thread's time one poll older (30-40 ms of phantom
+    # "others" at --threads 1). Fields after the command name: utime is the 12th, stime
+    # the 13th.
+    read -r a m < <(cat /proc/$pid/stat /proc/$pid/task/$pid/stat 2>/dev/null |
+      sed 's/^.*) //' | awk '{t[NR] = $12 + $13} END {if (NR == 2) print t[1], t[2]}') || true
+    if [ -n "${m:-}" ] && [ "$a" -ge "$all" ]; then
+      all=$a main=$m
+    fi
     sleep 0.01
   done
   wait $pid
