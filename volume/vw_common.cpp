@@ -1,5 +1,6 @@
 /* vw_common.cpp - library initialisation and error-message helpers. */
 #include "vw_internal.h"
+#include "vw_parallel_read.h"
 
 #include <cstring>
 #include <exception>
@@ -10,7 +11,10 @@ namespace vw {
 
 void ensure_initialized() {
     static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    std::call_once(once, [] {
+        openvdb::initialize();
+        install_parallel_leaf_reading();
+    });
 }
 
 void set_error(char *err, size_t errlen, const std::string &msg) {

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -108,11 +109,19 @@ void load_nanovdb(InputGrid &in);
 struct CorruptVdb : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+/* Where the leaf buffers of each tree lie in a file image, as the validator walked them:
+ * for the tree whose buffers start at byte b (where Grid::readBuffers begins), the byte
+ * at which each leaf's buffer starts, in the order OpenVDB reads them, and last the byte
+ * after the last leaf. Trees of value leaves only (not bool or mask trees). */
+struct LeafLayout {
+    std::map<size_t, std::vector<size_t>> leaves_from;
+};
 /* Walks a .vdb file image the way OpenVDB 10 reads it and checks the length fields that
  * OpenVDB trusts (node value chunks, strings, metadata, counts), so that a corrupt file
  * cannot make it overrun a buffer or allocate absurdly. Throws CorruptVdb naming the
- * first problem. Formats or grid types it does not model are left to OpenVDB. */
-void validate_vdb_image(const char *data, size_t size);
+ * first problem. Formats or grid types it does not model are left to OpenVDB. Where
+ * `layout` is given, records the leaf buffers it walked there. */
+void validate_vdb_image(const char *data, size_t size, LeafLayout *layout = nullptr);
 
 /* ---- vw_common.cpp ---- */
 

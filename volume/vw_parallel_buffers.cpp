@@ -1,5 +1,6 @@
 /* vw_parallel_buffers.cpp - see vw_parallel_buffers.h. */
 #include "vw_parallel_buffers.h"
+#include "vw_stream_state.h"
 
 #include <openvdb/io/io.h>
 
@@ -17,36 +18,6 @@ namespace {
  * while leaving each thread many leaves. */
 constexpr size_t kWindowLeaves = 4096;
 constexpr size_t kGrainLeaves = 64;
-
-/* What io::writeCompressedValues reads from the stream it writes to, read once from the
- * archive's stream and given to each stream that collects a range of leaves. Read before
- * the threads start: even io's getters may grow a stream's word array (ios_base::iword). */
-struct StreamState {
-    openvdb::VersionId library;
-    uint32_t format, compression, grid_class;
-    const void *background;
-    openvdb::io::StreamMetadata::Ptr meta;
-    bool half, stats;
-
-    explicit StreamState(std::ostream &os)
-        : library(openvdb::io::getLibraryVersion(os)), format(openvdb::io::getFormatVersion(os)),
-          compression(openvdb::io::getDataCompression(os)),
-          grid_class(openvdb::io::getGridClass(os)),
-          background(openvdb::io::getGridBackgroundValuePtr(os)),
-          meta(openvdb::io::getStreamMetadataPtr(os)), half(openvdb::io::getHalfFloat(os)),
-          stats(openvdb::io::getWriteGridStatsMetadata(os)) {}
-
-    void apply_to(std::ostream &to) const {
-        openvdb::io::setVersion(to, library, format);
-        openvdb::io::setDataCompression(to, compression);
-        openvdb::io::setGridBackgroundValuePtr(to, background);
-        openvdb::io::StreamMetadata::Ptr shared = meta;
-        openvdb::io::setStreamMetadataPtr(to, shared, /*transfer=*/false);
-        openvdb::io::setGridClass(to, grid_class);
-        openvdb::io::setHalfFloat(to, half);
-        openvdb::io::setWriteGridStatsMetadata(to, stats);
-    }
-};
 
 template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid<TreeT> {
   public:
@@ -66,7 +37,7 @@ template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid
         for (auto it = this->constTree().cbeginLeaf(); it; ++it)
             leaves.push_back(it.getLeaf());
         const bool half = this->saveFloatAsHalf();
-        const StreamState state(os);
+        const vw::StreamState state(os);
         std::vector<std::string> parts;
         for (size_t start = 0; start < leaves.size(); start += kWindowLeaves) {
             const size_t end = std::min(leaves.size(), start + kWindowLeaves);
@@ -74,9 +45,11 @@ template <typename TreeT> class ParallelBuffersGrid final : public openvdb::Grid
             tbb::parallel_for(tbb::blocked_range<size_t>(0, parts.size()),
                               [&](const tbb::blocked_range<size_t> &r) {
                                   for (size_t p = r.begin(); p != r.end(); ++p) {
+                                      /* (outlives the stream: apply_to) */
+                                      openvdb::io::StreamMetadata::Ptr meta = state.meta;
                                       std::ostringstream part(std::ios_base::out |
                                                               std::ios_base::binary);
-                                      state.apply_to(part);
+                                      state.apply_to(part, meta);
                                       const size_t lo = start + p * kGrainLeaves,
                                                    hi = std::min(end, lo + kGrainLeaves);
                                       for (size_t i = lo; i < hi; ++i)

@@ -1,5 +1,6 @@
 /* vw_read.cpp - reading a .vdb file: grids, their description and NanoVDB copies. */
 #include "vw_internal.h"
+#include "vw_parallel_read.h"
 
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -174,8 +175,9 @@ void describe_activity(const openvdb::GridBase &g, vw_grid_info &info) {
 /* io::Stream reads every grid fully and in file order (io::File::getGrids() returns them
  * sorted by name); the bounded stream with exceptions stops it at the first short read. */
 vw::ReadResult vw::read_vdb_image(const char *data, size_t size) {
-    vw::validate_vdb_image(data, size);
-    vw::MemoryStreamBuf buf(data, size);
+    vw::LeafLayout layout;
+    vw::validate_vdb_image(data, size, &layout);
+    vw::LaidOutImage buf(data, size, layout); /* leaves read on all threads: vw_parallel_read.h */
     std::istream is(&buf);
     is.exceptions(std::ios_base::failbit | std::ios_base::badbit);
     ReadResult r;

@@ -296,7 +296,7 @@ std::array<int32_t, 3> check_root_origin(Cursor &c) {
 /* Tree::readTopology then Tree::readBuffers. The root reads its children into a map
  * keyed by origin (a repeated origin replaces the earlier child), and buffers are then
  * read for the children left in that map. */
-void check_tree(Cursor &c, const GridModel &g) {
+void check_tree(Cursor &c, const GridModel &g, vw::LeafLayout *layout) {
     c.skip(4, "tree header");
     check_value(c, g, "background");
     const uint32_t tiles = c.get<uint32_t>("root node");
@@ -315,10 +315,15 @@ void check_tree(Cursor &c, const GridModel &g) {
         if (leaves_by_origin.count(origin)) throw Corrupt("repeated root node entry");
         leaves_by_origin[origin] = check_internal_topology(c, g, 2);
     }
+    std::vector<size_t> *starts = nullptr;
+    if (layout && g.tree.leaf == LeafKind::Values) starts = &layout->leaves_from[c.pos()];
     for (const auto &entry : leaves_by_origin) {
-        for (uint64_t i = 0; i < entry.second; ++i)
+        for (uint64_t i = 0; i < entry.second; ++i) {
+            if (starts) starts->push_back(c.pos());
             check_leaf_buffers(c, g);
+        }
     }
+    if (starts) starts->push_back(c.pos());
 }
 
 /* ---- metadata ---- */
@@ -474,7 +479,7 @@ void check_header(Cursor &c, FileHeader &h) {
 
 /* GridDescriptor::read then Archive::readGrid. Returns false if the walk cannot go on
  * (an unmodelled grid type in a file without grid offsets). */
-bool check_grid(Cursor &c, const FileHeader &h) {
+bool check_grid(Cursor &c, const FileHeader &h, vw::LeafLayout *layout) {
     c.str("grid name");
     std::string type = c.str("grid type");
     GridModel g;
@@ -506,7 +511,7 @@ bool check_grid(Cursor &c, const FileHeader &h) {
             c.jump_to(end_pos, "grid");
             return true;
         }
-        check_tree(c, g);
+        check_tree(c, g, layout);
     }
     if (h.has_offsets && int64_t(c.pos()) != end_pos) {
         throw Corrupt("grid data does not end at its recorded offset");
@@ -518,7 +523,7 @@ bool check_grid(Cursor &c, const FileHeader &h) {
 
 namespace vw {
 
-void validate_vdb_image(const char *data, size_t size) {
+void validate_vdb_image(const char *data, size_t size, LeafLayout *layout) {
     Cursor c(data, size);
     try {
         FileHeader h;
@@ -528,7 +533,7 @@ void validate_vdb_image(const char *data, size_t size) {
         if (grids < 0) throw Corrupt("negative grid count");
         c.need(uint64_t(grids) * 40, "grid descriptors");
         for (int32_t i = 0; i < grids; ++i) {
-            if (!check_grid(c, h)) return;
+            if (!check_grid(c, h, layout)) return;
         }
     } catch (const std::ios_base::failure &) {
         throw Corrupt("unexpected end of file");
