@@ -245,8 +245,10 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
      * had */
     const float far = std::numeric_limits<float>::max();
     std::vector<const openvdb::MaskTree::LeafNodeType *> seeds(leaves.leafCount());
-    /* (every pass over the leaves on the same plain threads: TSan sees them all) */
-    vw::for_each_index(leaves.leafCount(), [&](size_t n) {
+    /* every pass over the leaves on the same plain threads, started once (TSan sees them
+     * all) */
+    vw::PlainTeam team;
+    team.for_each_index(leaves.leafCount(), [&](size_t n) {
         Leaf &leaf = leaves.leaf(n);
         seeds[n] = frozen.probeConstLeaf(leaf.origin());
         for (auto it = leaf.beginValueOn(); it; ++it)
@@ -273,7 +275,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
     std::vector<Locks> locks(count);
     std::vector<std::array<Locks *, 6>> across_locks(count);
     const double inf = std::numeric_limits<double>::infinity();
-    vw::for_each_index(count, [&](size_t n) {
+    team.for_each_index(count, [&](size_t n) {
         const vw::LeafFaces faces(tree, leaves.leaf(n).origin());
         for (size_t f = 0; f < 6; ++f) {
             const Leaf *l = faces.leaf[f];
@@ -292,7 +294,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
             const int s[3] = {order & 1 ? -1 : 1, order & 2 ? -1 : 1, order & 4 ? -1 : 1};
             for (const std::vector<size_t> &list : colour) {
                 std::vector<double> change(list.size(), 0.0);
-                vw::for_each_index(list.size(), [&](size_t i) {
+                team.for_each_index(list.size(), [&](size_t i) {
                     const size_t n = list[i];
                     take_sent(locks[n].dirty, across_locks[n]);
                     uint64_t dirty = 0;
@@ -310,7 +312,7 @@ void sweep_band_in_place(FloatGrid &grid, int layers, float kept) {
         if (moved < 1e-4) break;
     }
     /* a voxel no seed reached (none within `layers`) leaves the band */
-    vw::for_each_index(leaves.leafCount(), [&](size_t n) {
+    team.for_each_index(leaves.leafCount(), [&](size_t n) {
         for (auto it = leaves.leaf(n).beginValueOn(); it; ++it)
             if (std::fabs(*it) == far) it.setValueOff(), it.setValue(*it < 0.0f ? -bg : bg);
     });

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <cstddef>
 #include <thread>
 #include <vector>
@@ -32,6 +34,84 @@ template <typename F> void for_each_index(size_t count, const F &f) {
     for (std::thread &t : pool)
         t.join();
 }
+
+/* The same loop, many times over, on threads started once: for a step that runs hundreds
+ * of short loops in turn (the band sweep: 64 a round, most over leaves that have settled,
+ * where starting threads for each loop cost more than the loop and the other threads
+ * rarely got an index before the caller had taken them all). Hand-offs by a mutex and
+ * condition variables, which ThreadSanitizer sees. One caller at a time. */
+class PlainTeam {
+  public:
+    PlainTeam() {
+        const size_t allowed =
+            tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+        for (size_t t = 1; t < std::max<size_t>(1, allowed); ++t)
+            workers_.emplace_back([this] { serve(); });
+    }
+    ~PlainTeam() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            stop_ = true;
+        }
+        start_.notify_all();
+        for (std::thread &t : workers_)
+            t.join();
+    }
+    PlainTeam(const PlainTeam &) = delete;
+    PlainTeam &operator=(const PlainTeam &) = delete;
+
+    /* f(i) for i = 0 .. count - 1 on the caller and the team, each taking the next index;
+     * returns when all are done */
+    template <typename F> void for_each_index(size_t count, const F &f) {
+        if (workers_.empty() || count < 2) {
+            for (size_t i = 0; i < count; ++i)
+                f(i);
+            return;
+        }
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            job_ = &f;
+            call_ = [](const void *job, size_t i) { (*static_cast<const F *>(job))(i); };
+            count_ = count;
+            next_ = 0;
+            busy_ = workers_.size();
+            ++loop_;
+        }
+        start_.notify_all();
+        work();
+        std::unique_lock<std::mutex> lock(mutex_);
+        done_.wait(lock, [this] { return busy_ == 0; });
+    }
+
+  private:
+    void work() {
+        for (size_t i; (i = next_.fetch_add(1)) < count_;)
+            call_(job_, i);
+    }
+    void serve() {
+        size_t seen = 0;
+        for (;;) {
+            {
+                std::unique_lock<std::mutex> lock(mutex_);
+                start_.wait(lock, [&] { return stop_ || loop_ != seen; });
+                if (stop_) return;
+                seen = loop_;
+            }
+            work();
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (--busy_ == 0) done_.notify_one();
+        }
+    }
+
+    std::vector<std::thread> workers_;
+    std::mutex mutex_;
+    std::condition_variable start_, done_;
+    bool stop_ = false;
+    size_t loop_ = 0, busy_ = 0, count_ = 0; /* the loop's number, workers still in it */
+    std::atomic<size_t> next_{0};
+    const void *job_ = nullptr;
+    void (*call_)(const void *, size_t) = nullptr;
+};
 
 } // namespace vw
 
