@@ -8,6 +8,8 @@
 
 #include <openvdb/io/Stream.h>
 
+#include <tbb/global_control.h>
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -249,9 +251,14 @@ void vw::load_nanovdb(InputGrid &in) {
     in.info.nano_bytes = in.nano.size();
 #ifdef __GLIBC__
     /* Hand the dropped tree's pages back so that the warp's own allocations (worker
-     * threads allocate from arenas of their own) do not stack on memory that only this
-     * thread could reuse. */
-    if (in.tree_dropped) malloc_trim(0);
+     * threads allocate from arenas of their own) do not stack on memory that only the
+     * threads which read the tree could reuse (bench, 2 threads: 3 MiB more peak, a tenth
+     * of input + output, without it). On one thread every allocation is the main
+     * thread's, which reuses those pages as they are: handed back, they would only be
+     * faulted in again (21 ms of the affine fog's 0.24 s command, the peak the same). */
+    const size_t threads =
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+    if (in.tree_dropped && threads > 1) malloc_trim(0);
 #endif
 }
 
