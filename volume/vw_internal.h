@@ -17,6 +17,7 @@
 #include <nanovdb/util/HostBuffer.h>
 #include <openvdb/openvdb.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -33,6 +34,33 @@ using FloatLeaf = openvdb::FloatTree::LeafNodeType;
 using Vec3Leaf = openvdb::Vec3STree::LeafNodeType;
 using NanoHandle = nanovdb::GridHandle<nanovdb::HostBuffer>;
 
+/* The leaves of an input grid's dropped tree, kept for the warp's output leaves of that
+ * grid (vw_leaf_new): their buffers are allocated and their pages faulted in already, in
+ * whichever thread's malloc arena read them, where freed they would be reusable by that
+ * thread alone (vw_leaf_pool.cpp). Taken by any thread, each once; those left are freed
+ * with the pool. */
+class LeafPool {
+  public:
+    LeafPool() = default;
+    LeafPool(const LeafPool &) = delete;
+    LeafPool &operator=(const LeafPool &) = delete;
+    ~LeafPool() { clear(); }
+    /* All leaves of `tree` into the pool (the tree keeps its internal nodes, empty). */
+    void take_from(openvdb::FloatTree &tree);
+    void take_from(openvdb::Vec3STree &tree);
+    /* A pooled leaf, or NULL when none is left; the caller owns it as it is (origin, mask
+     * and values those it was read with). */
+    FloatLeaf *pop_float();
+    Vec3Leaf *pop_vec3();
+    /* Frees the leaves not taken. Not while a warp may take them. */
+    void clear();
+
+  private:
+    std::vector<FloatLeaf *> float_leaves_;
+    std::vector<Vec3Leaf *> vec3_leaves_;
+    std::atomic<size_t> next_float_{0}, next_vec3_{0};
+};
+
 /* One grid of an input file. */
 struct InputGrid {
     /* The whole grid for VW_GRID_OTHER grids and for warpable grids whose tree is kept;
@@ -40,9 +68,10 @@ struct InputGrid {
      * (tree_dropped), the tree then lives on only in `nano`. */
     openvdb::GridBase::Ptr grid;
     bool tree_dropped = false;
-    bool released = false; /* vw_file_release_grid_data: no tree, no copy, for good */
-    NanoHandle nano;       /* empty until vw_grid_load */
-    std::mutex load_mutex; /* vw_grid_load's: one conversion per grid */
+    bool released = false;   /* vw_file_release_grid_data: no tree, no copy, for good */
+    NanoHandle nano;         /* empty until vw_grid_load */
+    LeafPool dropped_leaves; /* the dropped tree's leaves, until the output takes them */
+    std::mutex load_mutex;   /* vw_grid_load's: one conversion per grid */
     std::string name;
     std::string type_name;
     vw_grid_info info{};

@@ -51,6 +51,26 @@ void finish_grid(vw_out_grid &g, const vw_finish_opts &opts) {
     }
 }
 
+/* The dropped input leaves an output grid's leaves may reuse: its input grid's, none for a
+ * grid that replaces no input grid (a displacement map, index -1). */
+vw::LeafPool *reusable_leaves(const vw_out_grid &g) {
+    if (!g.owner || g.index < 0 || size_t(g.index) >= g.owner->grids.size()) return nullptr;
+    return &g.owner->grids[size_t(g.index)]->dropped_leaves;
+}
+
+/* A leaf at xyz, all inactive, every value bg: `reused` (a dropped input leaf,
+ * vw::LeafPool) made so, or a new one. */
+template <typename LeafT>
+LeafT *reset_leaf(LeafT *reused, const openvdb::Coord &xyz, const typename LeafT::ValueType &bg) {
+    if (!reused) return new LeafT(xyz, bg, false);
+    reused->setOrigin(xyz);
+    reused->setValuesOff();
+    reused->setTransientData(0);
+    reused->buffer().allocate(); /* (it is: the leaf was read) */
+    reused->buffer().fill(bg);
+    return reused;
+}
+
 } // namespace
 
 extern "C" vw_out_grid *vw_out_grid_create(const vw_file *in, int index) {
@@ -101,12 +121,13 @@ extern "C" vw_leaf *vw_leaf_new(vw_out_grid *g, const int32_t origin[3], float *
     const openvdb::Coord xyz(origin[0], origin[1], origin[2]);
     try {
         auto leaf = std::make_unique<vw_leaf>();
+        vw::LeafPool *pool = reusable_leaves(*g);
         if (g->fgrid) {
-            leaf->fleaf = new vw::FloatLeaf(xyz, g->background[0], false);
+            leaf->fleaf = reset_leaf(pool ? pool->pop_float() : nullptr, xyz, g->background[0]);
             *values = leaf->fleaf->buffer().data();
         } else {
             const openvdb::Vec3s bg(g->background[0], g->background[1], g->background[2]);
-            leaf->vleaf = new vw::Vec3Leaf(xyz, bg, false);
+            leaf->vleaf = reset_leaf(pool ? pool->pop_vec3() : nullptr, xyz, bg);
             *values = reinterpret_cast<float *>(leaf->vleaf->buffer().data());
         }
         return leaf.release();

@@ -2,13 +2,7 @@
 #include "vw_internal.h"
 #include "vw_parallel_read.h"
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
 #include <openvdb/io/Stream.h>
-
-#include <tbb/global_control.h>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -243,23 +237,17 @@ void vw::load_nanovdb(InputGrid &in) {
      * pointer returned by value is one owner, the grid the other. */
     const long owners = in.grid->baseTreePtr().use_count();
     if (owners == 2) {
+        /* its leaves kept for the output's (vw::LeafPool) */
+        if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(in.grid))
+            in.dropped_leaves.take_from(f->tree());
+        else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(in.grid))
+            in.dropped_leaves.take_from(v->tree());
         in.grid = in.grid->copyGridWithNewTree();
         in.tree_dropped = true;
     }
     in.nano = std::move(nano);
     in.info.nano_data = in.nano.data();
     in.info.nano_bytes = in.nano.size();
-#ifdef __GLIBC__
-    /* Hand the dropped tree's pages back so that the warp's own allocations (worker
-     * threads allocate from arenas of their own) do not stack on memory that only the
-     * threads which read the tree could reuse (bench, 2 threads: 3 MiB more peak, a tenth
-     * of input + output, without it). On one thread every allocation is the main
-     * thread's, which reuses those pages as they are: handed back, they would only be
-     * faulted in again (21 ms of the affine fog's 0.24 s command, the peak the same). */
-    const size_t threads =
-        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-    if (in.tree_dropped && threads > 1) malloc_trim(0);
-#endif
 }
 
 extern "C" int vw_grid_load(const vw_grid_info *info, char *err, size_t errlen) {

@@ -13,6 +13,7 @@ uint64_t vw_file_release_grid_data(vw_file *f, int index) {
     std::lock_guard<std::mutex> lock(in.load_mutex);
     const uint64_t freed = in.info.nano_bytes + (in.tree_dropped ? 0 : in.info.memory_bytes);
     in.nano = vw::NanoHandle();
+    in.dropped_leaves.clear(); /* (the warp that could take them is done) */
     if (!in.tree_dropped) {
         in.grid = in.grid->copyGridWithNewTree();
         in.tree_dropped = true;
