@@ -1,10 +1,8 @@
 /* vw_parallel_read.cpp - see vw_parallel_read.h. */
 #include "vw_parallel_read.h"
 
+#include "vw_plain_threads.h"
 #include "vw_stream_state.h"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <istream>
@@ -65,28 +63,26 @@ template <typename TreeT> class ParallelReadGrid final : public openvdb::Grid<Tr
         const vw::StreamState state(is);
         const uint64_t first_leaf = state.meta ? state.meta->leaf() : 0;
         const size_t runs = (leaves.size() + kRunLeaves - 1) / kRunLeaves;
-        tbb::parallel_for(
-            tbb::blocked_range<size_t>(0, runs), [&](const tbb::blocked_range<size_t> &r) {
-                for (size_t run = r.begin(); run != r.end(); ++run) {
-                    const size_t lo = run * kRunLeaves,
-                                 hi = std::min(leaves.size(), lo + kRunLeaves);
-                    /* the run's own stream over the same image, at its first leaf, with the
-                     * archive's settings and its own stream metadata (a leaf read counts
-                     * itself there; it outlives the stream: apply_to) */
-                    openvdb::io::StreamMetadata::Ptr meta;
-                    if (state.meta) {
-                        meta = std::make_shared<openvdb::io::StreamMetadata>(*state.meta);
-                        meta->setLeaf(first_leaf + lo);
-                    }
-                    vw::MemoryStreamBuf buf(image->data(), image->size());
-                    std::istream run_is(&buf);
-                    run_is.exceptions(is.exceptions());
-                    state.apply_to(run_is, meta);
-                    run_is.seekg(std::streamoff((*starts)[lo]));
-                    for (size_t i = lo; i < hi; ++i)
-                        leaves[i]->readBuffers(run_is, half);
-                }
-            });
+        /* (plain threads, which ThreadSanitizer sees; a leaf that fails to decompress
+         * throws out of here, the tree owning every leaf) */
+        vw::for_each_index(runs, [&](size_t run) {
+            const size_t lo = run * kRunLeaves, hi = std::min(leaves.size(), lo + kRunLeaves);
+            /* the run's own stream over the same image, at its first leaf, with the
+             * archive's settings and its own stream metadata (a leaf read counts itself
+             * there; it outlives the stream: apply_to) */
+            openvdb::io::StreamMetadata::Ptr meta;
+            if (state.meta) {
+                meta = std::make_shared<openvdb::io::StreamMetadata>(*state.meta);
+                meta->setLeaf(first_leaf + lo);
+            }
+            vw::MemoryStreamBuf buf(image->data(), image->size());
+            std::istream run_is(&buf);
+            run_is.exceptions(is.exceptions());
+            state.apply_to(run_is, meta);
+            run_is.seekg(std::streamoff((*starts)[lo]));
+            for (size_t i = lo; i < hi; ++i)
+                leaves[i]->readBuffers(run_is, half);
+        });
         if (state.meta) state.meta->setLeaf(first_leaf + leaves.size());
         is.seekg(std::streamoff(starts->back()));
         read_in_parallel_count += leaves.size();

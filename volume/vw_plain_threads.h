@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <cstddef>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -17,15 +18,26 @@ namespace vw {
 
 /* f(i) for i = 0 .. count - 1 on plain threads (as many as TBB may use: --threads), each
  * taking the next index. Not TBB tasks: ThreadSanitizer sees these threads start and join,
- * so it checks the loops themselves (it cannot see TBB's hand-offs, tests/fuzz/tsan.supp). */
+ * so it checks the loops themselves (it cannot see TBB's hand-offs, tests/fuzz/tsan.supp).
+ * If f throws, no index is handed out after it and the first exception is rethrown here,
+ * once every thread has stopped (thrown on a plain thread, it would end the process). */
 template <typename F> void for_each_index(size_t count, const F &f) {
     const size_t allowed =
         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
     const size_t threads = std::max<size_t>(1, std::min(count, allowed));
     std::atomic<size_t> next{0};
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
     auto work = [&] {
-        for (size_t i; (i = next.fetch_add(1)) < count;)
-            f(i);
+        for (size_t i; (i = next.fetch_add(1)) < count;) {
+            try {
+                f(i);
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(failure_mutex);
+                if (!failure) failure = std::current_exception();
+                next = count; /* (the others stop at their next index) */
+            }
+        }
     };
     std::vector<std::thread> pool;
     for (size_t t = 1; t < threads; ++t)
@@ -33,6 +45,7 @@ template <typename F> void for_each_index(size_t count, const F &f) {
     work();
     for (std::thread &t : pool)
         t.join();
+    if (failure) std::rethrow_exception(failure);
 }
 
 /* The same loop, many times over, on threads started once: for a step that runs hundreds
