@@ -1,7 +1,8 @@
 /* test_plain_team.cpp - vw::PlainTeam (volume/vw_plain_threads.h): loop after loop on the
  * same threads, every index visited exactly once per loop, loops of 0, 1 and many indices,
  * the work shared with the team's threads when there are two, and no thread besides the
- * caller under a limit of one (--threads 1). */
+ * caller under a limit of one (--threads 1). And vw::for_each_index hands an exception back
+ * to its caller. */
 #include "vw_plain_threads.h"
 
 #include <tbb/global_control.h>
@@ -10,6 +11,8 @@
 #include <cstdio>
 #include <mutex>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -46,9 +49,28 @@ std::set<std::thread::id> run_loops(vw::PlainTeam &team) {
     return seen;
 }
 
+/* for_each_index: an exception thrown by f on any thread comes out of the call, once (not
+ * std::terminate, as from a plain thread), and stops the loop */
+void test_for_each_index_rethrows() {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    std::atomic<size_t> calls{0};
+    bool caught = false;
+    try {
+        vw::for_each_index(100000, [&](size_t i) {
+            ++calls;
+            if (i == 37) throw std::runtime_error("leaf 37");
+        });
+    } catch (const std::runtime_error &e) {
+        caught = std::string(e.what()) == "leaf 37";
+    }
+    expect(caught, "the exception comes out of for_each_index", 0);
+    expect(calls.load() < 100000, "no index handed out after it", 0);
+}
+
 } // namespace
 
 int main() {
+    test_for_each_index_rethrows();
     {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
         vw::PlainTeam team;
