@@ -4,6 +4,7 @@
  * freed with the pool (LeakSanitizer checks in CI); and a warp's output leaf made from a
  * reused input leaf is the one vw_leaf_new promises: at its origin, all inactive, all
  * background, whatever the input leaf held. */
+#include "expect.h"
 #include "vw_internal.h"
 
 #include <atomic>
@@ -17,13 +18,7 @@ namespace {
 
 using openvdb::Coord;
 
-int failures = 0;
-
-void expect(bool ok, const std::string &what) {
-    if (ok) return;
-    ++failures;
-    std::fprintf(stderr, "FAIL %s\n", what.c_str());
-}
+using vw_test::expect;
 
 /* 400 leaves of active voxels valued 7 */
 openvdb::FloatTree::Ptr make_tree() {
@@ -104,9 +99,5 @@ int main() {
     test_pops_each_once();
     test_rest_freed();
     test_reused_output_leaf();
-    if (failures)
-        std::fprintf(stderr, "%d failure(s)\n", failures);
-    else
-        std::printf("test_leaf_pool: leaves popped once each, reused leaves reset\n");
-    return failures ? 1 : 0;
+    return vw_test::report("test_leaf_pool", "leaves popped once each, reused leaves reset");
 }

@@ -15,6 +15,7 @@
  * inactive values, a level set, a vec3 grid, a grid saved as half floats, an instanced
  * tree, an empty grid and a grid type both leave to OpenVDB; blosc, zip and no
  * compression, at 1 and 2 threads. */
+#include "expect.h"
 #include "vw_internal.h"
 #include "vw_parallel_buffers.h"
 #include "vw_parallel_read.h"
@@ -39,13 +40,7 @@ namespace {
 
 using openvdb::Coord;
 
-int failures = 0;
-
-void expect(bool ok, const std::string &what) {
-    if (ok) return;
-    ++failures;
-    std::fprintf(stderr, "FAIL %s\n", what.c_str());
-}
+using vw_test::expect;
 
 /* 20 x 20 x 12 leaves (4 800: more than one window of 4 096) of random active voxels, and
  * an active tile; inactive values of one kind in the first third of the leaves, two in the
@@ -250,9 +245,5 @@ int main() {
         compare(grids, openvdb::io::COMPRESS_NONE, t + "none");
         compare(grids, openvdb::io::COMPRESS_ACTIVE_MASK, t + "active mask only");
     }
-    if (failures)
-        std::fprintf(stderr, "%d failure(s)\n", failures);
-    else
-        std::printf("test_parallel_io: all files written and read the same as OpenVDB's\n");
-    return failures ? 1 : 0;
+    return vw_test::report("test_parallel_io", "all files written and read the same as OpenVDB's");
 }
