@@ -1,5 +1,5 @@
-/* vw_plain_threads.h - a parallel loop on plain threads for the finishing steps written
- * here (the band sweep, the band's dilation). */
+/* vw_plain_threads.h - parallel loops on plain threads for the steps written here (the
+ * band sweep, the band's dilation, reading leaf buffers). */
 #ifndef VW_PLAIN_THREADS_H
 #define VW_PLAIN_THREADS_H
 
@@ -8,57 +8,29 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
-#include <mutex>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
+#include <mutex>
 #include <thread>
 #include <vector>
 
 namespace vw {
 
-/* f(i) for i = 0 .. count - 1 on plain threads (as many as TBB may use: --threads), each
- * taking the next index. Not TBB tasks: ThreadSanitizer sees these threads start and join,
- * so it checks the loops themselves (it cannot see TBB's hand-offs, tests/fuzz/tsan.supp).
- * If f throws, no index is handed out after it and the first exception is rethrown here,
- * once every thread has stopped (thrown on a plain thread, it would end the process). */
-template <typename F> void for_each_index(size_t count, const F &f) {
-    const size_t allowed =
-        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-    const size_t threads = std::max<size_t>(1, std::min(count, allowed));
-    std::atomic<size_t> next{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&] {
-        for (size_t i; (i = next.fetch_add(1)) < count;) {
-            try {
-                f(i);
-            } catch (...) {
-                std::lock_guard<std::mutex> lock(failure_mutex);
-                if (!failure) failure = std::current_exception();
-                next = count; /* (the others stop at their next index) */
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t)
-        pool.emplace_back(work);
-    work();
-    for (std::thread &t : pool)
-        t.join();
-    if (failure) std::rethrow_exception(failure);
-}
-
-/* The same loop, many times over, on threads started once: for a step that runs hundreds
- * of short loops in turn (the band sweep: 64 a round, most over leaves that have settled,
- * where starting threads for each loop cost more than the loop and the other threads
- * rarely got an index before the caller had taken them all). Hand-offs by a mutex and
- * condition variables, which ThreadSanitizer sees. One caller at a time. */
+/* A team of plain threads (as many as TBB may use: --threads, the caller among them) that
+ * runs loop after loop, started once: for a step that runs hundreds of short loops in turn
+ * (the band sweep: 64 a round, most over leaves that have settled, where starting threads
+ * for each loop cost more than the loop and the other threads rarely got an index before
+ * the caller had taken them all). Not TBB tasks: ThreadSanitizer sees these threads start
+ * and join and the hand-offs (a mutex and condition variables), so it checks the loops
+ * themselves (it cannot see TBB's, tests/fuzz/tsan.supp). One caller at a time. */
 class PlainTeam {
   public:
-    PlainTeam() {
+    /* at most `most` threads, the caller included */
+    explicit PlainTeam(size_t most = SIZE_MAX) {
         const size_t allowed =
             tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-        for (size_t t = 1; t < std::max<size_t>(1, allowed); ++t)
+        for (size_t t = 1; t < std::min(std::max<size_t>(1, allowed), most); ++t)
             workers_.emplace_back([this] { serve(); });
     }
     ~PlainTeam() {
@@ -74,7 +46,9 @@ class PlainTeam {
     PlainTeam &operator=(const PlainTeam &) = delete;
 
     /* f(i) for i = 0 .. count - 1 on the caller and the team, each taking the next index;
-     * returns when all are done */
+     * returns when all are done. If f throws, no index is handed out after it and the first
+     * exception is rethrown here once every thread has stopped (thrown on a plain thread, it
+     * would end the process). */
     template <typename F> void for_each_index(size_t count, const F &f) {
         if (workers_.empty() || count < 2) {
             for (size_t i = 0; i < count; ++i)
@@ -92,14 +66,26 @@ class PlainTeam {
         }
         start_.notify_all();
         work();
-        std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [this] { return busy_ == 0; });
+        std::exception_ptr failure;
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            done_.wait(lock, [this] { return busy_ == 0; });
+            std::swap(failure, failure_);
+        }
+        if (failure) std::rethrow_exception(failure);
     }
 
   private:
     void work() {
-        for (size_t i; (i = next_.fetch_add(1)) < count_;)
-            call_(job_, i);
+        for (size_t i; (i = next_.fetch_add(1)) < count_;) {
+            try {
+                call_(job_, i);
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                if (!failure_) failure_ = std::current_exception();
+                next_ = count_; /* (the others stop at their next index) */
+            }
+        }
     }
     void serve() {
         size_t seen = 0;
@@ -124,7 +110,14 @@ class PlainTeam {
     std::atomic<size_t> next_{0};
     const void *job_ = nullptr;
     void (*call_)(const void *, size_t) = nullptr;
+    std::exception_ptr failure_; /* the loop's first exception */
 };
+
+/* One loop on a team of its own: f(i) for i = 0 .. count - 1, as PlainTeam::for_each_index
+ * (no more threads than indices). */
+template <typename F> void for_each_index(size_t count, const F &f) {
+    PlainTeam(count).for_each_index(count, f);
+}
 
 } // namespace vw
 
