@@ -11,8 +11,8 @@
  * the stream they are read from is a LaidOutImage: each thread reads a run of leaves from
  * its own stream over the same image, starting at the byte the layout gives. Read from
  * any other stream, or where the layout does not match the tree, they read as OpenVDB's
- * own grids do. The trees are the same either way (tests/volume/test_parallel_read.cpp
- * compares them voxel for voxel and bit for bit). */
+ * own grids do. The trees are the same either way (tests/volume/test_parallel_io.cpp
+ * compares them leaf for leaf and bit for bit). */
 #pragma once
 
 #include "vw_internal.h"
@@ -24,14 +24,13 @@ namespace vw {
 class LaidOutImage : public MemoryStreamBuf {
   public:
     LaidOutImage(const char *data, size_t size, const LeafLayout &layout)
-        : MemoryStreamBuf(data, size), data_(data), size_(size), layout_(layout) {}
-    const char *data() const { return data_; }
-    size_t size() const { return size_; }
+        : MemoryStreamBuf(data, size), layout_(layout) {}
+    /* the whole image (the get area's bounds, wherever a read stands) */
+    const char *data() const { return eback(); }
+    size_t size() const { return size_t(egptr() - eback()); }
     const LeafLayout &layout() const { return layout_; }
 
   private:
-    const char *data_;
-    size_t size_;
     const LeafLayout &layout_;
 };
 
