@@ -18,14 +18,27 @@ typedef struct result {
     uint64_t evaluations, voxels;
 } result;
 
+/* A scene's mapping, with the scene and the stack it is built from. */
+typedef struct scene_mapping {
+    vw_scene scene;
+    vw_stack stack;
+    vw_mapping m;
+} scene_mapping;
+
 /* The scene's mapping over a grid of 0.05 world units a voxel, index origin at the world's. */
-static void build_mapping(const char *json, vw_scene *scene, vw_stack *stack, vw_mapping *m) {
+static void build_mapping(const char *json, scene_mapping *sm) {
     const double voxel = 0.05;
-    tu_build(json, voxel, scene, stack);
+    tu_build(json, voxel, &sm->scene, &sm->stack);
     vw_affine i2w = vw_affine_identity(), w2i = vw_affine_identity();
     for (int k = 0; k < 3; ++k)
         i2w.m[k][k] = voxel, w2i.m[k][k] = 1.0 / voxel;
-    assert_int_equal(vw_mapping_init(m, stack, &i2w, &w2i), 0);
+    assert_int_equal(vw_mapping_init(&sm->m, &sm->stack, &i2w, &w2i), 0);
+}
+
+static void scene_mapping_free(scene_mapping *sm) {
+    vw_mapping_free(&sm->m);
+    vw_stack_free(&sm->stack);
+    vw_scene_free(&sm->scene);
 }
 
 /* The fill's largest error over every voxel's own point; `forward_neighbours` as the voxel
@@ -33,10 +46,8 @@ static void build_mapping(const char *json, vw_scene *scene, vw_stack *stack, vw
  * blocks' far faces (forward neighbours alone) left without a position. */
 static result measure_points(const char *json, double tolerance, int blocks_per_axis,
                              int forward_neighbours, uint64_t *unset) {
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     vw_lattice l;
     assert_int_equal(vw_lattice_alloc(&l), 0);
     l.forward_neighbours = forward_neighbours;
@@ -49,7 +60,7 @@ static result measure_points(const char *json, double tolerance, int blocks_per_
             for (int bz = 0; bz < blocks_per_axis; ++bz) {
                 int32_t origin[3] = {bx * VW_BLOCK - half, by * VW_BLOCK - half,
                                      bz * VW_BLOCK - half};
-                vw_lattice_fill(&l, &m, origin, &o);
+                vw_lattice_fill(&l, &sm.m, origin, &o);
                 for (int i = 0; i <= VW_BLOCK; ++i)
                     for (int j = 0; j <= VW_BLOCK; ++j)
                         for (int k = 0; k <= VW_BLOCK; ++k)
@@ -59,7 +70,7 @@ static result measure_points(const char *json, double tolerance, int blocks_per_
                     for (int j = 0; j < VW_BLOCK; ++j)
                         for (int k = 0; k < VW_BLOCK; ++k) {
                             double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
-                            vw_mapping_eval(&m, y, x);
+                            vw_mapping_eval(&sm.m, y, x);
                             const double *p = l.pos[vw_lattice_index(i, j, k)];
                             double e =
                                 sqrt((p[0] - x[0]) * (p[0] - x[0]) + (p[1] - x[1]) * (p[1] - x[1]) +
@@ -70,9 +81,7 @@ static result measure_points(const char *json, double tolerance, int blocks_per_
             }
     r.evaluations = l.evaluations;
     vw_lattice_free(&l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
     return r;
 }
 
@@ -290,10 +299,8 @@ typedef struct culled_result {
 } culled_result;
 
 static culled_result fill_over_cell(const char *json, const int32_t cell_origin[3], int log2cell) {
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     const double tolerance = 0.1;
     uint32_t sat[8] = {0, 0, 0, 0, 0, 0, 0, 1}; /* prefix sums of the one occupied cell */
     vw_occupancy occ = {
@@ -306,12 +313,12 @@ static culled_result fill_over_cell(const char *json, const int32_t cell_origin[
     for (int b = 0; b < 8; ++b) { /* 64^3 voxels over [-1.6, 1.6]^3 */
         int32_t origin[3] = {(b & 1) ? 0 : -VW_BLOCK, (b & 2) ? 0 : -VW_BLOCK,
                              (b & 4) ? 0 : -VW_BLOCK};
-        vw_lattice_fill(&l, &m, origin, &o);
+        vw_lattice_fill(&l, &sm.m, origin, &o);
         for (int i = 0; i < VW_BLOCK; ++i)
             for (int j = 0; j < VW_BLOCK; ++j)
                 for (int k = 0; k < VW_BLOCK; ++k) {
                     double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
-                    vw_mapping_eval(&m, y, x);
+                    vw_mapping_eval(&sm.m, y, x);
                     if (l.culled[(i * VW_BLOCK + j) * VW_BLOCK + k]) {
                         r.culled++;
                         if (!isfinite(x[0])) continue;
@@ -337,9 +344,7 @@ static culled_result fill_over_cell(const char *json, const int32_t cell_origin[
                   (unsigned long long)r.kept, r.max_error, (unsigned long long)r.culled,
                   (unsigned long long)r.evaluations);
     vw_lattice_free(&l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
     return r;
 }
 
@@ -437,10 +442,8 @@ static void test_tets_uniform_leaves(void **state) {
      * the output around it (its outside) misses the input, which fills the rest mesh's
      * region, so the cubes across its boundary cull their outside and reach the leaves */
     write_shifted_twisted_mesh(dir, json, sizeof json, 76 * 0.05);
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     uniform_fixture f; /* the input over [-32, 32)³ */
     uniform_fixture_init(&f, -32, 6);
     uint64_t uniform = 0, filled = 0;
@@ -448,7 +451,7 @@ static void test_tets_uniform_leaves(void **state) {
     for (int b = 0; b < 12; ++b) { /* x from 32 to 128, y and z from -32 to 32 */
         int32_t origin[3] = {32 + (b % 3) * VW_BLOCK, (b / 3) & 1 ? 0 : -VW_BLOCK,
                              (b / 6) & 1 ? 0 : -VW_BLOCK};
-        vw_lattice_fill(&f.l, &m, origin, &f.o);
+        vw_lattice_fill(&f.l, &sm.m, origin, &f.o);
         for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
             int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
                          (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
@@ -463,11 +466,11 @@ static void test_tets_uniform_leaves(void **state) {
             for (int n = 0; n < 512; ++n) {
                 int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
                 double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
-                vw_mapping_eval(&m, y, x);
+                vw_mapping_eval(&sm.m, y, x);
                 if (f.l.uniform[leaf]) {
                     /* in a piece; or in the outside, where a cube that lies wholly in it
                      * is filled as the affine map it is (vw__cull_leaves marks those) */
-                    if (!in_some_piece(&stack, y)) {
+                    if (!in_some_piece(&sm.stack, y)) {
                         const double *p = f.l.pos[vw_lattice_index(i, j, k)];
                         for (int q = 0; q < 3; ++q)
                             assert_true(fabs(p[q] - x[q]) <= 1e-9);
@@ -494,9 +497,7 @@ static void test_tets_uniform_leaves(void **state) {
     assert_true(uniform >= 3 && (int)uniform < f.u.calls && uniform == f.l.uniform_leaves);
     assert_true(filled > 0 && max_error <= 1e-9);
     vw_lattice_free(&f.l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
     remove_mesh(dir);
 }
 
@@ -545,17 +546,15 @@ static void test_tets_no_preimage_not_uniform(void **state) {
     char dir[] = "/tmp/vw_test_adaptive_XXXXXX", json[2048];
     assert_non_null(mkdtemp(dir));
     write_deformed_twisted_mesh(dir, json, sizeof json, 0.0, 0.8); /* faces near ±22 voxels */
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     uniform_fixture f; /* the input over [-32, 32)³ */
     uniform_fixture_init(&f, -32, 6);
     uint64_t uniform = 0, mixed = 0; /* mixed: kept leaves with voxels with and without one */
     for (int b = 0; b < 8; ++b) {
         int32_t origin[3] = {(b & 1) ? 0 : -VW_BLOCK, (b & 2) ? 0 : -VW_BLOCK,
                              (b & 4) ? 0 : -VW_BLOCK};
-        vw_lattice_fill(&f.l, &m, origin, &f.o);
+        vw_lattice_fill(&f.l, &sm.m, origin, &f.o);
         for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
             int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
                          (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
@@ -565,7 +564,7 @@ static void test_tets_no_preimage_not_uniform(void **state) {
             for (int n = 0; n < 512; ++n) {
                 int i = at[0] + (n >> 6), j = at[1] + ((n >> 3) & 7), k = at[2] + (n & 7);
                 double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
-                vw_mapping_eval(&m, y, x);
+                vw_mapping_eval(&sm.m, y, x);
                 int has = x[0] == x[0];
                 none |= !has, some |= has;
                 if (!f.l.uniform[leaf]) continue;
@@ -583,9 +582,7 @@ static void test_tets_no_preimage_not_uniform(void **state) {
                   (unsigned long long)uniform, (unsigned long long)mixed);
     assert_true(uniform >= 8 && mixed >= 8 && uniform == f.l.uniform_leaves);
     vw_lattice_free(&f.l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
     remove_mesh(dir);
 }
 
@@ -605,17 +602,15 @@ static void vw__nowhere(const vw_fieldset *f, const double p[3], double out[3]) 
  * An affine map (the whole-block fill) and the smooth feature scene (cubes interpolated
  * between exact points, whose faces may hold a neighbour's exact evaluations). */
 static void check_uniform_leaves_filled(const char *json, const char *what) {
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     uniform_fixture f; /* the input over [-64, 64)³ */
     uniform_fixture_init(&f, -64, 7);
     uint64_t uniform = 0, sampled = 0;
     for (int b = 0; b < 64; ++b) { /* the 4x4x4 blocks over [-64, 64)³ */
         int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
                              (b >> 4 & 3) * VW_BLOCK - 64};
-        vw_lattice_fill(&f.l, &m, origin, &f.o);
+        vw_lattice_fill(&f.l, &sm.m, origin, &f.o);
         for (int leaf = 0; leaf < VW_LEAVES; ++leaf) {
             int at[3] = {(leaf / (VW_LEAVES_PER_AXIS * VW_LEAVES_PER_AXIS)) * 8,
                          (leaf / VW_LEAVES_PER_AXIS) % VW_LEAVES_PER_AXIS * 8,
@@ -644,9 +639,7 @@ static void check_uniform_leaves_filled(const char *json, const char *what) {
                   (unsigned long long)uniform, (unsigned long long)sampled, f.u.calls);
     assert_true(uniform >= 8 && sampled >= 8 && uniform == f.l.uniform_leaves);
     vw_lattice_free(&f.l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
 }
 
 static void test_uniform_leaves_filled(void **state) {
@@ -662,10 +655,8 @@ static void test_uniform_leaves_filled(void **state) {
  * voxels, each sampled at its corners and at 64 random points, for the smooth and sharp
  * feature scenes (boxes and segments turn and scale). A warp defined forward gives no box. */
 static double check_range_box(const char *json, const char *what) {
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(json, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(json, &sm);
     uint64_t seed = 7;
     double widest = 0.0;
     for (int b = 0; b < 400; ++b) {
@@ -674,12 +665,12 @@ static double check_range_box(const char *json, const char *what) {
             lo[q] = tu_rand(&seed, -70.0, 40.0);
             hi[q] = lo[q] + s;
         }
-        assert_int_equal(vw_mapping_range_box(&m, lo, hi, rlo, rhi), 1);
+        assert_int_equal(vw_mapping_range_box(&sm.m, lo, hi, rlo, rhi), 1);
         for (int n = 0; n < 72; ++n) {
             double y[3], x[3];
             for (int q = 0; q < 3; ++q)
                 y[q] = n < 8 ? ((n >> q & 1) ? hi[q] : lo[q]) : tu_rand(&seed, lo[q], hi[q]);
-            vw_mapping_eval(&m, y, x);
+            vw_mapping_eval(&sm.m, y, x);
             for (int q = 0; q < 3; ++q)
                 if (!(x[q] >= rlo[q] - 1e-9 && x[q] <= rhi[q] + 1e-9))
                     fail_msg("%s: the map of (%g, %g, %g) has %g on axis %d, outside [%g, %g]",
@@ -689,9 +680,7 @@ static double check_range_box(const char *json, const char *what) {
             widest = fmax(widest, rhi[q] - rlo[q] - s);
     }
     print_message("%s: range boxes at most %.1f voxels wider than their boxes\n", what, widest);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
     return widest;
 }
 
@@ -701,18 +690,14 @@ static void test_range_box(void **state) {
      * the boxes, turning little: its boxes are not much wider */
     assert_true(check_range_box(smooth, "smooth features") < 24.0);
     check_range_box(sharp, "sharp features");
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
+    scene_mapping sm;
     build_mapping(
         "{\"voxwarp\": 1, \"warps\": [{\"type\": \"bend\", \"origin\": [0, 0, 0], "
         "\"axis\": [0, 0, 1], \"toward\": [1, 0, 0], \"rate\": 0.2, \"range\": [-1, 1]}]}",
-        &scene, &stack, &m);
+        &sm);
     double lo[3] = {0, 0, 0}, hi[3] = {4, 4, 4}, rlo[3], rhi[3];
-    assert_int_equal(vw_mapping_range_box(&m, lo, hi, rlo, rhi), 0);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    assert_int_equal(vw_mapping_range_box(&sm.m, lo, hi, rlo, rhi), 0);
+    scene_mapping_free(&sm);
 }
 
 /* Cubes filled by value (vw__fill_by_value): wherever the fill says a voxel's values were
@@ -721,10 +706,8 @@ static void test_range_box(void **state) {
  * within the tolerance; and the fill takes fewer evaluations than without uniform_fn. */
 static void test_fill_by_value(void **state) {
     (void)state;
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(sharp, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(sharp, &sm);
     uint64_t evaluations[2] = {0, 0}, by_value = 0;
     for (int pass = 0; pass < 2; ++pass) { /* without, then with, uniform_fn */
         uniform_fixture f;
@@ -735,12 +718,12 @@ static void test_fill_by_value(void **state) {
         for (int b = 0; b < 64; ++b) {
             int32_t origin[3] = {(b & 3) * VW_BLOCK - 64, (b >> 2 & 3) * VW_BLOCK - 64,
                                  (b >> 4 & 3) * VW_BLOCK - 64};
-            vw_lattice_fill(&f.l, &m, origin, &f.o);
+            vw_lattice_fill(&f.l, &sm.m, origin, &f.o);
             for (int v = 0; v < VW_BLOCK * VW_BLOCK * VW_BLOCK; ++v) {
                 if (f.l.culled[v]) continue;
                 int i = v / (VW_BLOCK * VW_BLOCK), j = v / VW_BLOCK % VW_BLOCK, k = v % VW_BLOCK;
                 double y[3] = {origin[0] + i, origin[1] + j, origin[2] + k}, x[3];
-                vw_mapping_eval(&m, y, x);
+                vw_mapping_eval(&sm.m, y, x);
                 const double *p = f.l.pos[vw_lattice_index(i, j, k)];
                 if (!f.l.by_value[v]) {
                     worst = fmax(worst, sqrt((p[0] - x[0]) * (p[0] - x[0]) +
@@ -768,9 +751,7 @@ static void test_fill_by_value(void **state) {
                   (unsigned long long)by_value, (unsigned long long)evaluations[1],
                   (unsigned long long)evaluations[0]);
     assert_true(by_value > 100000 && evaluations[1] < evaluations[0]);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
 }
 
 /* A block's fill depends on that block alone, not on what the lattice held before: the
@@ -781,10 +762,8 @@ static void test_fill_by_value(void **state) {
  * far faces: its leaves' culling must not read those. */
 static void test_fill_independent_of_history(void **state) {
     (void)state;
-    vw_scene scene;
-    vw_stack stack;
-    vw_mapping m;
-    build_mapping(sharp, &scene, &stack, &m);
+    scene_mapping sm;
+    build_mapping(sharp, &sm);
     uniform_fixture reused, poisoned;
     uniform_fixture_init(&reused, -16, 5); /* one occupied cell of 32³: leaves beside it cull */
     uniform_fixture_init(&poisoned, -16, 5);
@@ -797,8 +776,8 @@ static void test_fill_independent_of_history(void **state) {
         for (size_t n = 0; n < points; ++n)
             for (int q = 0; q < 3; ++q)
                 poisoned.l.pos[n][q] = NAN;
-        vw_lattice_fill(&reused.l, &m, origin, &reused.o);
-        vw_lattice_fill(&poisoned.l, &m, origin, &poisoned.o);
+        vw_lattice_fill(&reused.l, &sm.m, origin, &reused.o);
+        vw_lattice_fill(&poisoned.l, &sm.m, origin, &poisoned.o);
         assert_memory_equal(reused.l.culled, poisoned.l.culled, voxels);
         assert_memory_equal(reused.l.by_value, poisoned.l.by_value, voxels);
         assert_memory_equal(reused.l.uniform, poisoned.l.uniform, sizeof reused.l.uniform);
@@ -813,9 +792,7 @@ static void test_fill_independent_of_history(void **state) {
     assert_true(reused.l.by_value_voxels > 0);
     vw_lattice_free(&reused.l);
     vw_lattice_free(&poisoned.l);
-    vw_mapping_free(&m);
-    vw_stack_free(&stack);
-    vw_scene_free(&scene);
+    scene_mapping_free(&sm);
 }
 
 /* The mapping of one level whose fields are `methods` alone, in index space, with the
